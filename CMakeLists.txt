@@ -1,0 +1,63 @@
+cmake_minimum_required(VERSION 3.16)
+project(gssrtk VERSION 0.1.0 LANGUAGES CXX)
+
+# ---- build type and flags --------------------------------------------------------------------
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GSS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(GSS_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(GSS_BUILD_TESTS "Build the unit and integration tests" ON)
+option(GSS_WITH_MRPT "Build the MRPT-dependent modules (obs, io, apps)" ON)
+
+# Warnings apply to our targets only (not to third-party headers, included as SYSTEM).
+add_library(gss_warnings INTERFACE)
+target_compile_options(gss_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+
+if(GSS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- dependencies --------------------------------------------------------------------------
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+if(GSS_WITH_MRPT)
+  find_package(MRPT 2.0 REQUIRED COMPONENTS obs topography math serialization io system img)
+endif()
+
+# Path of the shared datasets (never copied into the repo); tests read them in place.
+set(GSS_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding datasets/ (shared data)")
+
+# ---- helper to declare a module library --------------------------------------------------------
+# gss_add_module(<name> DEPS <targets...>): library gss_<name> from modules/<name>/src/*.cpp,
+# public headers under modules/<name>/include (included as <gss/<name>/...>).
+function(gss_add_module name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/modules/${name}/src/*.cpp)
+  add_library(gss_${name} ${srcs})
+  add_library(gss::${name} ALIAS gss_${name})
+  target_include_directories(gss_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/modules/${name}/include)
+  target_link_libraries(gss_${name} PUBLIC ${ARG_DEPS} PRIVATE gss_warnings)
+endfunction()
+
+gss_add_module(gnss DEPS Eigen3::Eigen ZLIB::ZLIB)
+
+add_subdirectory(apps/gssrtk)
+
+if(GSS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GSS_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
