@@ -21,6 +21,15 @@ option(GSS_WITH_MRPT "Build the MRPT-dependent modules (obs, io, apps)" ON)
 add_library(gss_warnings INTERFACE)
 target_compile_options(gss_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
 
+if(GSS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GSS_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Instrument every library for coverage-guided fuzzing; the fuzz targets add the libFuzzer main.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(GSS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -69,17 +69,56 @@ bool FileLineReader::getLine(std::string& line) {
   }
 }
 
-std::unique_ptr<LineReader> openRinexText(const std::string& path) {
-  // Peek at the first line: compact RINEX starts with "CRINEX VERS   / TYPE" at column 61.
-  bool compact = false;
-  {
-    FileLineReader probe(path);
-    std::string first;
-    if (probe.getLine(first)) compact = first.size() >= 80 && first.compare(60, 19, "CRINEX VERS   / TYP") == 0;
+bool MemoryLineReader::getLine(std::string& line) {
+  if (pos_ >= size_) return false;
+  const char* start = data_ + pos_;
+  const void* nl = std::memchr(start, '\n', size_ - pos_);
+  std::size_t len = nl ? std::size_t(static_cast<const char*>(nl) - start) : size_ - pos_;
+  pos_ += len + (nl ? 1 : 0);
+  if (len > 0 && start[len - 1] == '\r') --len;
+  line.assign(start, len);
+  ++line_;
+  return true;
+}
+
+namespace {
+bool isCompactRinexFirstLine(const std::string& first) {
+  return first.size() >= 79 && first.compare(60, 19, "CRINEX VERS   / TYP") == 0;
+}
+
+/** Gives back a line already read, then continues with the source. */
+class PushbackLineReader final : public LineReader {
+ public:
+  PushbackLineReader(std::unique_ptr<LineReader> src, std::string first) : src_(std::move(src)), first_(std::move(first)) {}
+  bool getLine(std::string& line) override {
+    if (pending_) {
+      pending_ = false;
+      line.swap(first_);
+      return true;
+    }
+    return src_->getLine(line);
   }
-  auto reader = std::make_unique<FileLineReader>(path);
-  if (!compact) return reader;
-  return std::make_unique<CrxDecoder>(std::move(reader));
+  std::size_t lineNumber() const override { return pending_ ? 0 : src_->lineNumber(); }
+  const std::string& fileName() const override { return src_->fileName(); }
+
+ private:
+  std::unique_ptr<LineReader> src_;
+  std::string first_;
+  bool pending_ = true;
+};
+}  // namespace
+
+std::unique_ptr<LineReader> decodeIfCompact(std::unique_ptr<LineReader> source) {
+  std::string first;
+  if (!source->getLine(first)) return source;  // empty input: the caller reports it
+  const bool compact = isCompactRinexFirstLine(first);
+  auto rewound = std::make_unique<PushbackLineReader>(std::move(source), std::move(first));
+  if (!compact) return rewound;
+  return std::make_unique<CrxDecoder>(std::move(rewound));
+}
+
+std::unique_ptr<LineReader> openRinexText(const std::string& path) {
+  return decodeIfCompact(std::make_unique<FileLineReader>(path));
 }
 
 }  // namespace gss::gnss

@@ -44,6 +44,24 @@ class FileLineReader final : public LineReader {
   bool eof_ = false;
 };
 
+/** Lines of an in-memory buffer (tests, fuzz targets, embedded data). The buffer must outlive it. */
+class MemoryLineReader final : public LineReader {
+ public:
+  MemoryLineReader(const char* data, std::size_t size, std::string name = "<memory>")
+      : data_(data), size_(size), name_(std::move(name)) {}
+  bool getLine(std::string& line) override;
+  std::size_t lineNumber() const override { return line_; }
+  const std::string& fileName() const override { return name_; }
+
+ private:
+  const char* data_;
+  std::size_t size_, pos_ = 0, line_ = 0;
+  std::string name_;
+};
+
+/** Puts a Hatanaka decoder in front of `source` when its first line says compact RINEX. */
+std::unique_ptr<LineReader> decodeIfCompact(std::unique_ptr<LineReader> source);
+
 /** Opens a RINEX text file (plain, .gz, Hatanaka .crx/.YYd with or without .gz): detected from
  *  the content, not the name. Hatanaka input is decoded on the fly to RINEX lines. */
 std::unique_ptr<LineReader> openRinexText(const std::string& path);
