@@ -26,14 +26,15 @@ struct KeplerEphemeris {
   SatId sat;
   NavMessage message = NavMessage::LNAV;
   GpsTime toc, toe, transmissionTime;
+  double toeSow_s = 0;  ///< toe as broadcast: seconds of the system's own week (BDT for BeiDou); enters Omega
   double af0_s = 0, af1_sps = 0, af2_sps2 = 0;
   double iode = 0, iodc = 0;  ///< GPS IODE/IODC, Galileo IODnav, BeiDou AODE/AODC
   double crs_m = 0, crc_m = 0, cus_rad = 0, cuc_rad = 0, cis_rad = 0, cic_rad = 0;
   double deltaN_radps = 0, m0_rad = 0, e = 0, sqrtA_sqrtm = 0;
   double omega0_rad = 0, i0_rad = 0, omega_rad = 0, omegaDot_radps = 0, iDot_radps = 0;
   double tgd_s[2] = {0, 0};  ///< GPS TGD (, -); Galileo BGD E5a/E1, E5b/E1; BeiDou TGD1, TGD2
-  double accuracy_m = 0;     ///< URA / SISA / URA index mapped to metres
-  int health = 0;            ///< raw health word/bits
+  double accuracy_m = 0;     ///< URA / SISA [m] as written in RINEX; 0 when unknown or "no prediction"
+  int health = 0;            ///< raw health word/bits (Galileo: E1B/E5a/E5b DVS+HS bits 0..8)
   int dataSources = 0;       ///< Galileo data-source word; GPS codes on L2
   double fitInterval_h = 0;  ///< GPS fit interval (0: 4 h)
 };
@@ -42,10 +43,10 @@ struct KeplerEphemeris {
 struct GlonassEphemeris {
   SatId sat;
   GpsTime toe, frameTime;
-  double tauN_s = 0;   ///< -TauN of RINEX: satellite clock bias, sign as in RINEX (SV clock bias)
+  double tauN_s = 0;   ///< RINEX "SV clock bias" = -TauN: clock = tauN_s + gammaN (t - toe)
   double gammaN = 0;   ///< relative frequency bias
   Eigen::Vector3d pos_m = Eigen::Vector3d::Zero(), vel_mps = Eigen::Vector3d::Zero(), acc_mps2 = Eigen::Vector3d::Zero();
-  int health = 0;
+  int health = 0;      ///< RINEX health (0 = OK)
   int frequencyChannel = 0;
   int ageOfOperation_days = 0;
 };
