@@ -60,6 +60,18 @@ function(gss_add_module name)
 endfunction()
 
 gss_add_module(gnss DEPS Eigen3::Eigen ZLIB::ZLIB)
+gss_add_module(io DEPS gss::gnss)
+gss_add_module(rtk DEPS gss::gnss)
+
+# gss_obs: MRPT observation classes + rawlog I/O. SHARED because it is also the plugin that
+# rawlog-edit (-p) and RawLogViewer (-l) load to read our rawlogs.
+if(GSS_WITH_MRPT)
+  file(GLOB gss_obs_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/modules/obs/src/*.cpp)
+  add_library(gss_obs SHARED ${gss_obs_srcs})
+  add_library(gss::obs ALIAS gss_obs)
+  target_include_directories(gss_obs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/modules/obs/include)
+  target_link_libraries(gss_obs PUBLIC gss::gnss mrpt::obs mrpt::serialization mrpt::io PRIVATE gss_warnings)
+endif()
 
 add_subdirectory(apps/gssrtk)
 

@@ -25,6 +25,8 @@ function(gss_add_unit_tests module)
 endfunction()
 
 gss_add_unit_tests(gnss gss::gnss)
+gss_add_unit_tests(io gss::io)
+gss_add_unit_tests(rtk gss::rtk)
 
 file(GLOB integration_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/test_*.cpp)
 foreach(src ${integration_srcs})

@@ -1,6 +1,59 @@
-// gssrtk command-line entry point (subcommands are being added in this session).
+// gssrtk command-line entry point: dispatches to one subcommand per file (cmd_*.cpp).
 #include <cstdio>
-int main(int argc, char**) {
-  std::fprintf(stderr, "usage: gssrtk <solve|convert|eval|plot|simulate|demo> [options]\n");
-  return argc > 1 ? 2 : 2;
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "cli_args.h"
+#include "commands.h"
+
+namespace {
+
+void printMainHelp() {
+  std::printf(
+      "usage: gssrtk <command> [options]\n"
+      "\n"
+      "GNSS RTK post-processing.\n"
+      "\n"
+      "Commands:\n"
+      "  solve      compute positions from RINEX observation and navigation files (.pos output)\n"
+      "  convert    convert observation files            (not yet implemented)\n"
+      "  eval       evaluate a solution against truth    (not yet implemented)\n"
+      "  plot       plot solutions                       (not yet implemented)\n"
+      "  simulate   simulate observations                (not yet implemented)\n"
+      "  demo       run a demonstration                  (not yet implemented)\n"
+      "\n"
+      "Run 'gssrtk <command> --help' for the options of a command.\n"
+      "\n"
+      "Examples:\n"
+      "  gssrtk solve --mode spp --rover rover.obs --nav base.nav --out rover.pos\n"
+      "  gssrtk solve --help\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    printMainHelp();
+    return gss::app::kExitUsage;
+  }
+  const std::string& cmd = args.front();
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    printMainHelp();
+    return gss::app::kExitOk;
+  }
+  try {
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    if (cmd == "solve") return gss::app::runSolve(rest);
+    if (cmd == "convert" || cmd == "eval" || cmd == "plot" || cmd == "simulate" || cmd == "demo") {
+      std::fprintf(stderr, "gssrtk: command %s is not yet implemented\n", cmd.c_str());
+      return gss::app::kExitUsage;
+    }
+    std::fprintf(stderr, "gssrtk: unknown command '%s' (see gssrtk --help)\n", cmd.c_str());
+    return gss::app::kExitUsage;
+  } catch (const std::exception& e) {  // last resort: never crash without a message
+    std::fprintf(stderr, "gssrtk: internal error: %s\n", e.what());
+    return 1;
+  }
 }

@@ -1,0 +1,189 @@
+// `gssrtk solve`: reads rover (and base) observations and navigation files, runs the chosen
+// estimator and writes an RTKLIB-compatible .pos file. Only --mode spp is implemented so far.
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "cli_args.h"
+#include "commands.h"
+#include "gss/gnss/constants.h"
+#include "gss/gnss/ephemeris_store.h"
+#include "gss/gnss/error.h"
+#include "gss/gnss/rinex_nav.h"
+#include "gss/gnss/rinex_obs.h"
+#include "gss/gnss/spp.h"
+#include "gss/io/pos_writer.h"
+#include "ini_config.h"
+#include "sat_status_writer.h"
+#include "spp_settings.h"
+
+namespace gss::app {
+
+namespace {
+
+constexpr int kNumStatuses = int(gnss::SppStatus::FailedResidualTest) + 1;
+
+struct RunStats {
+  std::size_t epochs = 0, solutions = 0, exclusions = 0;
+  std::array<std::size_t, kNumStatuses> byStatus{};
+  double seconds = 0;
+};
+
+gnss::SppOptions resolveSppOptions(const SolveArgs& a, IniConfig& cfg) {
+  gnss::SppOptions opt = sppOptionsFromConfig(cfg);
+  if (a.elmask_deg) opt.elevationMask_rad = *a.elmask_deg * gnss::kDegToRad;
+  if (a.systems) gnss::parseSystemMask(*a.systems, opt.systems);
+  for (const std::string& k : cfg.unusedKeys())
+    std::fprintf(stderr, "gssrtk solve: note: setting %s is not used by mode spp\n", k.c_str());
+  return opt;
+}
+
+io::PosHeader makeHeader(const SolveArgs& a, const gnss::SppOptions& opt) {
+  io::PosHeader h;
+  h.program = "gssrtk 0.1.0";
+  h.inputFiles.push_back(a.rover);
+  for (const std::string& n : a.nav) h.inputFiles.push_back(n);
+  h.mode = "single";
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "elev mask : %.1f deg", opt.elevationMask_rad * gnss::kRadToDeg);
+  h.options.push_back(buf);
+  h.options.push_back("navi sys  : " + gnss::systemMaskToString(opt.systems));
+  h.options.push_back(std::string("ionos opt : ") + (opt.useIonosphere ? "broadcast klobuchar" : "off"));
+  h.options.push_back(std::string("tropo opt : ") + (opt.useTroposphere ? "saastamoinen" : "off"));
+  h.options.push_back("ephemeris : broadcast");
+  std::snprintf(buf, sizeof buf, "code error: a=%.3f m b=%.3f m (b^2/sin^%d el)", opt.errorA_m, opt.errorB_m,
+                opt.elevationWeightPower);
+  h.options.push_back(buf);
+  return h;
+}
+
+/** GPST of the solution: the receiver time tag corrected by the estimated receiver clock (GPS's,
+ *  else the first system's), as RTKLIB reports it. */
+gnss::GpsTime solutionTime(const gnss::SppSolution& s) {
+  for (int g = 0; g < gnss::kNumSystems; ++g)
+    if (s.hasClock[std::size_t(g)]) return s.time - s.clockBias_m[std::size_t(g)] / gnss::kSpeedOfLight_mps;
+  return s.time;
+}
+
+void printSummary(const SolveArgs& a, const RunStats& st, const gnss::RinexObsReader& rover) {
+  std::fprintf(stderr, "gssrtk solve: %s: %zu epochs, %zu solutions (single), %zu without solution",
+               a.rover.c_str(), st.epochs, st.solutions, st.epochs - st.solutions);
+  for (int i = 1; i < kNumStatuses; ++i)
+    if (st.byStatus[std::size_t(i)])
+      std::fprintf(stderr, "; %s: %zu", gnss::toString(gnss::SppStatus(i)), st.byStatus[std::size_t(i)]);
+  std::fprintf(stderr, "\ngssrtk solve: %zu satellites excluded by RAIM; %.3f s (%.0f epochs/s)\n", st.exclusions,
+               st.seconds, st.seconds > 0 ? double(st.epochs) / st.seconds : 0.0);
+  const std::string w = rover.warnings().summary();
+  if (!w.empty()) std::fprintf(stderr, "gssrtk solve: warnings in %s:\n%s\n", a.rover.c_str(), w.c_str());
+}
+
+int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  gnss::NavigationData nav;
+  for (const std::string& path : a.nav) gnss::readRinexNav(path, nav);
+  const gnss::EphemerisStore store(nav);
+  if (store.size() == 0) throw gnss::InputError(a.nav.front(), 0, "no usable broadcast ephemeris");
+  gnss::RinexObsReader rover(a.rover);
+  if (!a.base.empty()) gnss::RinexObsReader checkBase(a.base);  // validated, not used by SPP
+
+  io::PosWriter out(a.out);
+  out.writeHeader(makeHeader(a, opt));
+  std::optional<SatStatusWriter> satStatus;
+  if (!a.satStatus.empty()) satStatus.emplace(a.satStatus);
+
+  gnss::SppSolver solver(opt);
+  gnss::ObservationEpoch epoch;
+  Eigen::Vector3d guess = rover.header().hasApproxPosition ? rover.header().approxPosition_m : Eigen::Vector3d::Zero();
+  RunStats st;
+  while (rover.next(epoch)) {
+    if (epoch.flag != gnss::EpochFlag::Ok && epoch.flag != gnss::EpochFlag::PowerFailure) continue;
+    ++st.epochs;
+    const gnss::SppSolution* sp = &solver.solve(epoch, store, guess);
+    // A poor start (wrong header position, a far previous fix) can keep the iteration from settling:
+    // retry once from the Earth's centre, which always converges for a sound geometry.
+    if (sp->status == gnss::SppStatus::NotConverged && !guess.isZero())
+      sp = &solver.solve(epoch, store, Eigen::Vector3d::Zero());
+    const gnss::SppSolution& s = *sp;
+    if (satStatus) satStatus->write(s);
+    ++st.byStatus[std::size_t(s.status)];
+    if (!s.ok()) continue;
+    st.exclusions += s.excludedSatellites.size();
+    io::PosRecord r;
+    r.time = solutionTime(s);
+    r.position_m = s.position_m;
+    r.covariance_m2 = s.covariance_m2;
+    r.quality = io::SolutionQuality::Single;
+    r.numSatellites = s.numSatellites;
+    if (out.write(r)) {
+      ++st.solutions;
+      guess = s.position_m;  // the next epoch starts from here
+    }
+  }
+  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  printSummary(a, st, rover);
+  if (st.solutions == 0) {
+    std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
+    return kExitNoSolution;  // the writers' destructors remove the temporary files
+  }
+  out.commit();
+  if (satStatus) satStatus->commit();
+  return kExitOk;
+}
+
+}  // namespace
+
+void printSolveHelp() {
+  std::printf(
+      "usage: gssrtk solve --rover FILE [--base FILE] --nav FILE [--nav FILE ...] --out FILE\n"
+      "                    [--mode spp|forward|backward|fbkf|gss|gss-window]\n"
+      "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini]\n"
+      "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
+      "                    [--elmask DEG] [--ratio R] [--sat-status FILE]\n"
+      "\n"
+      "Computes receiver positions and writes an RTKLIB-compatible .pos file (ECEF x/y/z, GPS week\n"
+      "and time of week, Q=5 for single point solutions). Observation files: RINEX 2.10-4.00, plain,\n"
+      "gzip or Hatanaka; navigation files: RINEX 2-4 broadcast ephemerides (give several --nav).\n"
+      "\n"
+      "  --mode spp       single point positioning on L1/E1/B1I/G1 code (the only mode implemented)\n"
+      "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
+      "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
+      "                   dedicated flags (--elmask, --systems) override both\n"
+      "%s"
+      "\n"
+      "Exit codes: 0 success, 2 usage error, 3 input error (file:line: problem), 4 no solution.\n"
+      "\n"
+      "Examples:\n"
+      "  gssrtk solve --mode spp --rover rover.obs --nav base.nav --out rover.pos\n"
+      "  gssrtk solve --rover SEPT078M1.21O --nav SEPT078M.21P --out spp.pos --systems G,E,J --elmask 10\n"
+      "  gssrtk solve --rover r.obs --nav gps.23N --nav gal.23L --out r.pos --set spp.err_a=0.5 \\\n"
+      "               --sat-status r.sat.csv\n",
+      sppSettingsHelp());
+}
+
+int runSolve(const std::vector<std::string>& args) {
+  try {
+    const SolveArgs a = parseSolveArgs(args);
+    if (a.help) {
+      printSolveHelp();
+      return kExitOk;
+    }
+    if (a.mode != "spp") {
+      std::fprintf(stderr, "gssrtk solve: mode %s is not yet implemented\n", a.mode.c_str());
+      return kExitUsage;
+    }
+    IniConfig cfg;
+    if (!a.config.empty()) cfg.loadFile(a.config);
+    for (const std::string& s : a.sets) cfg.set(s);
+    return runSpp(a, resolveSppOptions(a, cfg));
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "gssrtk solve: %s\n(see gssrtk solve --help)\n", e.what());
+    return kExitUsage;
+  } catch (const gnss::InputError& e) {
+    std::fprintf(stderr, "gssrtk solve: %s\n", e.what());
+    return kExitInput;
+  }
+}
+
+}  // namespace gss::app

@@ -1,0 +1,103 @@
+#include "spp_settings.h"
+
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "cli_args.h"
+#include "gss/gnss/constants.h"
+
+namespace gss::app {
+
+namespace {
+
+using Setter = std::function<void(gnss::SppOptions&, const std::string& value, std::string& problem)>;
+
+bool toNumber(const std::string& v, double& out) {
+  try {
+    out = parseNumber(v, "");
+    return true;
+  } catch (const UsageError&) {
+    return false;
+  }
+}
+
+Setter number(double lo, double hi, std::function<void(gnss::SppOptions&, double)> apply) {
+  return [=](gnss::SppOptions& o, const std::string& v, std::string& problem) {
+    double x = 0;
+    if (!toNumber(v, x) || x < lo || x > hi)
+      problem = "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    else
+      apply(o, x);
+  };
+}
+
+Setter flag(std::function<void(gnss::SppOptions&, bool)> apply) {
+  return [=](gnss::SppOptions& o, const std::string& v, std::string& problem) {
+    if (v == "1" || v == "on" || v == "true" || v == "yes") apply(o, true);
+    else if (v == "0" || v == "off" || v == "false" || v == "no") apply(o, false);
+    else problem = "expected on/off";
+  };
+}
+
+const std::map<std::string, Setter>& setters() {
+  static const std::map<std::string, Setter> s = {
+      {"elmask", number(0, 89.999, [](gnss::SppOptions& o, double d) { o.elevationMask_rad = d * gnss::kDegToRad; })},
+      {"systems",
+       [](gnss::SppOptions& o, const std::string& v, std::string& problem) {
+         gnss::SystemMask m = 0;
+         if (!gnss::parseSystemMask(v, m) || m == 0) problem = "expected letters of G,R,E,C,J";
+         else o.systems = m;
+       }},
+      {"err_a", number(0, 100, [](gnss::SppOptions& o, double d) { o.errorA_m = d; })},
+      {"err_b", number(0, 100, [](gnss::SppOptions& o, double d) { o.errorB_m = d; })},
+      {"el_weight_power",
+       [](gnss::SppOptions& o, const std::string& v, std::string& problem) {
+         if (v == "1" || v == "2") o.elevationWeightPower = v[0] - '0';
+         else problem = "expected 1 (RTKLIB) or 2";
+       }},
+      {"glonass_err_factor", number(0.1, 100, [](gnss::SppOptions& o, double d) { o.glonassErrorFactor = d; })},
+      {"iono", flag([](gnss::SppOptions& o, bool b) { o.useIonosphere = b; })},
+      {"trop", flag([](gnss::SppOptions& o, bool b) { o.useTroposphere = b; })},
+      {"beidou_klobuchar", flag([](gnss::SppOptions& o, bool b) { o.useBeidouKlobuchar = b; })},
+      {"qzss_own_clock", flag([](gnss::SppOptions& o, bool b) { o.qzssSharesGpsClock = !b; })},
+      {"residual_test", flag([](gnss::SppOptions& o, bool b) { o.residualTest = b; })},
+      {"max_exclusions", number(0, 10, [](gnss::SppOptions& o, double d) { o.maxExclusions = int(d); })},
+      {"max_gdop", number(1, 1e6, [](gnss::SppOptions& o, double d) { o.maxGdop = d; })},
+  };
+  return s;
+}
+
+}  // namespace
+
+gnss::SppOptions sppOptionsFromConfig(IniConfig& cfg) {
+  gnss::SppOptions o;
+  for (const auto& [key, entry] : cfg.entries()) {
+    if (key.rfind("spp.", 0) != 0) continue;
+    const auto it = setters().find(key.substr(4));
+    if (it == setters().end()) cfg.fail(key, "unknown [spp] key (see gssrtk solve --help)");
+  }
+  for (const auto& [name, setter] : setters()) {
+    const IniConfig::Entry* e = cfg.find("spp." + name);
+    if (!e) continue;
+    std::string problem;
+    setter(o, e->value, problem);
+    if (!problem.empty()) cfg.fail("spp." + name, problem);
+  }
+  return o;
+}
+
+const char* sppSettingsHelp() {
+  return "  [spp] keys (INI file or --set spp.KEY=VALUE):\n"
+         "    elmask = 15            elevation mask [deg]\n"
+         "    systems = G,R,E,C,J    systems used\n"
+         "    err_a = 0.3, err_b = 0.3  code sigma^2 = a^2 + b^2/sin^p(el) [m]\n"
+         "    el_weight_power = 1    p above (1 as RTKLIB 2.4.3, 2 textbook)\n"
+         "    glonass_err_factor = 1.5\n"
+         "    iono = on, trop = on   Klobuchar / Saastamoinen corrections\n"
+         "    beidou_klobuchar = on  BeiDou's own Klobuchar when broadcast\n"
+         "    qzss_own_clock = off   separate QZSS receiver clock\n"
+         "    residual_test = on, max_exclusions = 3, max_gdop = 30\n";
+}
+
+}  // namespace gss::app
