@@ -1,0 +1,4 @@
+# Benchmarks: measured and printed by run_benchmarks.sh, results committed in doc/benchmarks.md.
+# Not run by ctest (a benchmark is not a timed unit test).
+add_executable(bench_gnss_io bench_gnss_io.cpp)
+target_link_libraries(bench_gnss_io PRIVATE gss::gnss gss_warnings)

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Measures gssrtk against rnx2rtkp on the shared datasets and prints markdown tables for
+# doc/benchmarks.md. Usage: tests/bench/run_benchmarks.sh [build-dir]   (build with ./scripts/setup.sh first)
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+build="${1:-$here/build}"
+data="${GSS_SHARED_DIR:-$here/../shared}/datasets"
+gss="$build/apps/gssrtk/gssrtk"
+bench="$build/tests/bench/bench_gnss_io"
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+[ -x "$gss" ] && [ -x "$bench" ] || { echo "build first: cmake --build $build -j2" >&2; exit 2; }
+command -v rnx2rtkp >/dev/null || { echo "rnx2rtkp missing (apt-get install rtklib)" >&2; exit 2; }
+
+# best_of N cmd...: best wall time [s] of N runs, and the peak RSS [MB] of the last one.
+best_of() {
+  local n=$1; shift; local best=1e9 t rss
+  for _ in $(seq "$n"); do
+    /usr/bin/time -f "%e %M" -o "$tmp/time" "$@" >/dev/null 2>&1 || true
+    read -r t rss < "$tmp/time"
+    best=$(awk -v a="$t" -v b="$best" 'BEGIN{print (a<b)?a:b}')
+  done
+  echo "$best $(awk -v k="$rss" 'BEGIN{printf "%.1f", k/1024}')"
+}
+conf() {  # conf <navsys mask>: a -k file for b34 (no blanks around '=': b34 ignores such values)
+  printf 'pos1-navsys=%s\npos1-ionoopt=brdc\npos1-tropopt=saas\npos1-elmask=15\n' "$1" > "$tmp/k$1.conf"
+  echo "$tmp/k$1.conf"
+}
+
+echo "Machine: $(nproc) cores, $(awk '/MemTotal/{printf "%.0f GiB", $2/1048576}' /proc/meminfo); $(date -u +%Y-%m-%d)"
+echo
+echo "### Observation parsing and SPP throughput (bench_gnss_io, best of 5, file in page cache)"
+echo
+echo "| file | MB | epochs | plain MB/s | plain epochs/s | CRX MB | CRX encode MB/s | CRX read MB/s (RINEX-equiv.) | CRX epochs/s | SPP read+solve epochs/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+for pair in "sim-spirent-stuttgart-2023/Rover-dynamic_MO_Spirent.obs:sim-spirent-stuttgart-2023/RINEX_GN_Spirent.23N:sim-spirent-stuttgart-2023/RINEX_EN_Spirent.23L" \
+            "static-1m-nagoya-2024/rover.obs:static-1m-nagoya-2024/base.nav"; do
+  IFS=: read -r obs nav1 nav2 <<< "$pair"
+  navs=("$data/$nav1"); [ -n "${nav2:-}" ] && navs+=("$data/$nav2")
+  "$bench" "$data/$obs" "${navs[@]}" > "$tmp/b.txt"
+  v() { awk -v k="$1" '$1==k{print $2}' "$tmp/b.txt"; }
+  echo "| $obs | $(v size_MB) | $(v epochs) | $(v parse_plain_MBps) | $(v parse_plain_epochsps) | $(v crx_size_MB) | $(v crx_encode_MBps) | $(v parse_crx_MBps_rinex_equivalent) | $(v parse_crx_epochsps) | $(v spp_read_and_solve_epochsps) |"
+done
+
+echo
+echo "### SPP end to end: \`gssrtk solve --mode spp\` vs \`rnx2rtkp -p 0\` (whole process, best of 3)"
+echo
+echo "| dataset | systems | epochs | rnx2rtkp s | gssrtk s | speed-up | rnx2rtkp peak MB | gssrtk peak MB |"
+echo "|---|---|---|---|---|---|---|---|"
+run_spp() {  # run_spp <label> <systems letters> <navsys mask> <obs> <nav...>
+  local label=$1 sys=$2 mask=$3 obs=$4; shift 4
+  local navargs=() n; for n in "$@"; do navargs+=(--nav "$n"); done
+  local ep; ep=$(grep -c '^>' "$obs" || true); [ "$ep" -gt 0 ] || ep=$(awk 'NR>h && /^ [0-9][0-9] [ 0-9][0-9] [ 0-9][0-9]/{c++} /END OF HEADER/{h=NR} END{print c}' "$obs")
+  read -r tr mr <<< "$(best_of 3 rnx2rtkp -k "$(conf "$mask")" -p 0 -m 15 -e -o "$tmp/r.pos" "$obs" "$@")"
+  read -r tg mg <<< "$(best_of 3 "$gss" solve --mode spp --systems "$sys" --elmask 15 --rover "$obs" "${navargs[@]}" --out "$tmp/g.pos")"
+  echo "| $label | $sys | $ep | $tr | $tg | $(awk -v a="$tr" -v b="$tg" 'BEGIN{printf "%.1fx", (b>0)?a/b:0}') | $mr | $mg |"
+}
+run_spp "Spirent dynamic rover" G 1 "$data/sim-spirent-stuttgart-2023/Rover-dynamic_MO_Spirent.obs" "$data/sim-spirent-stuttgart-2023/RINEX_GN_Spirent.23N"
+run_spp "Nagoya rover" G,R,E,C,J 61 "$data/static-1m-nagoya-2024/rover.obs" "$data/static-1m-nagoya-2024/base.nav"
+run_spp "Fujisawa kinematic rover" G,E,J 25 "$data/kinematic-5km-fujisawa-2021/SEPT265G.21O" "$data/kinematic-5km-fujisawa-2021/SEPT2650.21P"
+run_spp "GEONET 2005 rover" G 1 "$data/static-3km-geonet-2005/07590920.05o" "$data/static-3km-geonet-2005/07590920.05n"
