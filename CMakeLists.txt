@@ -71,6 +71,9 @@ if(GSS_WITH_MRPT)
   add_library(gss::obs ALIAS gss_obs)
   target_include_directories(gss_obs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/modules/obs/include)
   target_link_libraries(gss_obs PUBLIC gss::gnss mrpt::obs mrpt::serialization mrpt::io PRIVATE gss_warnings)
+  # The plugin carries its own copy of the gss_gnss code it uses; keep those symbols private so
+  # that programs linking both gss_obs and gss_gnss never mix the two copies.
+  target_link_options(gss_obs PRIVATE -Wl,--exclude-libs,libgss_gnss.a)
 endif()
 
 add_subdirectory(apps/gssrtk)

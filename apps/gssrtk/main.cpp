@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli_args.h"
+#include "cmd_convert.h"
 #include "commands.h"
 
 namespace {
@@ -17,7 +18,7 @@ void printMainHelp() {
       "\n"
       "Commands:\n"
       "  solve      compute positions from RINEX observation and navigation files (.pos output)\n"
-      "  convert    convert observation files            (not yet implemented)\n"
+      "  convert    RINEX <-> MRPT rawlog, RINEX <-> Hatanaka compact RINEX\n"
       "  eval       evaluate a solution against truth    (not yet implemented)\n"
       "  plot       plot solutions                       (not yet implemented)\n"
       "  simulate   simulate observations                (not yet implemented)\n"
@@ -46,7 +47,8 @@ int main(int argc, char** argv) {
   try {
     const std::vector<std::string> rest(args.begin() + 1, args.end());
     if (cmd == "solve") return gss::app::runSolve(rest);
-    if (cmd == "convert" || cmd == "eval" || cmd == "plot" || cmd == "simulate" || cmd == "demo") {
+    if (cmd == "convert") return gss::app::runConvertCommand(argc - 1, argv + 1);
+    if (cmd == "eval" || cmd == "plot" || cmd == "simulate" || cmd == "demo") {
       std::fprintf(stderr, "gssrtk: command %s is not yet implemented\n", cmd.c_str());
       return gss::app::kExitUsage;
     }
