@@ -6,6 +6,7 @@
 
 #include "cli_args.h"
 #include "cmd_convert.h"
+#include "cmd_simulate.h"
 #include "commands.h"
 
 namespace {
@@ -21,7 +22,7 @@ void printMainHelp() {
       "  convert    RINEX <-> MRPT rawlog, RINEX <-> Hatanaka compact RINEX\n"
       "  eval       evaluate a solution against truth    (not yet implemented)\n"
       "  plot       plot solutions                       (not yet implemented)\n"
-      "  simulate   simulate observations                (not yet implemented)\n"
+      "  simulate   simulate rover/base observations with truth, or degrade a real recording\n"
       "  demo       run a demonstration                  (not yet implemented)\n"
       "\n"
       "Run 'gssrtk <command> --help' for the options of a command.\n"
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
     const std::vector<std::string> rest(args.begin() + 1, args.end());
     if (cmd == "solve") return gss::app::runSolve(rest);
     if (cmd == "convert") return gss::app::runConvertCommand(argc - 1, argv + 1);
-    if (cmd == "eval" || cmd == "plot" || cmd == "simulate" || cmd == "demo") {
+    if (cmd == "simulate") return gss::app::runSimulate(rest);
+    if (cmd == "eval" || cmd == "plot" || cmd == "demo") {
       std::fprintf(stderr, "gssrtk: command %s is not yet implemented\n", cmd.c_str());
       return gss::app::kExitUsage;
     }
