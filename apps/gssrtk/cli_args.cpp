@@ -69,6 +69,12 @@ const std::map<std::string, Handler>& valueOptions() {
          if (e < 0.0 || e >= 90.0) throw UsageError("--elmask: expected degrees in [0, 90)");
          a.elmask_deg = e;
        }},
+      {"--armode",
+       [](SolveArgs& a, const std::string& v) {
+         if (v != "off" && v != "continuous" && v != "instantaneous" && v != "fix-and-hold")
+           throw UsageError("--armode: expected off, continuous, instantaneous or fix-and-hold");
+         a.armode = v;
+       }},
       {"--ratio",
        [](SolveArgs& a, const std::string& v) {
          const double r = parseNumber(v, "--ratio");

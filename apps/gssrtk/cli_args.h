@@ -29,12 +29,13 @@ struct SolveArgs {
   std::optional<std::string> systems;             ///< "G,R,E,C,J"
   std::optional<int> freqs;
   std::optional<double> elmask_deg, ratio;
+  std::optional<std::string> armode;  ///< off|continuous|instantaneous|fix-and-hold
 };
 
 /** Parses the arguments after "solve". Checks presence of the required options unless --help. */
 SolveArgs parseSolveArgs(const std::vector<std::string>& args);
 
-/** The modes `--mode` accepts (only "spp" is implemented yet). */
+/** The modes `--mode` accepts (spp, forward, backward, fbkf are implemented). */
 const std::vector<std::string>& knownSolveModes();
 
 /** Strict number parsing: the whole text must be a finite number. */

@@ -1,6 +1,7 @@
 // `gssrtk solve`: reads rover (and base) observations and navigation files, runs the chosen
-// estimator and writes an RTKLIB-compatible .pos file. Only --mode spp is implemented so far.
+// estimator (SPP, or the RTK filter in rtk_run.cpp) and writes an RTKLIB-compatible .pos file.
 #include <array>
+#include <string>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -17,6 +18,8 @@
 #include "gss/io/pos_writer.h"
 #include "ini_config.h"
 #include "sat_status_writer.h"
+#include "rtk_run.h"
+#include "rtk_settings.h"
 #include "spp_settings.h"
 
 namespace gss::app {
@@ -140,13 +143,16 @@ void printSolveHelp() {
       "                    [--mode spp|forward|backward|fbkf|gss|gss-window]\n"
       "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini]\n"
       "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
-      "                    [--elmask DEG] [--ratio R] [--sat-status FILE]\n"
+      "                    [--elmask DEG] [--ratio R] [--armode off|continuous|instantaneous|fix-and-hold]\n"
+      "                    [--sat-status FILE]\n"
       "\n"
       "Computes receiver positions and writes an RTKLIB-compatible .pos file (ECEF x/y/z, GPS week\n"
       "and time of week, Q=5 for single point solutions). Observation files: RINEX 2.10-4.00, plain,\n"
       "gzip or Hatanaka; navigation files: RINEX 2-4 broadcast ephemerides (give several --nav).\n"
       "\n"
-      "  --mode spp       single point positioning on L1/E1/B1I/G1 code (the only mode implemented)\n"
+      "  --mode spp       single point positioning on L1/E1/B1I/G1 code\n"
+      "  --mode forward   RTK Kalman filter (needs --base), forward in time; backward: time reversed;\n"
+      "  --mode fbkf      both, combined epoch by epoch (Q=1 fixed, 2 float in the .pos file)\n"
       "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
@@ -159,7 +165,7 @@ void printSolveHelp() {
       "  gssrtk solve --rover SEPT078M1.21O --nav SEPT078M.21P --out spp.pos --systems G,E,J --elmask 10\n"
       "  gssrtk solve --rover r.obs --nav gps.23N --nav gal.23L --out r.pos --set spp.err_a=0.5 \\\n"
       "               --sat-status r.sat.csv\n",
-      sppSettingsHelp());
+      (std::string(sppSettingsHelp()) + rtkSettingsHelp()).c_str());
 }
 
 int runSolve(const std::vector<std::string>& args) {
@@ -169,13 +175,14 @@ int runSolve(const std::vector<std::string>& args) {
       printSolveHelp();
       return kExitOk;
     }
-    if (a.mode != "spp") {
+    if (a.mode != "spp" && a.mode != "forward" && a.mode != "backward" && a.mode != "fbkf") {
       std::fprintf(stderr, "gssrtk solve: mode %s is not yet implemented\n", a.mode.c_str());
       return kExitUsage;
     }
     IniConfig cfg;
     if (!a.config.empty()) cfg.loadFile(a.config);
     for (const std::string& s : a.sets) cfg.set(s);
+    if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));
   } catch (const UsageError& e) {
     std::fprintf(stderr, "gssrtk solve: %s\n(see gssrtk solve --help)\n", e.what());

@@ -1,0 +1,154 @@
+#include "rtk_run.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "gss/gnss/constants.h"
+#include "gss/gnss/ephemeris_store.h"
+#include "gss/gnss/error.h"
+#include "gss/gnss/rinex_nav.h"
+#include "gss/gnss/rinex_obs.h"
+#include "gss/io/pos_writer.h"
+#include "gss/rtk/fbkf_combiner.h"
+#include "gss/rtk/measurement_builder.h"
+#include "gss/rtk/rtk_processor.h"
+#include "gss/rtk/slip_detector.h"
+#include "rtk_settings.h"
+
+namespace gss::app {
+
+namespace {
+
+rtk::RtkOptions resolveOptions(const SolveArgs& a, IniConfig& cfg) {
+  rtk::RtkOptions o = rtkOptionsFromConfig(cfg);
+  if (a.elmask_deg) o.elevationMask_rad = *a.elmask_deg * gnss::kDegToRad;
+  if (a.systems) gnss::parseSystemMask(*a.systems, o.systems);
+  if (a.freqs) o.numFrequencies = *a.freqs;
+  if (a.ratio) o.ratioThreshold = *a.ratio;
+  if (a.armode) rtk::parseArMode(a.armode->c_str(), o.arMode);
+  for (const std::string& k : cfg.unusedKeys())
+    std::fprintf(stderr, "gssrtk solve: note: setting %s is not used by mode %s\n", k.c_str(), a.mode.c_str());
+  return o;
+}
+
+Eigen::Vector3d basePosition(const SolveArgs& a, const gnss::RinexObsReader& base) {
+  if (a.basePosition_m) return *a.basePosition_m;
+  if (!base.header().hasApproxPosition || base.header().approxPosition_m.norm() < 6.0e6)
+    throw gnss::InputError(a.base, 0, "no base position: give --base-pos X,Y,Z or --base-llh LAT,LON,H");
+  std::fprintf(stderr, "gssrtk solve: warning: base position taken from the APPROX POSITION XYZ of %s\n", a.base.c_str());
+  return base.header().approxPosition_m;
+}
+
+io::PosHeader makeHeader(const SolveArgs& a, const rtk::RtkOptions& o, const Eigen::Vector3d& basePos) {
+  io::PosHeader h;
+  h.program = "gssrtk 0.1.0";
+  h.inputFiles = {a.rover, a.base};
+  for (const std::string& n : a.nav) h.inputFiles.push_back(n);
+  h.mode = o.positionModel == rtk::PositionModel::Static ? "static" : "kinematic";
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "solution  : %s", a.mode.c_str());
+  h.options.push_back(buf);
+  std::snprintf(buf, sizeof buf, "freqs     : %d", o.numFrequencies);
+  h.options.push_back(buf);
+  std::snprintf(buf, sizeof buf, "elev mask : %.1f deg", o.elevationMask_rad * gnss::kRadToDeg);
+  h.options.push_back(buf);
+  h.options.push_back("navi sys  : " + gnss::systemMaskToString(o.systems));
+  std::snprintf(buf, sizeof buf, "amb res   : %s, ratio %.1f", rtk::toString(o.arMode), o.ratioThreshold);
+  h.options.push_back(buf);
+  h.options.push_back(std::string("ionos opt : ") + (o.useIonosphere ? "broadcast" : "off"));
+  h.options.push_back(std::string("tropo opt : ") + (o.useTroposphere ? "saastamoinen" : "off"));
+  std::snprintf(buf, sizeof buf, "ref pos   : %.4f %.4f %.4f", basePos.x(), basePos.y(), basePos.z());
+  h.options.push_back(buf);
+  return h;
+}
+
+std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vector<rtk::CombinedEpoch>& sol) {
+  io::PosWriter out(a.out);
+  out.writeHeader(h);
+  std::size_t n = 0;
+  for (const rtk::CombinedEpoch& c : sol) {
+    if (c.status == rtk::EpochStatus::None) continue;
+    io::PosRecord r;
+    r.time = c.time;
+    r.position_m = c.position_m;
+    r.covariance_m2 = c.covariance_m2;
+    r.quality = c.status == rtk::EpochStatus::Fixed ? io::SolutionQuality::Fix : io::SolutionQuality::Float;
+    r.numSatellites = c.numSats;
+    r.ratio = c.ratio;
+    n += out.write(r);
+  }
+  if (n > 0) out.commit();
+  return n;
+}
+
+void printPass(const char* name, const rtk::FilterTrajectory& t, const rtk::FilterStats& s) {
+  std::fprintf(stderr,
+               "gssrtk solve: %s: %zu epochs, %zu float, %zu fixed (%.1f %%), %zu without solution; rejected "
+               "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit test), %zu holds\n",
+               name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, 100.0 * t.fixRate(), s.noSolution,
+               s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds);
+}
+
+}  // namespace
+
+int runRtk(const SolveArgs& a, IniConfig& cfg) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (a.base.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
+  const rtk::RtkOptions opt = resolveOptions(a, cfg);
+  gnss::NavigationData nav;
+  for (const std::string& path : a.nav) gnss::readRinexNav(path, nav);
+  const gnss::EphemerisStore eph(nav);
+  if (eph.size() == 0) throw gnss::InputError(a.nav.front(), 0, "no usable broadcast ephemeris");
+  gnss::RinexObsReader rover(a.rover), base(a.base);
+  const Eigen::Vector3d basePos = basePosition(a, base);
+
+  rtk::MeasurementStore store;
+  rtk::MeasurementBuilder builder(opt, eph, basePos);
+  builder.build(rover, base, store);
+  rtk::SlipDetector slips(opt);
+  const std::vector<rtk::ArcInfo> arcs = slips.run(store);
+  const rtk::BuildStats& bs = builder.stats();
+  std::fprintf(stderr,
+               "gssrtk solve: %zu rover epochs, %zu paired with the base (%zu before the base, %zu base too old), "
+               "%zu without SPP; %zu arcs (slips: LLI %zu, gap %zu, GF %zu, MW %zu, Doppler %zu); store %.1f MB\n",
+               bs.roverEpochs, bs.pairedEpochs, bs.noBase, bs.baseTooOld, bs.sppFailed, arcs.size(), slips.counts().lli,
+               slips.counts().gap, slips.counts().geometryFree, slips.counts().melbourneWubbena, slips.counts().doppler,
+               double(store.bytesUsed()) / 1e6);
+  if (store.size() == 0) {
+    std::fprintf(stderr, "gssrtk solve: no rover epoch paired with a base epoch; %s not written\n", a.out.c_str());
+    return kExitNoSolution;
+  }
+  const bool fwd = a.mode == "forward" || a.mode == "fbkf", bwd = a.mode == "backward" || a.mode == "fbkf";
+  rtk::FilterTrajectory tf, tb;
+  rtk::FilterStats sf, sb;
+  if (fwd) {
+    tf = rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, false);
+    printPass("forward", tf, sf);
+  }
+  if (bwd) {
+    tb = rtk::runPass(opt, store, arcs, rtk::PassDirection::Backward, &sb, false);
+    printPass("backward", tb, sb);
+  }
+  const std::vector<rtk::CombinedEpoch> sol =
+      fwd && bwd ? rtk::combineTrajectories(tf, tb) : rtk::singlePass(fwd ? tf : tb);
+  std::size_t fixed = 0, disagree = 0;
+  for (const auto& c : sol) {
+    fixed += c.status == rtk::EpochStatus::Fixed;
+    disagree += c.disagreement;
+  }
+  const std::size_t written = writePos(a, makeHeader(a, opt, basePos), sol);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::fprintf(stderr, "gssrtk solve: %s: %zu solutions written, %zu fixed (%.1f %%)%s; %.3f s (%.0f epochs/s)\n",
+               a.mode.c_str(), written, fixed, written ? 100.0 * double(fixed) / double(written) : 0.0,
+               disagree ? (", " + std::to_string(disagree) + " forward/backward fix disagreements").c_str() : "", secs,
+               secs > 0 ? double(store.size()) / secs : 0.0);
+  const std::string w = rover.warnings().summary() + base.warnings().summary();
+  if (!w.empty()) std::fprintf(stderr, "gssrtk solve: input warnings:\n%s\n", w.c_str());
+  if (written == 0) {
+    std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
+    return kExitNoSolution;
+  }
+  return kExitOk;
+}
+
+}  // namespace gss::app

@@ -1,0 +1,122 @@
+#include "rtk_settings.h"
+
+#include <functional>
+#include <map>
+#include <string>
+
+#include "cli_args.h"
+#include "gss/gnss/constants.h"
+
+namespace gss::app {
+
+namespace {
+
+using Opt = rtk::RtkOptions;
+using Setter = std::function<void(Opt&, const std::string& value, std::string& problem)>;
+
+Setter number(double lo, double hi, std::function<void(Opt&, double)> apply) {
+  return [=](Opt& o, const std::string& v, std::string& problem) {
+    try {
+      const double x = parseNumber(v, "");
+      if (x < lo || x > hi) throw UsageError("");
+      apply(o, x);
+    } catch (const UsageError&) {
+      problem = "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    }
+  };
+}
+
+Setter flag(std::function<void(Opt&, bool)> apply) {
+  return [=](Opt& o, const std::string& v, std::string& problem) {
+    if (v == "1" || v == "on" || v == "true" || v == "yes") apply(o, true);
+    else if (v == "0" || v == "off" || v == "false" || v == "no") apply(o, false);
+    else problem = "expected on/off";
+  };
+}
+
+const std::map<std::string, Setter>& setters() {
+  constexpr double d2r = gnss::kDegToRad;
+  static const std::map<std::string, Setter> s = {
+      {"systems",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         gnss::SystemMask m = 0;
+         if (!gnss::parseSystemMask(v, m) || m == 0) problem = "expected letters of G,R,E,C,J";
+         else o.systems = m;
+       }},
+      {"freqs", number(1, 3, [](Opt& o, double d) { o.numFrequencies = int(d); })},
+      {"elmask", number(0, 89.9, [=](Opt& o, double d) { o.elevationMask_rad = d * d2r; })},
+      {"err_a", number(0, 1, [](Opt& o, double d) { o.phaseErrorA_m = d; })},
+      {"err_b", number(0, 1, [](Opt& o, double d) { o.phaseErrorB_m = d; })},
+      {"eratio", number(1, 10000, [](Opt& o, double d) { o.codePhaseRatio = d; })},
+      {"glonass_err_factor", number(0.1, 100, [](Opt& o, double d) { o.glonassErrorFactor = d; })},
+      {"iono", flag([](Opt& o, bool b) { o.useIonosphere = b; })},
+      {"trop", flag([](Opt& o, bool b) { o.useTroposphere = b; })},
+      {"trop_humidity", number(0, 1, [](Opt& o, double d) { o.troposphereHumidity = d; })},
+      {"max_age", number(0, 3600, [](Opt& o, double d) { o.maxBaseAge_s = d; })},
+      {"gate_phase", number(0, 1e6, [](Opt& o, double d) { o.maxInnovationPhase_m = d; })},
+      {"gate_code", number(0, 1e6, [](Opt& o, double d) { o.maxInnovationCode_m = d; })},
+      {"postfit_sigma", number(0, 1000, [](Opt& o, double d) { o.postfitSigmaFactor = d; })},
+      {"max_postfit_resets", number(0, 100, [](Opt& o, double d) { o.maxPostfitResets = int(d); })},
+      {"model",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         if (v == "kinematic") o.positionModel = rtk::PositionModel::Kinematic;
+         else if (v == "static") o.positionModel = rtk::PositionModel::Static;
+         else problem = "expected kinematic or static";
+       }},
+      {"dynamics", flag([](Opt& o, bool b) { o.dynamics = b; })},
+      {"accel_h", number(0, 100, [](Opt& o, double d) { o.accelNoiseH_mps2 = d; })},
+      {"accel_v", number(0, 100, [](Opt& o, double d) { o.accelNoiseV_mps2 = d; })},
+      {"bias_noise", number(0, 10, [](Opt& o, double d) { o.biasNoise_cyc = d; })},
+      {"init_bias_std", number(0.1, 1e4, [](Opt& o, double d) { o.initialBiasStd_cyc = d; })},
+      {"max_outage", number(0, 1e6, [](Opt& o, double d) { o.maxOutage_epochs = int(d); })},
+      {"slip_gf", number(0, 100, [](Opt& o, double d) { o.slipGeometryFree_m = d; })},
+      {"slip_mw", number(0, 1000, [](Opt& o, double d) { o.slipMelbourneWubbena_cyc = d; })},
+      {"slip_doppler", number(0, 1e6, [](Opt& o, double d) { o.slipDoppler_cyc = d; })},
+      {"armode",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         if (!rtk::parseArMode(v.c_str(), o.arMode)) problem = "expected off, continuous, instantaneous or fix-and-hold";
+       }},
+      {"ratio", number(1, 1000, [](Opt& o, double d) { o.ratioThreshold = d; })},
+      {"min_success_rate", number(0, 1, [](Opt& o, double d) { o.minSuccessRate = d; })},
+      {"ratio_override", number(1, 1e9, [](Opt& o, double d) { o.ratioOverridingSuccessRate = d; })},
+      {"min_lock", number(0, 1e6, [](Opt& o, double d) { o.minLockForAr = int(d); })},
+      {"ar_elmask", number(0, 89.9, [=](Opt& o, double d) { o.arElevationMask_rad = d * d2r; })},
+      {"glonass_ar", flag([](Opt& o, bool b) { o.glonassAr = b; })},
+      {"partial_ar", flag([](Opt& o, bool b) { o.partialAr = b; })},
+      {"max_partial_exclusions", number(0, 100, [](Opt& o, double d) { o.maxPartialExclusions = int(d); })},
+      {"min_ambiguities", number(1, 100, [](Opt& o, double d) { o.minAmbiguities = int(d); })},
+      {"ar_max_pos_var", number(0, 1e9, [](Opt& o, double d) { o.arMaxPosVariance_m2 = d; })},
+      {"min_fix_hold", number(0, 1e6, [](Opt& o, double d) { o.minFixForHold = int(d); })},
+      {"hold_partial", flag([](Opt& o, bool b) { o.holdPartialFixes = b; })},
+      {"hold_var", number(1e-9, 1, [](Opt& o, double d) { o.holdVariance_cyc2 = d; })},
+  };
+  return s;
+}
+
+}  // namespace
+
+rtk::RtkOptions rtkOptionsFromConfig(IniConfig& cfg) {
+  rtk::RtkOptions o;
+  for (const auto& [key, entry] : cfg.entries()) {
+    if (key.rfind("rtk.", 0) != 0) continue;
+    if (setters().find(key.substr(4)) == setters().end()) cfg.fail(key, "unknown [rtk] key (see config/default.ini)");
+  }
+  for (const auto& [name, setter] : setters()) {
+    const IniConfig::Entry* e = cfg.find("rtk." + name);
+    if (!e) continue;
+    std::string problem;
+    setter(o, e->value, problem);
+    if (!problem.empty()) cfg.fail("rtk." + name, problem);
+  }
+  return o;
+}
+
+const char* rtkSettingsHelp() {
+  return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
+         "    systems freqs elmask err_a err_b eratio glonass_err_factor iono trop trop_humidity max_age\n"
+         "    gate_phase gate_code postfit_sigma max_postfit_resets model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
+         "    slip_gf slip_mw slip_doppler armode ratio min_success_rate ratio_override min_lock ar_elmask glonass_ar partial_ar\n"
+         "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n";
+}
+
+}  // namespace gss::app

@@ -1,0 +1,88 @@
+#pragma once
+/** @file filter_trajectory.h
+ *  What one filter pass hands on (to the FBKF combination and the graph stage), compact enough for
+ *  24 h at 1 Hz: per epoch the float and fixed positions with their 3x3 covariances (6 floats
+ *  each), the ratio and counts; sparse flat lists of the double differences used (with pre- and
+ *  post-fit residuals), of the validated integer DD ambiguities, and of the SD bias states; and the
+ *  arc table of the session. No full covariance is stored. */
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gss/gnss/satellite.h"
+#include "gss/gnss/time.h"
+#include "gss/rtk/slip_detector.h"
+
+namespace gss::rtk {
+
+enum class EpochStatus : uint8_t { None = 0, Float = 2, Fixed = 1 };  ///< values as the .pos Q column
+
+/** One double difference used in an update (sat minus ref, one slot, phase or code). */
+struct DdRecord {
+  gnss::SatId sat, ref;
+  uint8_t slot = 0;
+  bool phase = true;
+  bool rejected = false;   ///< failed the innovation gate
+  float innovation_m = 0;  ///< pre-fit
+  float residual_m = 0;    ///< post-fit (0 when rejected)
+};
+
+/** A validated integer DD ambiguity N_sat - N_ref [cycles] of one slot, with the arcs it ties. */
+struct FixedAmbiguity {
+  gnss::SatId sat, ref;
+  uint8_t slot = 0;
+  int32_t value_cyc = 0;
+  uint32_t arcId = 0, refArcId = 0;
+};
+
+/** Float SD bias state of one arc at an epoch. */
+struct BiasRecord {
+  uint32_t arcId = 0;
+  double value_cyc = 0;
+  float std_cyc = 0;
+};
+
+/** Symmetric 3x3 packed as xx yy zz xy yz zx. */
+using PackedCov = float[6];
+void packCovariance(const Eigen::Matrix3d& c, PackedCov out);
+Eigen::Matrix3d unpackCovariance(const PackedCov c);
+
+struct TrajectoryEpoch {
+  gnss::GpsTime time;  ///< solution time (rover tag - receiver clock)
+  uint32_t storeEpoch = 0;  ///< index into the MeasurementStore
+  EpochStatus status = EpochStatus::None;
+  uint8_t numSats = 0, numFixedAmb = 0;
+  float ratio = 0;
+  double floatPos_m[3] = {0, 0, 0};
+  PackedCov floatCov_m2 = {0, 0, 0, 0, 0, 0};
+  double fixedPos_m[3] = {0, 0, 0};
+  PackedCov fixedCov_m2 = {0, 0, 0, 0, 0, 0};
+  uint32_t firstDd = 0, firstFix = 0, firstBias = 0;
+  uint16_t numDd = 0, numFix = 0, numBias = 0;
+
+  Eigen::Vector3d floatPosition() const { return {floatPos_m[0], floatPos_m[1], floatPos_m[2]}; }
+  Eigen::Vector3d fixedPosition() const { return {fixedPos_m[0], fixedPos_m[1], fixedPos_m[2]}; }
+  /** Fixed position when fixed, else float. */
+  Eigen::Vector3d bestPosition() const { return status == EpochStatus::Fixed ? fixedPosition() : floatPosition(); }
+  Eigen::Matrix3d bestCovariance() const {
+    return unpackCovariance(status == EpochStatus::Fixed ? fixedCov_m2 : floatCov_m2);
+  }
+};
+
+class FilterTrajectory {
+ public:
+  bool backward = false;
+  std::vector<TrajectoryEpoch> epochs;  ///< in processing order
+  std::vector<DdRecord> dds;
+  std::vector<FixedAmbiguity> fixes;
+  std::vector<BiasRecord> biases;
+  std::vector<ArcInfo> arcs;            ///< the session's arcs (index = arc id - 1)
+
+  void reserve(std::size_t numEpochs, std::size_t ddPerEpoch = 60);
+  std::size_t bytesUsed() const;
+  /** Fraction of epochs with status Fixed among those with a solution. */
+  double fixRate() const;
+};
+
+}  // namespace gss::rtk

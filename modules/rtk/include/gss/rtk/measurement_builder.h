@@ -1,0 +1,62 @@
+#pragma once
+/** @file measurement_builder.h
+ *  Reads rover and base observation files once and fills a MeasurementStore: rover SPP (position,
+ *  receiver clock), base epoch matching by time (latest base tag not after the rover tag, within
+ *  maxBaseAge_s), signal pairing by band, satellite states at each receiver's own transmission time
+ *  t_tx = tag - P/c - dt_sat (so receiver clock jumps in the tags, e.g. GEONET 2005, stay consistent
+ *  with the observables: geometry, code and phase all refer to the same receiver clock, which then
+ *  cancels between satellites), and the base's zero-difference residuals. */
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gss/gnss/atmosphere.h"
+#include "gss/gnss/ephemeris_store.h"
+#include "gss/gnss/error.h"
+#include "gss/gnss/rinex_obs.h"
+#include "gss/gnss/spp.h"
+#include "gss/rtk/measurement_store.h"
+#include "gss/rtk/rtk_options.h"
+
+namespace gss::rtk {
+
+struct BuildStats {
+  std::size_t roverEpochs = 0, pairedEpochs = 0, noBase = 0, baseTooOld = 0, sppFailed = 0;
+};
+
+class MeasurementBuilder {
+ public:
+  MeasurementBuilder(const RtkOptions& opt, const gnss::EphemerisStore& eph, const Eigen::Vector3d& basePosition_m);
+  /** Reads both files to the end into `out` (cleared first). Throws gnss::InputError on bad input. */
+  void build(gnss::RinexObsReader& rover, gnss::RinexObsReader& base, MeasurementStore& out);
+  const BuildStats& stats() const { return stats_; }
+  gnss::WarningCounter& warnings() { return warnings_; }
+
+ private:
+  /** Base residuals of one satellite and slot, cached per base epoch by SatId::denseIndex. */
+  struct BaseSat {
+    bool present = false;
+    int8_t glonassChannel = 0;
+    double phaseResidual_m[kMaxFreqSlots], codeResidual_m[kMaxFreqSlots];
+    uint8_t lli[kMaxFreqSlots];
+  };
+  void prepareBase(const gnss::ObservationEpoch& base, const gnss::RinexObsHeader& header);
+  void addRoverEpoch(const gnss::ObservationEpoch& rover, const gnss::RinexObsHeader& header,
+                     const gnss::ObservationEpoch& base, MeasurementStore& out);
+  int glonassChannel(gnss::SatId sat, const gnss::SatelliteObservation& so, const gnss::RinexObsHeader& h) const;
+  double ionoL1_m(gnss::SatId sat, const gnss::Geodetic& geo, const gnss::AzEl& azel, const gnss::GpsTime& t) const;
+
+  RtkOptions opt_;
+  const gnss::EphemerisStore& eph_;
+  Eigen::Vector3d basePos_m_;
+  gnss::Geodetic baseGeo_;
+  gnss::BroadcastIonosphere iono_;
+  gnss::SppSolver spp_;
+  Eigen::Vector3d sppGuess_m_ = Eigen::Vector3d::Zero();
+  std::vector<BaseSat> baseSats_;
+  BuildStats stats_;
+  gnss::WarningCounter warnings_;
+};
+
+}  // namespace gss::rtk

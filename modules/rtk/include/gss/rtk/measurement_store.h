@@ -1,0 +1,96 @@
+#pragma once
+/** @file measurement_store.h
+ *  Rover-base observations of a whole session paired by satellite and frequency slot, with the
+ *  satellite states at each receiver's transmission time and the base's zero-difference residuals
+ *  (the base position is known), flat in two vectors so forward and backward passes read the same
+ *  prepared data without re-reading files. About 0.2 kB per satellite and epoch (RTKLIB keeps
+ *  rover and base obsd_t records of similar size each). */
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gss/gnss/observation.h"
+#include "gss/gnss/satellite.h"
+#include "gss/gnss/time.h"
+#include "gss/rtk/rtk_options.h"
+
+namespace gss::rtk {
+
+/** Why an ambiguity arc started (bit set; several causes may coincide). */
+enum SlipCause : uint8_t {
+  kArcFirst = 1,        ///< first observation of the satellite-frequency
+  kArcGap = 2,          ///< outage longer than maxOutage_epochs
+  kArcLli = 4,          ///< loss-of-lock indicator (rover or base)
+  kArcGeometryFree = 8, ///< jump of the SD geometry-free combination
+  kArcMw = 16,          ///< Melbourne-Wubbena deviation
+  kArcDoppler = 32,     ///< phase step disagrees with the integrated Doppler
+};
+
+/** One frequency slot of one satellite at one epoch. */
+struct SlotObservation {
+  double roverPhase_cyc = gnss::kNoValue;
+  double roverCode_m = gnss::kNoValue;
+  double basePhaseResidual_m = gnss::kNoValue;  ///< lambda*Phi_b - model_b (geometry, sat clock, trop, -iono)
+  double baseCodeResidual_m = gnss::kNoValue;   ///< P_b - model_b (+iono)
+  float roverDoppler_Hz = 0;                    ///< 0 when absent
+  uint8_t lli = 0;                              ///< rover | base LLI bit 0
+  uint8_t arcStartCause = 0;                    ///< SlipCause bits when this epoch starts a new arc
+  uint32_t arcId = 0;                           ///< filled by the slip detector (0 = no usable phase)
+  bool hasPhase() const { return gnss::hasValue(roverPhase_cyc) && gnss::hasValue(basePhaseResidual_m); }
+  bool hasCode() const { return gnss::hasValue(roverCode_m) && gnss::hasValue(baseCodeResidual_m); }
+};
+
+/** One satellite seen by both receivers at one epoch. */
+struct SatelliteRecord {
+  gnss::SatId sat;
+  int8_t glonassChannel = 0;
+  float az_rad = 0, el_rad = 0;                           ///< at the rover's SPP position
+  Eigen::Vector3d satPos_m = Eigen::Vector3d::Zero();      ///< at the rover's transmission time (its ECEF frame)
+  double satClock_s = 0;                                   ///< at the rover's transmission time
+  double tropo_m = 0;                                      ///< rover slant troposphere (Saastamoinen) at SPP position
+  double ionoL1_m = 0;                                     ///< rover broadcast iono on 1575.42 MHz, scaled by (f1/f)^2
+  double wavelength_m[kMaxFreqSlots] = {0, 0, 0};
+  double freq_Hz[kMaxFreqSlots] = {0, 0, 0};
+  SlotObservation slot[kMaxFreqSlots];
+};
+
+/** One rover epoch with its matched base epoch. */
+struct EpochRecord {
+  gnss::GpsTime time;          ///< rover time tag
+  gnss::GpsTime solutionTime;  ///< tag - rover clock (SPP): the instant the position refers to
+  double baseAge_s = 0;        ///< rover tag - base tag
+  Eigen::Vector3d sppPosition_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sppVelocity_mps = Eigen::Vector3d::Zero();
+  bool sppOk = false;
+  uint32_t firstSat = 0;
+  uint16_t numSats = 0;
+};
+
+class MeasurementStore {
+ public:
+  std::vector<EpochRecord> epochs;
+  std::vector<SatelliteRecord> sats;
+  Eigen::Vector3d basePosition_m = Eigen::Vector3d::Zero();
+  int numFrequencies = 2;
+
+  std::size_t size() const { return epochs.size(); }
+  SatelliteRecord* begin(std::size_t e) { return sats.data() + epochs[e].firstSat; }
+  SatelliteRecord* end(std::size_t e) { return sats.data() + epochs[e].firstSat + epochs[e].numSats; }
+  const SatelliteRecord* begin(std::size_t e) const { return sats.data() + epochs[e].firstSat; }
+  const SatelliteRecord* end(std::size_t e) const { return sats.data() + epochs[e].firstSat + epochs[e].numSats; }
+  std::size_t bytesUsed() const { return epochs.capacity() * sizeof(EpochRecord) + sats.capacity() * sizeof(SatelliteRecord); }
+};
+
+/** The band digit of frequency slot `slot` for a system (RTKLIB 2.4.3's slot convention: GPS/QZSS
+ *  L1 L2 L5, Galileo E1 E5b E5a, BeiDou B1I B2I B3, GLONASS G1 G2 G3); 0 if none. */
+char bandOfSlot(gnss::GnssSystem sys, int slot);
+/** Tracking attributes of a band in order of preference: one attribute per receiver and band is
+ *  paired with the other receiver's by band (e.g. Septentrio L1C with Trimble L1X); constant
+ *  attribute offsets then cancel in the double difference. */
+const char* attributePreference(gnss::GnssSystem sys, char band);
+/** The preferred signal of `band` with a phase (or, lacking any phase, a code), or nullptr. */
+const gnss::SignalObservation* selectBandSignal(const gnss::ObservationEpoch& ep, const gnss::SatelliteObservation& s,
+                                                char band);
+
+}  // namespace gss::rtk

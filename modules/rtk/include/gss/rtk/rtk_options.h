@@ -1,0 +1,83 @@
+#pragma once
+/** @file rtk_options.h
+ *  Options of the RTK Kalman filter (forward, backward, combined). One plain struct handed to the
+ *  filter by its owner (no global option state). Defaults are the measured best on the shared data
+ *  (see doc/filter.md); RTKLIB's names are given where an option has an RTKLIB counterpart. */
+#include "gss/gnss/constants.h"
+#include "gss/gnss/satellite.h"
+
+namespace gss::rtk {
+
+constexpr int kMaxFreqSlots = 3;  ///< frequency slots: 0 = L1/E1/B1I/G1, 1 = L2/E5b/B2I/G2, 2 = L5/E5a/B3
+
+enum class ArMode : uint8_t { Off, Continuous, Instantaneous, FixAndHold };
+const char* toString(ArMode m);
+bool parseArMode(const char* text, ArMode& out);
+
+enum class PositionModel : uint8_t {
+  Kinematic,  ///< position/velocity with white-acceleration noise (dynamics on) or re-initialised per epoch
+  Static,     ///< constant position
+};
+
+struct RtkOptions {
+  // ---- measurements
+  gnss::SystemMask systems = gnss::systemBit(gnss::GnssSystem::GPS) | gnss::systemBit(gnss::GnssSystem::Galileo) |
+                             gnss::systemBit(gnss::GnssSystem::QZSS) | gnss::systemBit(gnss::GnssSystem::BeiDou);
+  int numFrequencies = 2;                          ///< 1: L1, 2: L1+L2, 3: L1+L2+L5
+  double elevationMask_rad = 15.0 * gnss::kDegToRad;
+  double phaseErrorA_m = 0.003, phaseErrorB_m = 0.003;  ///< phase sigma^2 = a^2 + b^2 / sin^2(el) (per receiver)
+  double codePhaseRatio = 300.0;                    ///< code sigma / phase sigma (RTKLIB eratio)
+  double glonassErrorFactor = 1.5;
+  /** Broadcast Klobuchar, differenced. Off by default: on the real 5 km Fujisawa pair it biased the
+   *  fixed position by 3 mm east (0.35 vs 0.16 cm H RMS); it only helps on the Spirent run, whose
+   *  simulated ionosphere is Klobuchar itself. */
+  bool useIonosphere = false;
+  bool useTroposphere = true;  ///< Saastamoinen, differenced
+  double troposphereHumidity = 0.0;  ///< standard-atmosphere humidity; 0 = hydrostatic only (measured best, as RTKLIB)
+  double maxBaseAge_s = 30.0;  ///< max |t_rover - t_base| for a base epoch to be used (RTKLIB maxage)
+  double maxInnovationPhase_m = 5.0;   ///< innovation gate for DD phase
+  double maxInnovationCode_m = 30.0;   ///< innovation gate for DD code
+  /** Post-fit test: the DD with the largest |residual| / sigma above this factor is removed and the
+   *  update repeated: a phase DD resets its satellite's bias (a slip the detectors missed), a code
+   *  DD is dropped for the epoch (multipath, NLOS); 0 = off. */
+  double postfitSigmaFactor = 4.0;
+  int maxPostfitResets = 4;            ///< removals per epoch
+
+  // ---- dynamics and process noise
+  PositionModel positionModel = PositionModel::Kinematic;
+  bool dynamics = true;               ///< velocity states with white-acceleration noise
+  double accelNoiseH_mps2 = 3.0;      ///< horizontal acceleration sigma [m/s^2/sqrt(s)] (RTKLIB prnaccelh)
+  double accelNoiseV_mps2 = 1.0;      ///< vertical (RTKLIB prnaccelv)
+  double biasNoise_cyc = 1e-4;        ///< bias random walk [cycles/sqrt(s)] (RTKLIB prn[0])
+  double initialBiasStd_cyc = 30.0;   ///< sigma of a new arc's bias around Phi - P/lambda
+  double initialPosStd_m = 30.0, initialVelStd_mps = 10.0;
+  int maxOutage_epochs = 5;           ///< a gap longer than this ends the arc (RTKLIB maxout)
+
+  // ---- cycle slips
+  double slipGeometryFree_m = 0.05;   ///< jump of the SD geometry-free phase (per-epoch median removed)
+  double slipMelbourneWubbena_cyc = 5.0;  ///< MW deviation from the arc mean (widelane cycles)
+  double slipDoppler_cyc = 5.0;       ///< |phase step + mean Doppler * dt| per second of dt; 0 = off
+
+  // ---- ambiguity resolution
+  ArMode arMode = ArMode::FixAndHold;
+  double ratioThreshold = 3.0;
+  /** Also require the bootstrapped success rate of the decorrelated float ambiguities (0 = off);
+   *  0.999 cut wrong fixes on the degraded Spirent run from 64 to 16 at no cost on clean data. */
+  double minSuccessRate = 0.999;
+  /** A ratio at or above this accepts the fix whatever the success rate (the first epochs of a
+   *  session, where the float covariance is still wide but the geometry is strong). */
+  double ratioOverridingSuccessRate = 20.0;
+  int minLockForAr = 0;               ///< epochs of continuous lock before an arc joins AR (5 excludes new arcs; 0 measured best)
+  double arElevationMask_rad = 15.0 * gnss::kDegToRad;
+  bool glonassAr = false;             ///< GLONASS FDMA ambiguities take part in AR (needs calibrated IFBs)
+  bool partialAr = true;              ///< drop satellites in ascending elevation until validation passes
+  int maxPartialExclusions = 6;
+  int minAmbiguities = 8;             ///< fewer DD ambiguities: no AR (4 let wrong partial fixes through in canyons)
+  double arMaxPosVariance_m2 = 1e9;   ///< no AR while the float position variance (mean of diag) is above (0.25 as RTKLIB-EX costs fixes; off)
+  /** Fix-and-hold also holds fixes that partial AR found by dropping satellites. */
+  bool holdPartialFixes = false;
+  int minFixForHold = 10;             ///< consecutive validated fixes before fix-and-hold constrains the filter
+  double holdVariance_cyc2 = 0.001;   ///< variance of the hold pseudo-measurement
+};
+
+}  // namespace gss::rtk

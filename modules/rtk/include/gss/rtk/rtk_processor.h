@@ -1,0 +1,22 @@
+#pragma once
+/** @file rtk_processor.h
+ *  Runs the session: slip detection on the prepared store, then the forward and/or backward
+ *  filter pass (the same RtkFilter, time reversed for backward). */
+#include <vector>
+
+#include "gss/rtk/filter_trajectory.h"
+#include "gss/rtk/measurement_store.h"
+#include "gss/rtk/rtk_filter.h"
+#include "gss/rtk/rtk_options.h"
+#include "gss/rtk/slip_detector.h"
+
+namespace gss::rtk {
+
+enum class PassDirection : uint8_t { Forward, Backward };
+
+/** Runs one pass over the whole store (arcs must already be assigned by SlipDetector). With
+ *  `details` false the trajectory keeps only the per-epoch summary (see RtkFilter::setRecordDetails). */
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats = nullptr, bool details = true);
+
+}  // namespace gss::rtk

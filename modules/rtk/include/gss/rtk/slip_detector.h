@@ -1,0 +1,70 @@
+#pragma once
+/** @file slip_detector.h
+ *  Cycle-slip detection and ambiguity-arc bookkeeping over a prepared session. Runs once, before
+ *  the filters, so the forward and the backward pass see the same arcs (a slip between epochs k-1
+ *  and k is a property of the data, not of the direction). Tests, per satellite and slot:
+ *   - first observation, or an outage longer than maxOutage_epochs;
+ *   - the loss-of-lock indicator of rover or base (bit 0);
+ *   - rover phase step vs integrated Doppler: |dPhi + (D_k + D_k-1)/2 dt| > thr * max(1, dt);
+ *   - the single-difference geometry-free phase lambda_1 Phi_1 - lambda_f Phi_f: its step minus
+ *     the median step of all satellites of the epoch (removes common-mode phase wind-up and clock
+ *     effects) above thr flags both slots;
+ *   - the single-difference Melbourne-Wubbena combination (widelane cycles) against its running arc
+ *     mean flags both slots (catches slips the geometry-free test cannot see, ratio 77:60 on L1/L2).
+ *  Every arc gets an id (1, 2, ...) stored in SlotObservation::arcId. */
+#include <cstdint>
+#include <vector>
+
+#include "gss/gnss/satellite.h"
+#include "gss/rtk/measurement_store.h"
+#include "gss/rtk/rtk_options.h"
+
+namespace gss::rtk {
+
+/** One ambiguity arc: a satellite-slot with continuous phase over [firstEpoch, lastEpoch]. */
+struct ArcInfo {
+  gnss::SatId sat;
+  uint8_t slot = 0;
+  uint8_t startCause = 0;  ///< SlipCause bits
+  uint32_t firstEpoch = 0, lastEpoch = 0;
+  uint32_t numEpochs = 0;  ///< epochs with phase inside the arc
+};
+
+struct SlipCounts {
+  std::size_t lli = 0, gap = 0, geometryFree = 0, melbourneWubbena = 0, doppler = 0;
+};
+
+class SlipDetector {
+ public:
+  explicit SlipDetector(const RtkOptions& opt) : opt_(opt) {}
+  /** Sets arcStartCause and arcId of every slot with phase in `store`; returns the arcs (index = id - 1). */
+  std::vector<ArcInfo> run(MeasurementStore& store);
+  const SlipCounts& counts() const { return counts_; }
+
+ private:
+  struct SlotTrack {
+    int64_t lastEpoch = -1;
+    double lastPhase_cyc = 0;
+    float lastDoppler_Hz = 0;
+    uint32_t arcId = 0;
+  };
+  struct PairTrack {  // geometry-free and MW of slot 0 with slot f
+    int64_t lastEpoch = -1;
+    double lastGf_m = 0;
+    double mwMean_cyc = 0;
+    int mwCount = 0;
+  };
+  void testSlot(std::size_t e, const SatelliteRecord& s, int f, uint8_t& cause);
+  void testPairs(std::size_t e, MeasurementStore& store, std::vector<uint8_t>& causes);
+
+  RtkOptions opt_;
+  std::vector<SlotTrack> slots_;  // by denseIndex * kMaxFreqSlots + slot
+  std::vector<PairTrack> pairs_;
+  std::vector<double> steps_;
+  SlipCounts counts_;
+};
+
+/** Widelane-cycle Melbourne-Wubbena value from phases [cycles] and codes [m] of two carriers. */
+double melbourneWubbena_cyc(double phi1_cyc, double phi2_cyc, double p1_m, double p2_m, double f1_Hz, double f2_Hz);
+
+}  // namespace gss::rtk

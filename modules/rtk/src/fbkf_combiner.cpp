@@ -1,0 +1,89 @@
+#include "gss/rtk/fbkf_combiner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+namespace gss::rtk {
+
+namespace {
+
+CombinedEpoch fromPass(const TrajectoryEpoch& t) {
+  CombinedEpoch c;
+  c.time = t.time;
+  c.status = t.status;
+  c.position_m = t.bestPosition();
+  c.covariance_m2 = t.bestCovariance();
+  c.ratio = t.ratio;
+  c.numSats = t.numSats;
+  return c;
+}
+
+/** Covariance-weighted mean of two estimates; false if a covariance is singular. */
+bool weightedMean(const Eigen::Vector3d& rf, const Eigen::Matrix3d& Cf, const Eigen::Vector3d& rb,
+                  const Eigen::Matrix3d& Cb, Eigen::Vector3d& r, Eigen::Matrix3d& C) {
+  // C = Cf (Cf + Cb)^-1 Cb, r = rf + Cf (Cf + Cb)^-1 (rb - rf): the information-form mean without
+  // inverting the (possibly near-singular, fixed) covariances themselves.
+  const Eigen::LLT<Eigen::Matrix3d> llt(Cf + Cb);
+  if (llt.info() != Eigen::Success) return false;
+  const Eigen::Matrix3d G = llt.solve(Cf.transpose()).transpose();  // Cf (Cf+Cb)^-1
+  r = rf + G * (rb - rf);
+  C = G * Cb;
+  C = 0.5 * (C + C.transpose());
+  return true;
+}
+
+}  // namespace
+
+CombinedEpoch combineEpoch(const TrajectoryEpoch& f, const TrajectoryEpoch& b) {
+  if (f.status == EpochStatus::None) return fromPass(b);
+  if (b.status == EpochStatus::None) return fromPass(f);
+  const bool ff = f.status == EpochStatus::Fixed, bf = b.status == EpochStatus::Fixed;
+  if (ff != bf) return fromPass(ff ? f : b);
+  CombinedEpoch c = fromPass(f);
+  c.numSats = std::max(f.numSats, b.numSats);
+  c.ratio = std::max(f.ratio, b.ratio);
+  const Eigen::Vector3d rf = f.bestPosition(), rb = b.bestPosition();
+  const Eigen::Matrix3d Cf = f.bestCovariance(), Cb = b.bestCovariance();
+  if (ff) {
+    const double tol = std::max(4.0 * std::sqrt(std::max(0.0, (Cf + Cb).trace())), 0.03);
+    if ((rf - rb).norm() > tol) {
+      CombinedEpoch pick = fromPass(f.ratio >= b.ratio ? f : b);
+      pick.status = EpochStatus::Float;
+      pick.disagreement = true;
+      return pick;
+    }
+  }
+  if (!weightedMean(rf, Cf, rb, Cb, c.position_m, c.covariance_m2)) return fromPass(f);
+  return c;
+}
+
+std::vector<CombinedEpoch> combineTrajectories(const FilterTrajectory& fwd, const FilterTrajectory& bwd) {
+  uint32_t maxEpoch = 0;
+  for (const auto& e : fwd.epochs) maxEpoch = std::max(maxEpoch, e.storeEpoch);
+  for (const auto& e : bwd.epochs) maxEpoch = std::max(maxEpoch, e.storeEpoch);
+  std::vector<int> fi(std::size_t(maxEpoch) + 1, -1), bi(std::size_t(maxEpoch) + 1, -1);
+  for (std::size_t i = 0; i < fwd.epochs.size(); ++i) fi[fwd.epochs[i].storeEpoch] = int(i);
+  for (std::size_t i = 0; i < bwd.epochs.size(); ++i) bi[bwd.epochs[i].storeEpoch] = int(i);
+  std::vector<CombinedEpoch> out;
+  out.reserve(fi.size());
+  for (std::size_t e = 0; e < fi.size(); ++e) {
+    if (fi[e] < 0 && bi[e] < 0) continue;
+    if (fi[e] < 0) out.push_back(fromPass(bwd.epochs[std::size_t(bi[e])]));
+    else if (bi[e] < 0) out.push_back(fromPass(fwd.epochs[std::size_t(fi[e])]));
+    else out.push_back(combineEpoch(fwd.epochs[std::size_t(fi[e])], bwd.epochs[std::size_t(bi[e])]));
+  }
+  return out;
+}
+
+std::vector<CombinedEpoch> singlePass(const FilterTrajectory& t) {
+  std::vector<CombinedEpoch> out;
+  out.reserve(t.epochs.size());
+  for (const auto& e : t.epochs) out.push_back(fromPass(e));
+  std::sort(out.begin(), out.end(), [](const CombinedEpoch& a, const CombinedEpoch& b) { return a.time < b.time; });
+  return out;
+}
+
+}  // namespace gss::rtk

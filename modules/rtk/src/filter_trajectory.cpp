@@ -1,0 +1,43 @@
+#include "gss/rtk/filter_trajectory.h"
+
+namespace gss::rtk {
+
+void packCovariance(const Eigen::Matrix3d& c, PackedCov out) {
+  out[0] = float(c(0, 0));
+  out[1] = float(c(1, 1));
+  out[2] = float(c(2, 2));
+  out[3] = float(c(0, 1));
+  out[4] = float(c(1, 2));
+  out[5] = float(c(2, 0));
+}
+
+Eigen::Matrix3d unpackCovariance(const PackedCov c) {
+  Eigen::Matrix3d m;
+  m << c[0], c[3], c[5], c[3], c[1], c[4], c[5], c[4], c[2];
+  return m;
+}
+
+void FilterTrajectory::reserve(std::size_t numEpochs, std::size_t ddPerEpoch) {
+  epochs.reserve(numEpochs);
+  dds.reserve(numEpochs * ddPerEpoch);
+  fixes.reserve(numEpochs * ddPerEpoch / 4);
+  biases.reserve(numEpochs * ddPerEpoch / 2);
+}
+
+std::size_t FilterTrajectory::bytesUsed() const {
+  return epochs.capacity() * sizeof(TrajectoryEpoch) + dds.capacity() * sizeof(DdRecord) +
+         fixes.capacity() * sizeof(FixedAmbiguity) + biases.capacity() * sizeof(BiasRecord) +
+         arcs.capacity() * sizeof(ArcInfo);
+}
+
+double FilterTrajectory::fixRate() const {
+  std::size_t sol = 0, fix = 0;
+  for (const auto& e : epochs) {
+    if (e.status == EpochStatus::None) continue;
+    ++sol;
+    fix += e.status == EpochStatus::Fixed;
+  }
+  return sol ? double(fix) / double(sol) : 0.0;
+}
+
+}  // namespace gss::rtk

@@ -1,0 +1,234 @@
+#include "gss/rtk/measurement_builder.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "gss/gnss/constants.h"
+#include "gss/gnss/geodesy.h"
+#include "gss/gnss/signal.h"
+
+namespace gss::rtk {
+
+using gnss::GnssSystem;
+
+char bandOfSlot(GnssSystem sys, int slot) {
+  static const char gps[] = {'1', '2', '5'}, gal[] = {'1', '7', '5'}, bds[] = {'2', '7', '6'}, glo[] = {'1', '2', '3'};
+  if (slot < 0 || slot >= kMaxFreqSlots) return 0;
+  switch (sys) {
+    case GnssSystem::GPS:
+    case GnssSystem::QZSS: return gps[slot];
+    case GnssSystem::Galileo: return gal[slot];
+    case GnssSystem::BeiDou: return bds[slot];
+    case GnssSystem::GLONASS: return glo[slot];
+    default: return 0;
+  }
+}
+
+const char* attributePreference(GnssSystem sys, char band) {
+  switch (sys) {
+    case GnssSystem::GPS: return band == '1' ? "CWPXLSY" : band == '2' ? "WPCXLSDY" : "QXI";
+    case GnssSystem::QZSS: return band == '1' ? "CXSLZ" : band == '2' ? "LXS" : "QXI";
+    case GnssSystem::Galileo: return band == '1' ? "CXBAZ" : "QXI";
+    case GnssSystem::BeiDou: return "IXQ";
+    case GnssSystem::GLONASS: return band == '3' ? "QXI" : "CP";
+    default: return "";
+  }
+}
+
+const gnss::SignalObservation* selectBandSignal(const gnss::ObservationEpoch& ep, const gnss::SatelliteObservation& s,
+                                                char band) {
+  const gnss::SignalObservation* codeOnly = nullptr;
+  for (const char* a = attributePreference(s.sat.sys, band); *a; ++a) {
+    const gnss::SignalObservation* o = ep.find(s, gnss::SignalCode{band, *a});
+    if (!o) continue;
+    if (gnss::hasValue(o->carrierPhase_cyc) && gnss::hasValue(o->pseudorange_m)) return o;
+    if (!codeOnly && gnss::hasValue(o->pseudorange_m)) codeOnly = o;
+  }
+  return codeOnly;
+}
+
+namespace {
+
+/** The first code of the satellite's slots, for the transmission time. */
+double anyCode_m(const gnss::ObservationEpoch& ep, const gnss::SatelliteObservation& s) {
+  for (int f = 0; f < kMaxFreqSlots; ++f) {
+    const char band = bandOfSlot(s.sat.sys, f);
+    if (!band) continue;
+    if (const auto* o = selectBandSignal(ep, s, band)) return o->pseudorange_m;
+  }
+  return gnss::kNoValue;
+}
+
+bool usableSystem(const RtkOptions& opt, GnssSystem sys) {
+  return (opt.systems & gnss::systemBit(sys)) != 0 && bandOfSlot(sys, 0) != 0;
+}
+
+}  // namespace
+
+MeasurementBuilder::MeasurementBuilder(const RtkOptions& opt, const gnss::EphemerisStore& eph,
+                                       const Eigen::Vector3d& basePosition_m)
+    : opt_(opt), eph_(eph), basePos_m_(basePosition_m), baseGeo_(gnss::ecefToGeodetic(basePosition_m)),
+      iono_(eph.iono()), baseSats_(gnss::kMaxSatIndex) {
+  gnss::SppOptions so;
+  so.systems = opt.systems;
+  so.elevationMask_rad = opt.elevationMask_rad;
+  spp_ = gnss::SppSolver(so);
+}
+
+int MeasurementBuilder::glonassChannel(gnss::SatId sat, const gnss::SatelliteObservation& so,
+                                       const gnss::RinexObsHeader& h) const {
+  if (sat.sys != GnssSystem::GLONASS) return 0;
+  if (so.glonassChannelKnown) return so.glonassChannel;
+  if (auto it = h.glonassChannels.find(sat); it != h.glonassChannels.end()) return it->second;
+  if (auto k = eph_.glonassChannel(sat)) return *k;
+  return 0;
+}
+
+double MeasurementBuilder::ionoL1_m(gnss::SatId sat, const gnss::Geodetic& geo, const gnss::AzEl& azel,
+                                    const gnss::GpsTime& t) const {
+  if (!opt_.useIonosphere) return 0.0;
+  return iono_.delay(sat.sys, gnss::kFreqL1_Hz, geo, azel, t).delay_m;
+}
+
+void MeasurementBuilder::prepareBase(const gnss::ObservationEpoch& base, const gnss::RinexObsHeader& header) {
+  for (auto& b : baseSats_) b.present = false;
+  for (const auto& s : base.satellites) {
+    if (!usableSystem(opt_, s.sat.sys)) continue;
+    const double code = anyCode_m(base, s);
+    gnss::SignalGeometry g;
+    if (!gnss::hasValue(code) || !gnss::computeSignalGeometry(eph_, s.sat, base.time, code, g)) continue;
+    BaseSat& b = baseSats_[std::size_t(s.sat.denseIndex())];
+    b.present = true;
+    b.glonassChannel = int8_t(glonassChannel(s.sat, s, header));
+    const double range = gnss::geometricRangeSagnac_m(g.sat.pos_m, basePos_m_);
+    const gnss::AzEl azel = gnss::azimuthElevation(baseGeo_, basePos_m_, g.sat.pos_m);
+    const double trop = opt_.useTroposphere ? gnss::saastamoinenSlantDelay_m(baseGeo_, azel.el_rad, opt_.troposphereHumidity) : 0.0;
+    const double ionoL1 = ionoL1_m(s.sat, baseGeo_, azel, base.time);
+    const double model = range - gnss::kSpeedOfLight_mps * g.sat.clockBias_s + trop;
+    for (int f = 0; f < kMaxFreqSlots; ++f) {
+      b.phaseResidual_m[f] = b.codeResidual_m[f] = gnss::kNoValue;
+      b.lli[f] = 0;
+      const char band = bandOfSlot(s.sat.sys, f);
+      const auto* o = band ? selectBandSignal(base, s, band) : nullptr;
+      if (!o) continue;
+      const double freq = gnss::carrierFrequency_Hz(s.sat.sys, band, b.glonassChannel);
+      if (freq <= 0) continue;
+      const double iono = ionoL1 * (gnss::kFreqL1_Hz / freq) * (gnss::kFreqL1_Hz / freq);
+      b.codeResidual_m[f] = o->pseudorange_m - model - iono;
+      if (gnss::hasValue(o->carrierPhase_cyc))
+        b.phaseResidual_m[f] = o->carrierPhase_cyc * gnss::kSpeedOfLight_mps / freq - model + iono;
+      b.lli[f] = o->lli & gnss::kLliSlip;
+    }
+  }
+}
+
+void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, const gnss::RinexObsHeader& header,
+                                       const gnss::ObservationEpoch& base, MeasurementStore& out) {
+  EpochRecord rec;
+  rec.time = rover.time;
+  rec.baseAge_s = rover.time - base.time;
+  const gnss::SppSolution* sp = &spp_.solve(rover, eph_, sppGuess_m_);
+  if (sp->status == gnss::SppStatus::NotConverged && !sppGuess_m_.isZero())
+    sp = &spp_.solve(rover, eph_, Eigen::Vector3d::Zero());
+  rec.sppOk = sp->ok();
+  rec.solutionTime = rover.time;
+  if (rec.sppOk) {
+    rec.sppPosition_m = sp->position_m;
+    sppGuess_m_ = sp->position_m;
+    for (int g = 0; g < gnss::kNumSystems; ++g)
+      if (sp->hasClock[std::size_t(g)]) {
+        rec.solutionTime = rover.time - sp->clockBias_m[std::size_t(g)] / gnss::kSpeedOfLight_mps;
+        break;
+      }
+  } else {
+    ++stats_.sppFailed;
+    rec.sppPosition_m = sppGuess_m_.isZero() ? basePos_m_ : sppGuess_m_;
+  }
+  const gnss::Geodetic geo = gnss::ecefToGeodetic(rec.sppPosition_m);
+  rec.firstSat = uint32_t(out.sats.size());
+  for (const auto& s : rover.satellites) {
+    if (!usableSystem(opt_, s.sat.sys)) continue;
+    const BaseSat& b = baseSats_[std::size_t(s.sat.denseIndex())];
+    if (!b.present) continue;
+    const double code = anyCode_m(rover, s);
+    gnss::SignalGeometry g;
+    if (!gnss::hasValue(code) || !gnss::computeSignalGeometry(eph_, s.sat, rover.time, code, g)) continue;
+    SatelliteRecord r;
+    r.sat = s.sat;
+    r.glonassChannel = int8_t(glonassChannel(s.sat, s, header));
+    const gnss::AzEl azel = gnss::azimuthElevation(geo, rec.sppPosition_m, g.sat.pos_m);
+    if (azel.el_rad < opt_.elevationMask_rad) continue;
+    r.az_rad = float(azel.az_rad);
+    r.el_rad = float(azel.el_rad);
+    r.satPos_m = g.sat.pos_m;
+    r.satClock_s = g.sat.clockBias_s;
+    r.tropo_m = opt_.useTroposphere ? gnss::saastamoinenSlantDelay_m(geo, azel.el_rad, opt_.troposphereHumidity) : 0.0;
+    r.ionoL1_m = ionoL1_m(s.sat, geo, azel, rover.time);
+    bool any = false;
+    for (int f = 0; f < opt_.numFrequencies && f < kMaxFreqSlots; ++f) {
+      const char band = bandOfSlot(s.sat.sys, f);
+      const auto* o = band ? selectBandSignal(rover, s, band) : nullptr;
+      if (!o || !gnss::hasValue(b.codeResidual_m[f])) continue;
+      const double freq = gnss::carrierFrequency_Hz(s.sat.sys, band, r.glonassChannel);
+      if (freq <= 0) continue;
+      r.freq_Hz[f] = freq;
+      r.wavelength_m[f] = gnss::kSpeedOfLight_mps / freq;
+      SlotObservation& so = r.slot[f];
+      so.roverCode_m = o->pseudorange_m;
+      so.baseCodeResidual_m = b.codeResidual_m[f];
+      if (gnss::hasValue(o->carrierPhase_cyc) && gnss::hasValue(b.phaseResidual_m[f])) {
+        so.roverPhase_cyc = o->carrierPhase_cyc;
+        so.basePhaseResidual_m = b.phaseResidual_m[f];
+      }
+      if (gnss::hasValue(o->doppler_Hz)) so.roverDoppler_Hz = float(o->doppler_Hz);
+      so.lli = uint8_t((o->lli & gnss::kLliSlip) | b.lli[f]);
+      any = true;
+    }
+    if (any) out.sats.push_back(r);
+  }
+  rec.numSats = uint16_t(out.sats.size() - rec.firstSat);
+  out.epochs.push_back(rec);
+  ++stats_.pairedEpochs;
+}
+
+void MeasurementBuilder::build(gnss::RinexObsReader& rover, gnss::RinexObsReader& base, MeasurementStore& out) {
+  out.epochs.clear();
+  out.sats.clear();
+  out.basePosition_m = basePos_m_;
+  out.numFrequencies = opt_.numFrequencies;
+  constexpr double kTimeTolerance_s = 0.005;  // tags this close count as simultaneous
+  gnss::ObservationEpoch roverEp, baseCur, baseNext;
+  bool haveCur = false, haveNext = false, baseEnd = false;
+  auto readBase = [&](gnss::ObservationEpoch& into) {
+    while (base.next(into))
+      if (into.flag == gnss::EpochFlag::Ok || into.flag == gnss::EpochFlag::PowerFailure) return true;
+    return false;
+  };
+  while (rover.next(roverEp)) {
+    if (roverEp.flag != gnss::EpochFlag::Ok && roverEp.flag != gnss::EpochFlag::PowerFailure) continue;
+    ++stats_.roverEpochs;
+    // Advance the base to its latest epoch not after the rover tag.
+    for (;;) {
+      if (!haveNext && !baseEnd) {
+        haveNext = readBase(baseNext);
+        baseEnd = !haveNext;
+      }
+      if (!haveNext || baseNext.time - roverEp.time > kTimeTolerance_s) break;
+      std::swap(baseCur, baseNext);
+      haveCur = true;
+      haveNext = false;
+      prepareBase(baseCur, base.header());
+    }
+    if (!haveCur) {
+      ++stats_.noBase;
+      continue;
+    }
+    if (roverEp.time - baseCur.time > opt_.maxBaseAge_s) {
+      ++stats_.baseTooOld;
+      continue;
+    }
+    addRoverEpoch(roverEp, rover.header(), baseCur, out);
+  }
+}
+
+}  // namespace gss::rtk

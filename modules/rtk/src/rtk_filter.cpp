@@ -1,0 +1,502 @@
+#include "gss/rtk/rtk_filter.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "gss/gnss/constants.h"
+#include "gss/gnss/ephemeris_store.h"
+#include "gss/gnss/geodesy.h"
+
+namespace gss::rtk {
+
+namespace {
+
+int slotKey(gnss::SatId sat, int slot) { return sat.denseIndex() * kMaxFreqSlots + slot; }
+
+/** Grows a workspace matrix to at least rows x cols (never shrinks: no churn). */
+void reserveMatrix(Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
+  if (m.rows() < rows || m.cols() < cols) m.resize(std::max(rows, m.rows()), std::max(cols, m.cols()));
+}
+void reserveVector(Eigen::VectorXd& v, Eigen::Index n) {
+  if (v.size() < n) v.resize(n);
+}
+
+}  // namespace
+
+bool RtkFilter::kalmanUpdate(Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::MatrixXd> P,
+                             const Eigen::Ref<const Eigen::VectorXd>& v, const Eigen::Ref<const Eigen::MatrixXd>& H,
+                             const Eigen::Ref<const Eigen::MatrixXd>& R, KalmanWorkspace& ws) {
+  const Eigen::Index n = x.size(), m = v.size();
+  reserveMatrix(ws.Y, m, n);
+  reserveMatrix(ws.S, m, m);
+  reserveVector(ws.z, m);
+  reserveVector(ws.dx, n);
+  Eigen::Ref<Eigen::MatrixXd> Y = ws.Y.topLeftCorner(m, n);
+  Eigen::Ref<Eigen::MatrixXd> S = ws.S.topLeftCorner(m, m);
+  Y.noalias() = H * P;  // H P (P symmetric)
+  S = R;
+  S.noalias() += Y * H.transpose();
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(S);  // in place
+  if (llt.info() != Eigen::Success) return false;
+  llt.matrixL().solveInPlace(Y);                   // Y = L^-1 H P
+  Eigen::Ref<Eigen::VectorXd> z = ws.z.head(m);
+  z = v;
+  llt.matrixL().solveInPlace(z);                   // z = L^-1 v
+  Eigen::Ref<Eigen::VectorXd> dx = ws.dx.head(n);
+  dx.noalias() = Y.transpose() * z;                // K v = P H^T S^-1 v
+  x += dx;
+  P.noalias() -= Y.transpose() * Y;                // P - P H^T S^-1 H P
+  return true;
+}
+
+RtkFilter::RtkFilter(const RtkOptions& opt, const MeasurementStore& store)
+    : opt_(opt), store_(store), resolver_(opt),
+      nBase_(opt.positionModel == PositionModel::Kinematic && opt.dynamics ? 6 : 3),
+      stateOfKey_(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, -1) {
+  ensureCapacity(nBase_ + 64);
+}
+
+int RtkFilter::biasIndex(gnss::SatId sat, int slot) const { return stateOfKey_[std::size_t(slotKey(sat, slot))]; }
+
+void RtkFilter::ensureCapacity(int n) {
+  if (x_.size() >= n) return;
+  const int cap = std::max<int>(n, int(x_.size()) * 2);
+  x_.conservativeResize(cap);
+  P_.conservativeResize(cap, cap);
+}
+
+double RtkFilter::phaseVariance(gnss::GnssSystem sys, double el) const {
+  const double fact = sys == gnss::GnssSystem::GLONASS ? opt_.glonassErrorFactor : 1.0;
+  const double s = std::max(std::sin(el), 0.05);
+  // Single difference of two receivers: twice the zero-difference variance.
+  return 2.0 * fact * fact * (opt_.phaseErrorA_m * opt_.phaseErrorA_m + opt_.phaseErrorB_m * opt_.phaseErrorB_m / (s * s));
+}
+
+bool RtkFilter::initialise(const EpochRecord& ep) {
+  if (!ep.sppOk) return false;
+  for (int i = nBase_; i < n_; ++i) stateOfKey_[std::size_t(slotKey(slotOfState_[std::size_t(i - nBase_)].sat,
+                                                                    slotOfState_[std::size_t(i - nBase_)].slot))] = -1;
+  slotOfState_.clear();
+  n_ = nBase_;
+  x_.head(n_).setZero();
+  x_.head<3>() = ep.sppPosition_m;
+  P_.topLeftCorner(n_, n_).setZero();
+  for (int i = 0; i < 3; ++i) P_(i, i) = opt_.initialPosStd_m * opt_.initialPosStd_m;
+  for (int i = 3; i < nBase_; ++i) P_(i, i) = opt_.initialVelStd_mps * opt_.initialVelStd_mps;
+  initialised_ = true;
+  consecutiveFixes_ = 0;
+  return true;
+}
+
+void RtkFilter::predict(const EpochRecord& ep, double dt) {
+  const double adt = std::fabs(dt);
+  if (opt_.positionModel == PositionModel::Kinematic) {
+    if (nBase_ == 6) {
+      // x_p += dt x_v; P = F P F^T + Q with white-acceleration Q in local ENU.
+      P_.block(0, 0, 3, n_) += dt * P_.block(3, 0, 3, n_);
+      P_.block(0, 0, n_, 3) += dt * P_.block(0, 3, n_, 3);
+      x_.head<3>() += dt * x_.segment<3>(3);
+      const Eigen::Matrix3d Rt = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(x_.head<3>())).transpose();
+      const Eigen::Vector3d q(opt_.accelNoiseH_mps2 * opt_.accelNoiseH_mps2, opt_.accelNoiseH_mps2 * opt_.accelNoiseH_mps2,
+                              opt_.accelNoiseV_mps2 * opt_.accelNoiseV_mps2);
+      const Eigen::Matrix3d Q = Rt * q.asDiagonal() * Rt.transpose();
+      P_.block<3, 3>(0, 0) += Q * (adt * adt * adt / 3.0);
+      P_.block<3, 3>(0, 3) += Q * (dt * adt / 2.0);
+      P_.block<3, 3>(3, 0) += Q * (dt * adt / 2.0);
+      P_.block<3, 3>(3, 3) += Q * adt;
+    } else if (ep.sppOk) {
+      // No dynamics: the position restarts from SPP every epoch (RTKLIB kinematic without dynamics).
+      x_.head<3>() = ep.sppPosition_m;
+      P_.block(0, 0, 3, n_).setZero();
+      P_.block(0, 0, n_, 3).setZero();
+      for (int i = 0; i < 3; ++i) P_(i, i) = opt_.initialPosStd_m * opt_.initialPosStd_m;
+    }
+  }
+  const double qb = opt_.biasNoise_cyc * opt_.biasNoise_cyc * adt;
+  for (int i = nBase_; i < n_; ++i) P_(i, i) += qb;
+}
+
+void RtkFilter::addState(int key, const BiasSlot& info, double value, double var) {
+  ensureCapacity(n_ + 1);
+  const int i = n_++;
+  x_[i] = value;
+  P_.row(i).head(n_).setZero();
+  P_.col(i).head(n_).setZero();
+  P_(i, i) = var;
+  stateOfKey_[std::size_t(key)] = i;
+  slotOfState_.push_back(info);
+}
+
+void RtkFilter::resetState(int i, double value, double var) {
+  x_[i] = value;
+  P_.row(i).head(n_).setZero();
+  P_.col(i).head(n_).setZero();
+  P_(i, i) = var;
+  ++stats_.biasResets;
+}
+
+void RtkFilter::removeState(int i) {
+  const int last = n_ - 1;
+  BiasSlot& gone = slotOfState_[std::size_t(i - nBase_)];
+  stateOfKey_[std::size_t(slotKey(gone.sat, gone.slot))] = -1;
+  if (i != last) {
+    x_[i] = x_[last];
+    P_.row(i).head(n_) = P_.row(last).head(n_);
+    P_.col(i).head(n_) = P_.col(last).head(n_);
+    P_(i, i) = P_(last, last);
+    gone = slotOfState_[std::size_t(last - nBase_)];
+    stateOfKey_[std::size_t(slotKey(gone.sat, gone.slot))] = i;
+  }
+  slotOfState_.pop_back();
+  --n_;
+}
+
+void RtkFilter::manageBiases(std::size_t e) {
+  const double var0 = opt_.initialBiasStd_cyc * opt_.initialBiasStd_cyc;
+  for (const SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) {
+    for (int f = 0; f < store_.numFrequencies; ++f) {
+      const SlotObservation& o = s->slot[f];
+      if (!o.hasPhase() || !o.hasCode() || o.arcId == 0) continue;
+      const double lambda = s->wavelength_m[f];
+      const double iono = s->ionoL1_m * (gnss::kFreqL1_Hz / s->freq_Hz[f]) * (gnss::kFreqL1_Hz / s->freq_Hz[f]);
+      // B ~ (lambda Phi_sd - P_sd) / lambda; the geometry cancels, the ionosphere counts twice.
+      const double b0 = (lambda * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m +
+                         o.baseCodeResidual_m) / lambda;
+      const int key = slotKey(s->sat, f);
+      int i = stateOfKey_[std::size_t(key)];
+      if (i < 0) {
+        BiasSlot info;
+        info.sat = s->sat;
+        info.slot = uint8_t(f);
+        info.arcId = o.arcId;
+        addState(key, info, b0, var0);
+        i = n_ - 1;
+      } else if (slotOfState_[std::size_t(i - nBase_)].arcId != o.arcId || opt_.arMode == ArMode::Instantaneous) {
+        resetState(i, b0, var0);
+        slotOfState_[std::size_t(i - nBase_)].arcId = o.arcId;
+        slotOfState_[std::size_t(i - nBase_)].lock = 0;
+      }
+      BiasSlot& b = slotOfState_[std::size_t(i - nBase_)];
+      b.lastSeen = step_;
+      b.resetNow = b.lock == 0;
+      ++b.lock;
+    }
+  }
+  for (int i = n_ - 1; i >= nBase_; --i)
+    if (step_ - slotOfState_[std::size_t(i - nBase_)].lastSeen > opt_.maxOutage_epochs) removeState(i);
+}
+
+void RtkFilter::buildObservations(std::size_t e) {
+  obs_.clear();
+  const Eigen::Vector3d rx = x_.head<3>();
+  for (const SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) {
+    const double range = gnss::geometricRangeSagnac_m(s->satPos_m, rx);
+    const Eigen::Vector3d los = (s->satPos_m - rx) / (s->satPos_m - rx).norm();
+    const double model = range - gnss::kSpeedOfLight_mps * s->satClock_s + s->tropo_m;
+    const double varPhase = phaseVariance(s->sat.sys, s->el_rad);
+    for (int f = 0; f < store_.numFrequencies; ++f) {
+      const SlotObservation& o = s->slot[f];
+      const int state = stateOfKey_[std::size_t(slotKey(s->sat, f))];
+      if (!o.hasPhase() || !o.hasCode() || state < 0) continue;
+      const double iono = s->ionoL1_m * (gnss::kFreqL1_Hz / s->freq_Hz[f]) * (gnss::kFreqL1_Hz / s->freq_Hz[f]);
+      SdObs d;
+      d.sat = s->sat;
+      d.el_rad = s->el_rad;
+      d.slot = f;
+      d.state = state;
+      d.lambda_m = s->wavelength_m[f];
+      d.phase_m = d.lambda_m * o.roverPhase_cyc - model + iono - o.basePhaseResidual_m;
+      d.code_m = o.roverCode_m - model - iono - o.baseCodeResidual_m;
+      d.initialBias_cyc = (d.lambda_m * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m +
+                           o.baseCodeResidual_m) / d.lambda_m;
+      d.varPhase_m2 = varPhase;
+      d.varCode_m2 = varPhase * opt_.codePhaseRatio * opt_.codePhaseRatio;
+      d.los = los;
+      obs_.push_back(d);
+    }
+  }
+}
+
+void RtkFilter::buildRows() {
+  rows_.clear();
+  // Group by (system, slot); reference = highest elevation among biases not reset this epoch.
+  for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
+    for (int f = 0; f < store_.numFrequencies; ++f) {
+      int ref = -1, refAny = -1;
+      for (int i = 0; i < int(obs_.size()); ++i) {
+        const SdObs& d = obs_[std::size_t(i)];
+        if (int(d.sat.sys) != sys || d.slot != f) continue;
+        if (refAny < 0 || d.el_rad > obs_[std::size_t(refAny)].el_rad) refAny = i;
+        if (!slotOfState_[std::size_t(d.state - nBase_)].resetNow &&
+            (ref < 0 || d.el_rad > obs_[std::size_t(ref)].el_rad))
+          ref = i;
+      }
+      if (ref < 0) ref = refAny;
+      if (ref < 0) continue;
+      const SdObs& r = obs_[std::size_t(ref)];
+      for (int pass = 0; pass < 2; ++pass) {
+        const bool phase = pass == 0;
+        for (int i = 0; i < int(obs_.size()); ++i) {
+          const SdObs& d = obs_[std::size_t(i)];
+          if (i == ref || int(d.sat.sys) != sys || d.slot != f) continue;
+          Row row;
+          row.obs = i;
+          row.ref = ref;
+          row.phase = phase;
+          row.innovation = phase ? (d.phase_m - d.lambda_m * x_[d.state]) - (r.phase_m - r.lambda_m * x_[r.state])
+                                 : d.code_m - r.code_m;
+          const double gate = phase ? opt_.maxInnovationPhase_m : opt_.maxInnovationCode_m;
+          row.rejected = (gate > 0 && std::fabs(row.innovation) > gate) ||
+                         (!phase && !codeExcluded_.empty() && codeExcluded_[std::size_t(i)]);
+          if (row.rejected) ++(phase ? stats_.rejectedPhase : stats_.rejectedCode);
+          rows_.push_back(row);
+        }
+      }
+    }
+  }
+}
+
+bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
+  int m = 0;
+  for (const Row& r : rows_) m += !r.rejected;
+  te.firstDd = uint32_t(out.dds.size());
+  if (m == 0) return false;
+  reserveMatrix(H_, m, n_);
+  reserveMatrix(R_, m, m);
+  reserveVector(v_, m);
+  auto H = H_.topLeftCorner(m, n_);
+  auto R = R_.topLeftCorner(m, m);
+  H.setZero();
+  R.setZero();
+  int j = 0;
+  for (const Row& row : rows_) {
+    if (row.rejected) continue;
+    const SdObs &d = obs_[std::size_t(row.obs)], &r = obs_[std::size_t(row.ref)];
+    H.block<1, 3>(j, 0) = -(d.los - r.los).transpose();
+    if (row.phase) {
+      H(j, d.state) = d.lambda_m;
+      H(j, r.state) = -r.lambda_m;
+    }
+    v_[j] = row.innovation;
+    R(j, j) = row.phase ? d.varPhase_m2 : d.varCode_m2;
+    ++j;
+  }
+  // Correlation through the common reference: every pair of rows of one group and type shares
+  // the reference's SD variance (the D R_sd D^T structure of eq. 8).
+  j = 0;
+  for (std::size_t a = 0; a < rows_.size(); ++a) {
+    if (rows_[a].rejected) continue;
+    const SdObs& ra = obs_[std::size_t(rows_[a].ref)];
+    const double vr = rows_[a].phase ? ra.varPhase_m2 : ra.varCode_m2;
+    int k = j;
+    for (std::size_t b = a; b < rows_.size(); ++b) {
+      if (rows_[b].rejected) continue;
+      if (rows_[b].ref == rows_[a].ref && rows_[b].phase == rows_[a].phase) {
+        R(j, k) += vr;
+        if (k != j) R(k, j) += vr;
+      }
+      ++k;
+    }
+    ++j;
+  }
+  if (!kalmanUpdate(x_.head(n_), P_.topLeftCorner(n_, n_), v_.head(m), H, R, ws_)) return false;
+  // Record the DDs with pre- and post-fit residuals (post = v - H dx).
+  j = 0;
+  for (const Row& row : rows_) {
+    DdRecord rec;
+    rec.sat = obs_[std::size_t(row.obs)].sat;
+    rec.ref = obs_[std::size_t(row.ref)].sat;
+    rec.slot = uint8_t(obs_[std::size_t(row.obs)].slot);
+    rec.phase = row.phase;
+    rec.rejected = row.rejected;
+    rec.innovation_m = float(row.innovation);
+    if (!row.rejected) {
+      rec.residual_m = float(row.innovation - H.row(j).dot(ws_.dx.head(n_)));
+      ++j;
+    }
+    out.dds.push_back(rec);
+  }
+  te.numDd = uint16_t(out.dds.size() - te.firstDd);
+  return true;
+}
+
+int RtkFilter::worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& out) const {
+  if (opt_.postfitSigmaFactor <= 0) return -1;
+  int worst = -1;
+  double worstRatio = opt_.postfitSigmaFactor;
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const Row& r = rows_[k];
+    if (r.rejected) continue;
+    const SdObs &d = obs_[std::size_t(r.obs)], &ref = obs_[std::size_t(r.ref)];
+    const double var = r.phase ? d.varPhase_m2 + ref.varPhase_m2 : d.varCode_m2 + ref.varCode_m2;
+    const double ratio = std::fabs(out.dds[te.firstDd + k].residual_m) / std::sqrt(var);
+    if (ratio > worstRatio) {
+      worstRatio = ratio;
+      worst = int(k);
+    }
+  }
+  return worst;
+}
+
+void RtkFilter::updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out, bool& ok) {
+  reserveVector(xBackup_, n_);
+  reserveMatrix(PBackup_, n_, n_);
+  xBackup_.head(n_) = x_.head(n_);
+  PBackup_.topLeftCorner(n_, n_) = P_.topLeftCorner(n_, n_);
+  codeExcluded_.assign(obs_.size(), 0);
+  for (int attempt = 0;; ++attempt) {
+    out.dds.resize(te.firstDd);
+    buildRows();
+    ok = update(te, out);
+    if (!ok || attempt >= opt_.maxPostfitResets) return;
+    const int bad = worstPostfit(te, out);
+    if (bad < 0) return;
+    // Undo the update, remove the offender, and repeat: a phase DD restarts its satellite's bias
+    // (a slip the detectors missed), a code DD is dropped for this epoch (multipath, NLOS).
+    x_.head(n_) = xBackup_.head(n_);
+    P_.topLeftCorner(n_, n_) = PBackup_.topLeftCorner(n_, n_);
+    const Row& row = rows_[std::size_t(bad)];
+    if (!row.phase) {
+      codeExcluded_[std::size_t(row.obs)] = 1;
+      ++stats_.postfitCodeRejections;
+      continue;
+    }
+    const SdObs& d = obs_[std::size_t(row.obs)];
+    resetState(d.state, d.initialBias_cyc, opt_.initialBiasStd_cyc * opt_.initialBiasStd_cyc);
+    xBackup_[d.state] = x_[d.state];
+    PBackup_.row(d.state).head(n_) = P_.row(d.state).head(n_);
+    PBackup_.col(d.state).head(n_) = P_.col(d.state).head(n_);
+    BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
+    b.lock = 1;
+    b.resetNow = true;
+    ++stats_.postfitResets;
+  }
+}
+
+void RtkFilter::holdAmbiguities(const ArResult& ar) {
+  const int m = int(ar.ambiguities.size());
+  reserveMatrix(H_, m, n_);
+  reserveMatrix(R_, m, m);
+  reserveVector(v_, m);
+  auto H = H_.topLeftCorner(m, n_);
+  auto R = R_.topLeftCorner(m, m);
+  H.setZero();
+  R.setZero();
+  for (int j = 0; j < m; ++j) {
+    const int s = cands_[std::size_t(ar.ambiguities[std::size_t(j)].sat)].stateIndex;
+    const int r = cands_[std::size_t(ar.ambiguities[std::size_t(j)].ref)].stateIndex;
+    H(j, s) = 1.0;
+    H(j, r) = -1.0;
+    v_[j] = ar.integers[j] - (x_[s] - x_[r]);
+    R(j, j) = opt_.holdVariance_cyc2;
+  }
+  if (kalmanUpdate(x_.head(n_), P_.topLeftCorner(n_, n_), v_.head(m), H, R, ws_)) ++stats_.holds;
+}
+
+void RtkFilter::resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTrajectory& out) {
+  (void)e;
+  te.firstFix = uint32_t(out.fixes.size());
+  if (opt_.arMode == ArMode::Off) return;
+  const double posVar = P_.topLeftCorner<3, 3>().trace() / 3.0;
+  if (posVar > opt_.arMaxPosVariance_m2) {
+    consecutiveFixes_ = 0;
+    return;
+  }
+  // Candidates: biases with an accepted phase DD (as member or reference), locked long enough,
+  // high enough, and not GLONASS unless enabled.
+  cands_.clear();
+  std::vector<char>& used = usedObs_;
+  used.assign(obs_.size(), 0);
+  for (const Row& r : rows_)
+    if (r.phase && !r.rejected) used[std::size_t(r.obs)] = used[std::size_t(r.ref)] = 1;
+  for (std::size_t i = 0; i < obs_.size(); ++i) {
+    const SdObs& d = obs_[i];
+    const BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
+    if (!used[i] || b.lock < opt_.minLockForAr || d.el_rad < opt_.arElevationMask_rad) continue;
+    if (d.sat.sys == gnss::GnssSystem::GLONASS && !opt_.glonassAr) continue;
+    cands_.push_back({d.sat, uint8_t(d.slot), d.state, d.el_rad, b.arcId});
+  }
+  const ArResult& ar = resolver_.resolve(cands_, x_.head(n_), P_.topLeftCorner(n_, n_));
+  stats_.arAttempts += std::size_t(ar.attempts);
+  te.ratio = float(std::min(ar.ratio, 999.9));
+  if (!ar.fixed) {
+    consecutiveFixes_ = 0;
+    return;
+  }
+  te.status = EpochStatus::Fixed;
+  for (int k = 0; k < 3; ++k) te.fixedPos_m[k] = ar.position_m[k];
+  packCovariance(ar.covariance_m2, te.fixedCov_m2);
+  for (std::size_t j = 0; j < ar.ambiguities.size(); ++j) {
+    const ArCandidate &s = cands_[std::size_t(ar.ambiguities[j].sat)], &r = cands_[std::size_t(ar.ambiguities[j].ref)];
+    out.fixes.push_back({s.sat, r.sat, s.slot, int32_t(std::lround(ar.integers[Eigen::Index(j)])), s.arcId, r.arcId});
+  }
+  te.numFix = uint16_t(out.fixes.size() - te.firstFix);
+  te.numFixedAmb = uint8_t(std::min<std::size_t>(255, ar.ambiguities.size()));
+  ++consecutiveFixes_;
+  if (opt_.arMode == ArMode::FixAndHold && consecutiveFixes_ >= opt_.minFixForHold &&
+      (opt_.holdPartialFixes || ar.excludedSatellites == 0))
+    holdAmbiguities(ar);
+}
+
+void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
+  const EpochRecord& ep = store_.epochs[e];
+  ++stats_.epochs;
+  TrajectoryEpoch te;
+  te.time = ep.solutionTime;
+  te.storeEpoch = uint32_t(e);
+  te.firstDd = uint32_t(out.dds.size());
+  te.firstFix = uint32_t(out.fixes.size());
+  te.firstBias = uint32_t(out.biases.size());
+  if (!initialised_) {
+    if (!initialise(ep)) {
+      ++stats_.noSolution;
+      out.epochs.push_back(te);
+      return;
+    }
+  } else {
+    predict(ep, ep.solutionTime - lastTime_);
+  }
+  lastTime_ = ep.solutionTime;
+  ++step_;
+  manageBiases(e);
+  buildObservations(e);
+  bool ok = false;
+  updateWithPostfitTest(te, out, ok);
+  if (ok) {
+    te.status = EpochStatus::Float;
+    ++stats_.floatEpochs;
+    // Satellites with an accepted phase DD.
+    int ns = 0;
+    for (std::size_t i = 0; i < obs_.size(); ++i) {
+      bool usedPhase = false;
+      for (const Row& r : rows_)
+        if (r.phase && !r.rejected && (r.obs == int(i) || r.ref == int(i))) usedPhase = true;
+      bool firstOfSat = true;
+      for (std::size_t k = 0; k < i; ++k)
+        if (obs_[k].sat == obs_[i].sat) firstOfSat = false;
+      ns += usedPhase && firstOfSat;
+    }
+    te.numSats = uint8_t(std::min(ns, 255));
+    for (int k = 0; k < 3; ++k) te.floatPos_m[k] = x_[k];
+    packCovariance(P_.topLeftCorner<3, 3>(), te.floatCov_m2);
+    resolveAmbiguities(e, te, out);
+    if (te.status == EpochStatus::Fixed) ++stats_.fixedEpochs;
+  } else {
+    ++stats_.noSolution;
+    consecutiveFixes_ = 0;
+  }
+  for (int i = nBase_; i < n_; ++i)
+    out.biases.push_back({slotOfState_[std::size_t(i - nBase_)].arcId, x_[i], float(std::sqrt(std::max(0.0, P_(i, i))))});
+  te.numBias = uint16_t(out.biases.size() - te.firstBias);
+  if (!recordDetails_) {
+    out.dds.resize(te.firstDd);
+    out.fixes.resize(te.firstFix);
+    out.biases.resize(te.firstBias);
+    te.numDd = te.numFix = te.numBias = 0;
+  }
+  out.epochs.push_back(te);
+}
+
+}  // namespace gss::rtk

@@ -1,0 +1,19 @@
+#include "gss/rtk/rtk_processor.h"
+
+namespace gss::rtk {
+
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats, bool details) {
+  FilterTrajectory t;
+  t.backward = dir == PassDirection::Backward;
+  t.arcs = arcs;
+  t.epochs.reserve(store.size());
+  RtkFilter filter(opt, store);
+  filter.setRecordDetails(details);
+  const std::size_t n = store.size();
+  for (std::size_t k = 0; k < n; ++k) filter.process(t.backward ? n - 1 - k : k, t);
+  if (stats) *stats = filter.stats();
+  return t;
+}
+
+}  // namespace gss::rtk

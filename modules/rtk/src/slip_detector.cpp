@@ -1,0 +1,167 @@
+#include "gss/rtk/slip_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gss/gnss/constants.h"
+
+namespace gss::rtk {
+
+double melbourneWubbena_cyc(double phi1_cyc, double phi2_cyc, double p1_m, double p2_m, double f1_Hz, double f2_Hz) {
+  // MW = (Phi1 - Phi2) - (f1 P1 + f2 P2) / ((f1 + f2) lambda_WL), lambda_WL = c / (f1 - f2)
+  const double lambdaWl = gnss::kSpeedOfLight_mps / (f1_Hz - f2_Hz);
+  return (phi1_cyc - phi2_cyc) - (f1_Hz * p1_m + f2_Hz * p2_m) / ((f1_Hz + f2_Hz) * lambdaWl);
+}
+
+namespace {
+
+/** Single-difference geometry-free phase [m] of slot 0 and slot f (the base residuals carry the
+ *  same geometry for both carriers, so it cancels). */
+double sdGeometryFree_m(const SatelliteRecord& s, int f) {
+  const SlotObservation &a = s.slot[0], &b = s.slot[f];
+  return (a.roverPhase_cyc * s.wavelength_m[0] - b.roverPhase_cyc * s.wavelength_m[f]) -
+         (a.basePhaseResidual_m - b.basePhaseResidual_m);
+}
+
+/** Single-difference MW [widelane cycles]; the base's residuals stand in for its observables (MW
+ *  cancels geometry and ionosphere, so the model subtracted from them cancels too). */
+double sdMelbourneWubbena_cyc(const SatelliteRecord& s, int f) {
+  const SlotObservation &a = s.slot[0], &b = s.slot[f];
+  const double rover = melbourneWubbena_cyc(a.roverPhase_cyc, b.roverPhase_cyc, a.roverCode_m, b.roverCode_m,
+                                            s.freq_Hz[0], s.freq_Hz[f]);
+  const double base = melbourneWubbena_cyc(a.basePhaseResidual_m / s.wavelength_m[0],
+                                           b.basePhaseResidual_m / s.wavelength_m[f], a.baseCodeResidual_m,
+                                           b.baseCodeResidual_m, s.freq_Hz[0], s.freq_Hz[f]);
+  return rover - base;
+}
+
+bool usablePair(const SatelliteRecord& s, int f) {
+  return s.slot[0].hasPhase() && s.slot[f].hasPhase() && s.slot[0].hasCode() && s.slot[f].hasCode() &&
+         s.freq_Hz[0] != s.freq_Hz[f];
+}
+
+}  // namespace
+
+void SlipDetector::testSlot(std::size_t e, const SatelliteRecord& s, int f, uint8_t& cause) {
+  const SlotObservation& o = s.slot[f];
+  SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+  if (t.lastEpoch < 0) {
+    cause |= kArcFirst;
+    return;
+  }
+  if (int64_t(e) - t.lastEpoch - 1 > opt_.maxOutage_epochs) {
+    cause |= kArcGap;
+    ++counts_.gap;
+    return;
+  }
+  if (o.lli) {
+    cause |= kArcLli;
+    ++counts_.lli;
+  }
+}
+
+void SlipDetector::testPairs(std::size_t e, MeasurementStore& store, std::vector<uint8_t>& causes) {
+  const EpochRecord& ep = store.epochs[e];
+  for (int f = 1; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
+    // Geometry-free steps of this epoch, for the common-mode median.
+    steps_.clear();
+    for (uint32_t i = 0; i < ep.numSats; ++i) {
+      const SatelliteRecord& s = store.sats[ep.firstSat + i];
+      const PairTrack& p = pairs_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+      if (usablePair(s, f) && p.lastEpoch >= 0 && int64_t(e) - p.lastEpoch - 1 <= opt_.maxOutage_epochs)
+        steps_.push_back(sdGeometryFree_m(s, f) - p.lastGf_m);
+    }
+    double median = 0;
+    if (steps_.size() >= 3) {
+      std::nth_element(steps_.begin(), steps_.begin() + long(steps_.size() / 2), steps_.end());
+      median = steps_[steps_.size() / 2];
+    }
+    for (uint32_t i = 0; i < ep.numSats; ++i) {
+      const SatelliteRecord& s = store.sats[ep.firstSat + i];
+      PairTrack& p = pairs_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+      if (!usablePair(s, f)) continue;
+      uint8_t& c0 = causes[std::size_t(i) * kMaxFreqSlots];
+      uint8_t& cf = causes[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
+      const double gf = sdGeometryFree_m(s, f), mw = sdMelbourneWubbena_cyc(s, f);
+      const bool continuous = p.lastEpoch >= 0 && int64_t(e) - p.lastEpoch - 1 <= opt_.maxOutage_epochs;
+      uint8_t found = 0;
+      if (continuous && opt_.slipGeometryFree_m > 0 && std::fabs(gf - p.lastGf_m - median) > opt_.slipGeometryFree_m) {
+        found |= kArcGeometryFree;
+        ++counts_.geometryFree;
+      }
+      if (continuous && p.mwCount >= 2 && opt_.slipMelbourneWubbena_cyc > 0 &&
+          std::fabs(mw - p.mwMean_cyc) > opt_.slipMelbourneWubbena_cyc) {
+        found |= kArcMw;
+        ++counts_.melbourneWubbena;
+      }
+      c0 |= found;
+      cf |= found;
+      if (c0 || cf) p.mwCount = 0;  // a new arc of either slot restarts the MW average
+      p.lastEpoch = int64_t(e);
+      p.lastGf_m = gf;
+      ++p.mwCount;
+      p.mwMean_cyc += (mw - p.mwMean_cyc) / p.mwCount;
+    }
+  }
+}
+
+std::vector<ArcInfo> SlipDetector::run(MeasurementStore& store) {
+  slots_.assign(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, SlotTrack{});
+  pairs_.assign(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, PairTrack{});
+  counts_ = {};
+  std::vector<ArcInfo> arcs;
+  std::vector<uint8_t> causes;
+  for (std::size_t e = 0; e < store.size(); ++e) {
+    const EpochRecord& ep = store.epochs[e];
+    causes.assign(std::size_t(ep.numSats) * kMaxFreqSlots, 0);
+    for (uint32_t i = 0; i < ep.numSats; ++i) {
+      const SatelliteRecord& s = store.sats[ep.firstSat + i];
+      for (int f = 0; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
+        if (!s.slot[f].hasPhase()) continue;
+        uint8_t& c = causes[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
+        testSlot(e, s, f, c);
+        const SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+        const SlotObservation& o = s.slot[f];
+        if (!c && opt_.slipDoppler_cyc > 0 && o.roverDoppler_Hz != 0 && t.lastDoppler_Hz != 0) {
+          // RINEX: the Doppler is positive when the range shrinks, i.e. dPhi/dt = -D.
+          const double dt = ep.time - store.epochs[std::size_t(t.lastEpoch)].time;
+          const double predicted = -0.5 * (double(o.roverDoppler_Hz) + double(t.lastDoppler_Hz)) * dt;
+          if (std::fabs(o.roverPhase_cyc - t.lastPhase_cyc - predicted) > opt_.slipDoppler_cyc * std::max(1.0, std::fabs(dt))) {
+            c |= kArcDoppler;
+            ++counts_.doppler;
+          }
+        }
+      }
+    }
+    testPairs(e, store, causes);
+    for (uint32_t i = 0; i < ep.numSats; ++i) {
+      SatelliteRecord& s = store.sats[ep.firstSat + i];
+      for (int f = 0; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
+        SlotObservation& o = s.slot[f];
+        if (!o.hasPhase()) continue;
+        SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+        const uint8_t c = causes[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
+        if (c || t.arcId == 0) {
+          ArcInfo a;
+          a.sat = s.sat;
+          a.slot = uint8_t(f);
+          a.startCause = c ? c : uint8_t(kArcFirst);
+          a.firstEpoch = uint32_t(e);
+          arcs.push_back(a);
+          t.arcId = uint32_t(arcs.size());
+        }
+        o.arcStartCause = c;
+        o.arcId = t.arcId;
+        ArcInfo& a = arcs[t.arcId - 1];
+        a.lastEpoch = uint32_t(e);
+        ++a.numEpochs;
+        t.lastEpoch = int64_t(e);
+        t.lastPhase_cyc = o.roverPhase_cyc;
+        t.lastDoppler_Hz = o.roverDoppler_Hz;
+      }
+    }
+  }
+  return arcs;
+}
+
+}  // namespace gss::rtk

@@ -1,0 +1,80 @@
+// Forward-backward combination rules (see fbkf_combiner.h and doc/filter.md).
+#include <gtest/gtest.h>
+
+#include "gss/rtk/fbkf_combiner.h"
+
+namespace gss::rtk {
+namespace {
+
+TrajectoryEpoch epoch(EpochStatus st, const Eigen::Vector3d& p, double sigma, float ratio = 0) {
+  TrajectoryEpoch e;
+  e.status = st;
+  e.ratio = ratio;
+  const Eigen::Matrix3d C = Eigen::Matrix3d::Identity() * sigma * sigma;
+  for (int k = 0; k < 3; ++k) e.floatPos_m[k] = e.fixedPos_m[k] = p[k];
+  packCovariance(C, e.floatCov_m2);
+  packCovariance(C, e.fixedCov_m2);
+  return e;
+}
+
+TEST(FbkfCombiner, FixedAndFloatGivesTheFixed) {
+  const auto f = epoch(EpochStatus::Float, {1, 2, 3}, 0.5), b = epoch(EpochStatus::Fixed, {1.2, 2, 3}, 0.005, 5);
+  const CombinedEpoch c = combineEpoch(f, b);
+  EXPECT_EQ(c.status, EpochStatus::Fixed);
+  EXPECT_DOUBLE_EQ(c.position_m.x(), 1.2);
+  EXPECT_EQ(combineEpoch(b, f).status, EpochStatus::Fixed);
+}
+
+TEST(FbkfCombiner, AgreeingFixesAreAveragedByCovariance) {
+  const auto f = epoch(EpochStatus::Fixed, {1.000, 2, 3}, 0.004, 10), b = epoch(EpochStatus::Fixed, {1.006, 2, 3}, 0.004, 20);
+  const CombinedEpoch c = combineEpoch(f, b);
+  EXPECT_EQ(c.status, EpochStatus::Fixed);
+  EXPECT_NEAR(c.position_m.x(), 1.003, 1e-9);  // equal covariances: the midpoint
+  EXPECT_NEAR(c.covariance_m2(0, 0), 0.5 * 0.004 * 0.004, 1e-10);
+  EXPECT_FLOAT_EQ(c.ratio, 20);
+}
+
+TEST(FbkfCombiner, DisagreeingFixesGiveTheHigherRatioAsFloat) {
+  const auto f = epoch(EpochStatus::Fixed, {1.00, 2, 3}, 0.004, 4), b = epoch(EpochStatus::Fixed, {1.19, 2, 3}, 0.004, 9);
+  const CombinedEpoch c = combineEpoch(f, b);
+  EXPECT_EQ(c.status, EpochStatus::Float);
+  EXPECT_TRUE(c.disagreement);
+  EXPECT_DOUBLE_EQ(c.position_m.x(), 1.19);
+}
+
+TEST(FbkfCombiner, FloatsAreSmoothedByInformationWeights) {
+  // sigma_f = 0.1, sigma_b = 0.2: weights 4:1 -> x = (4*1.0 + 1*1.5)/5 = 1.1, var = 1/(100+25).
+  const auto f = epoch(EpochStatus::Float, {1.0, 2, 3}, 0.1), b = epoch(EpochStatus::Float, {1.5, 2, 3}, 0.2);
+  const CombinedEpoch c = combineEpoch(f, b);
+  EXPECT_EQ(c.status, EpochStatus::Float);
+  EXPECT_NEAR(c.position_m.x(), 1.1, 1e-9);
+  EXPECT_NEAR(c.covariance_m2(0, 0), 1.0 / 125.0, 1e-8);  // covariances are stored as floats
+}
+
+TEST(FbkfCombiner, MissingPassUsesTheOther) {
+  const auto f = epoch(EpochStatus::None, {0, 0, 0}, 1), b = epoch(EpochStatus::Float, {1, 2, 3}, 0.3);
+  EXPECT_EQ(combineEpoch(f, b).status, EpochStatus::Float);
+  EXPECT_DOUBLE_EQ(combineEpoch(f, b).position_m.z(), 3.0);
+}
+
+TEST(FbkfCombiner, CombinesTrajectoriesByStoreEpoch) {
+  FilterTrajectory fwd, bwd;
+  for (uint32_t e = 0; e < 3; ++e) {
+    auto te = epoch(EpochStatus::Float, {double(e), 0, 0}, 0.1);
+    te.storeEpoch = e;
+    te.time = gnss::GpsTime::fromSeconds(1000 + e);
+    fwd.epochs.push_back(te);
+  }
+  for (int e = 2; e >= 0; --e) {
+    auto te = epoch(EpochStatus::Float, {double(e) + 0.2, 0, 0}, 0.1);
+    te.storeEpoch = uint32_t(e);
+    te.time = gnss::GpsTime::fromSeconds(1000 + e);
+    bwd.epochs.push_back(te);
+  }
+  const auto c = combineTrajectories(fwd, bwd);
+  ASSERT_EQ(c.size(), 3u);
+  for (int e = 0; e < 3; ++e) EXPECT_NEAR(c[std::size_t(e)].position_m.x(), e + 0.1, 1e-9);
+}
+
+}  // namespace
+}  // namespace gss::rtk

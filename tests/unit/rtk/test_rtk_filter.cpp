@@ -1,0 +1,170 @@
+// The RTK filter: the factored Kalman update against the textbook formula, DD formation and
+// convergence on a synthetic session (fixed integers equal the true DD integers, position at mm),
+// reference-satellite switching, arcs and state bookkeeping.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include <Eigen/LU>
+
+#include "gss/rtk/rtk_filter.h"
+#include "gss/rtk/rtk_processor.h"
+#include "gss/rtk/slip_detector.h"
+#include "synthetic_session.h"
+
+namespace gss::rtk {
+namespace {
+
+using test::SyntheticSession;
+
+TEST(KalmanUpdate, MatchesTextbookFormula) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd;
+  const int n = 6, m = 4;
+  Eigen::MatrixXd A(n, n), H(m, n), B(m, m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = nd(rng);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < n; ++j) H(i, j) = nd(rng);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) B(i, j) = nd(rng);
+  const Eigen::MatrixXd P0 = A * A.transpose() + Eigen::MatrixXd::Identity(n, n);
+  const Eigen::MatrixXd R = 0.1 * B * B.transpose() + 0.01 * Eigen::MatrixXd::Identity(m, m);
+  Eigen::VectorXd x0(n), v(m);
+  for (int i = 0; i < n; ++i) x0[i] = nd(rng);
+  for (int i = 0; i < m; ++i) v[i] = nd(rng);
+
+  // Textbook: K = P H^T (H P H^T + R)^-1, x+ = x + K v, P+ = (I - K H) P.
+  const Eigen::MatrixXd K = P0 * H.transpose() * (H * P0 * H.transpose() + R).inverse();
+  const Eigen::VectorXd xRef = x0 + K * v;
+  const Eigen::MatrixXd PRef = (Eigen::MatrixXd::Identity(n, n) - K * H) * P0;
+
+  Eigen::VectorXd x = x0;
+  Eigen::MatrixXd P = P0;
+  RtkFilter::KalmanWorkspace ws;
+  ASSERT_TRUE(RtkFilter::kalmanUpdate(x, P, v, H, R, ws));
+  EXPECT_LT((x - xRef).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_LT((P - PRef).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(KalmanUpdate, RejectsIndefiniteInnovationCovariance) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2), v = Eigen::VectorXd::Ones(1);
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(2, 2), H = Eigen::MatrixXd::Ones(1, 2), R = -Eigen::MatrixXd::Ones(1, 1);
+  RtkFilter::KalmanWorkspace ws;
+  EXPECT_FALSE(RtkFilter::kalmanUpdate(x, P, v, H, R, ws));
+  EXPECT_EQ(x, Eigen::VectorXd::Zero(2));
+}
+
+RtkOptions staticOptions() {
+  RtkOptions o;
+  o.positionModel = PositionModel::Static;
+  o.arMode = ArMode::Continuous;
+  o.slipDoppler_cyc = 0;
+  return o;
+}
+
+/** Checks every fixed DD integer of the pass against the truth; returns the number checked. */
+int checkFixedIntegers(const SyntheticSession& s, const FilterTrajectory& t) {
+  int n = 0;
+  for (const FixedAmbiguity& f : t.fixes) {
+    EXPECT_EQ(f.value_cyc, s.ddInteger(f.sat.prn, f.ref.prn, f.slot)) << f.sat.toString() << "-" << f.ref.toString();
+    ++n;
+  }
+  return n;
+}
+
+TEST(RtkFilter, ConvergesAndFixesTrueIntegersOnSyntheticSession) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.codeNoise_m = 0.3;
+  s.phaseNoise_m = 0.002;
+  s.build(60, [](int, int) { return true; });
+  const RtkOptions o = staticOptions();
+  SlipDetector d(o);
+  const auto arcs = d.run(s.store);
+  FilterStats st;
+  const FilterTrajectory t = runPass(o, s.store, arcs, PassDirection::Forward, &st);
+  ASSERT_EQ(t.epochs.size(), 60u);
+  EXPECT_GT(t.fixRate(), 0.9);
+  EXPECT_GT(checkFixedIntegers(s, t), 100);
+  const TrajectoryEpoch& last = t.epochs.back();
+  ASSERT_EQ(last.status, EpochStatus::Fixed);
+  EXPECT_LT((last.fixedPosition() - s.rover).norm(), 0.005);
+  // DDs: 6 phase + 6 code per slot against the highest satellite (G03, 75 deg).
+  EXPECT_EQ(last.numDd, 24);
+  for (uint32_t k = last.firstDd; k < last.firstDd + last.numDd; ++k) EXPECT_EQ(t.dds[k].ref.prn, 3);
+  EXPECT_EQ(last.numSats, 7);
+  EXPECT_EQ(last.numBias, 14);
+}
+
+TEST(RtkFilter, ReferenceSwitchKeepsIntegersAndPosition) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.phaseNoise_m = 0.001;
+  s.codeNoise_m = 0.2;
+  // The reference (G03, highest) sets at epoch 30; G07 (55 deg) takes over.
+  s.build(60, [](int e, int i) { return !(i == 0 && e >= 30); });
+  const RtkOptions o = staticOptions();
+  SlipDetector d(o);
+  const auto arcs = d.run(s.store);
+  const FilterTrajectory t = runPass(o, s.store, arcs, PassDirection::Forward);
+  checkFixedIntegers(s, t);
+  const TrajectoryEpoch& e29 = t.epochs[29];
+  const TrajectoryEpoch& e31 = t.epochs[31];
+  EXPECT_EQ(t.dds[e29.firstDd].ref.prn, 3);
+  EXPECT_EQ(t.dds[e31.firstDd].ref.prn, 7);
+  ASSERT_EQ(e31.status, EpochStatus::Fixed);
+  EXPECT_LT((e31.fixedPosition() - s.rover).norm(), 0.005);
+  // G03's biases are removed after the outage limit: 12 bias states remain.
+  EXPECT_EQ(t.epochs.back().numBias, 12);
+}
+
+TEST(RtkFilter, BackwardPassAgreesWithForward) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.codeNoise_m = 0.3;
+  s.phaseNoise_m = 0.002;
+  s.build(40, [](int e, int i) { return !(i == 5 && e < 10); });  // G24 rises late
+  const RtkOptions o = staticOptions();
+  SlipDetector d(o);
+  const auto arcs = d.run(s.store);
+  const FilterTrajectory f = runPass(o, s.store, arcs, PassDirection::Forward);
+  const FilterTrajectory b = runPass(o, s.store, arcs, PassDirection::Backward);
+  ASSERT_EQ(b.epochs.front().storeEpoch, 39u);
+  ASSERT_EQ(b.epochs.back().storeEpoch, 0u);
+  checkFixedIntegers(s, b);
+  EXPECT_EQ(b.epochs.back().status, EpochStatus::Fixed);
+  EXPECT_LT((b.epochs.back().fixedPosition() - s.rover).norm(), 0.005);
+  EXPECT_LT((f.epochs.back().fixedPosition() - b.epochs.back().fixedPosition()).norm(), 0.005);
+}
+
+TEST(RtkFilter, SlipResetsOnlyThatSatellitesBiases) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.phaseNoise_m = 0.001;
+  s.codeNoise_m = 0.2;
+  s.build(40, [](int, int) { return true; });
+  // 3 cycles on L2 of G19 at epoch 20, flagged by LLI.
+  for (std::size_t e = 20; e < s.store.size(); ++e) {
+    SatelliteRecord& r = s.store.sats[s.store.epochs[e].firstSat + 4];
+    r.slot[1].roverPhase_cyc += 3;
+    if (e == 20) r.slot[1].lli = 1;
+  }
+  for (auto& sat : s.sats)
+    if (sat.prn == 19) sat.n2r += 3;  // truth after the slip (checked on late fixes only)
+  const RtkOptions o = staticOptions();
+  SlipDetector d(o);
+  const auto arcs = d.run(s.store);
+  FilterStats st;
+  const FilterTrajectory t = runPass(o, s.store, arcs, PassDirection::Forward, &st);
+  // LLI flags L2; the geometry-free jump (3 L2 cycles) cannot tell the slot and restarts L1 too.
+  EXPECT_EQ(st.biasResets, 2u);
+  EXPECT_EQ(arcs.size(), 7u * 2 + 2);
+  const TrajectoryEpoch& last = t.epochs.back();
+  ASSERT_EQ(last.status, EpochStatus::Fixed);
+  for (uint32_t k = last.firstFix; k < last.firstFix + last.numFix; ++k) {
+    const FixedAmbiguity& f = t.fixes[k];
+    EXPECT_EQ(f.value_cyc, s.ddInteger(f.sat.prn, f.ref.prn, f.slot));
+  }
+  EXPECT_LT((last.fixedPosition() - s.rover).norm(), 0.005);
+}
+
+}  // namespace
+}  // namespace gss::rtk
