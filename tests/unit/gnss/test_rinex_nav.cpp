@@ -2,6 +2,8 @@
 // values against the text, RINEX 2 GLONASS and RINEX 4 built from real records, and bad input.
 #include <gtest/gtest.h>
 
+#include <cctype>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -133,7 +135,14 @@ INSTANTIATE_TEST_SUITE_P(
                       NavFileCase{"static-3km-geonet-2005/07590920.05n", true},
                       NavFileCase{"static-3km-geonet-2005/30400920.05n", true},
                       NavFileCase{"sim-spirent-stuttgart-2023/RINEX_GN_Spirent.23N", false},
-                      NavFileCase{"sim-spirent-stuttgart-2023/RINEX_EN_Spirent.23L", false}));
+                      NavFileCase{"sim-spirent-stuttgart-2023/RINEX_EN_Spirent.23L", false}),
+    [](const ::testing::TestParamInfo<NavFileCase>& param) {  // readable ctest names: the file name
+      std::string name = param.param.path;
+      name = name.substr(name.find('/') + 1);
+      for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      return name;
+    });
 
 TEST(RinexNav, NagoyaHeaderValuesAsWritten) {
   GSS_REQUIRE_DATASET(path, "static-1m-nagoya-2024/base.nav");
