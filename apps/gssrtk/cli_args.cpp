@@ -45,6 +45,7 @@ const std::map<std::string, Handler>& valueOptions() {
   static const std::map<std::string, Handler> opts = {
       {"--rover", [](SolveArgs& a, const std::string& v) { a.rover = v; }},
       {"--base", [](SolveArgs& a, const std::string& v) { a.base = v; }},
+      {"--rawlog", [](SolveArgs& a, const std::string& v) { a.rawlog = v; }},
       {"--nav", [](SolveArgs& a, const std::string& v) { a.nav.push_back(v); }},
       {"--out", [](SolveArgs& a, const std::string& v) { a.out = v; }},
       {"--mode", [](SolveArgs& a, const std::string& v) { a.mode = v; }},
@@ -101,8 +102,13 @@ const std::map<std::string, Handler>& valueOptions() {
 }
 
 void checkRequired(const SolveArgs& a) {
-  if (a.rover.empty()) throw UsageError("missing --rover FILE");
-  if (a.nav.empty()) throw UsageError("missing --nav FILE");
+  if (!a.rawlog.empty()) {
+    if (!a.rover.empty() || !a.base.empty())
+      throw UsageError("--rawlog holds the rover and the base: do not give --rover or --base with it");
+  } else {
+    if (a.rover.empty()) throw UsageError("missing --rover FILE (or --rawlog FILE)");
+    if (a.nav.empty()) throw UsageError("missing --nav FILE");
+  }
   if (a.out.empty()) throw UsageError("missing --out FILE");
   const auto& modes = knownSolveModes();
   if (std::find(modes.begin(), modes.end(), a.mode) == modes.end())

@@ -22,6 +22,7 @@ enum ExitCode : int { kExitOk = 0, kExitUsage = 2, kExitInput = 3, kExitNoSoluti
 struct SolveArgs {
   bool help = false;
   std::string rover, base, out, config, satStatus;
+  std::string rawlog;  ///< --rawlog: rover, base and navigation from one GNSS rawlog instead of RINEX
   std::vector<std::string> nav;
   std::string mode = "spp";
   std::optional<Eigen::Vector3d> basePosition_m;  ///< from --base-pos or --base-llh (converted to ECEF)

@@ -20,6 +20,7 @@
 #include "sat_status_writer.h"
 #include "rtk_run.h"
 #include "rtk_settings.h"
+#include "solve_inputs.h"
 #include "spp_settings.h"
 
 namespace gss::app {
@@ -43,11 +44,10 @@ gnss::SppOptions resolveSppOptions(const SolveArgs& a, IniConfig& cfg) {
   return opt;
 }
 
-io::PosHeader makeHeader(const SolveArgs& a, const gnss::SppOptions& opt) {
+io::PosHeader makeHeader(const SolveInputs& in, const gnss::SppOptions& opt) {
   io::PosHeader h;
   h.program = "gssrtk 0.1.0";
-  h.inputFiles.push_back(a.rover);
-  for (const std::string& n : a.nav) h.inputFiles.push_back(n);
+  h.inputFiles = in.inputFiles;
   h.mode = "single";
   char buf[128];
   std::snprintf(buf, sizeof buf, "elev mask : %.1f deg", opt.elevationMask_rad * gnss::kRadToDeg);
@@ -70,29 +70,27 @@ gnss::GpsTime solutionTime(const gnss::SppSolution& s) {
   return s.time;
 }
 
-void printSummary(const SolveArgs& a, const RunStats& st, const gnss::RinexObsReader& rover) {
+void printSummary(const RunStats& st, const gnss::EpochSource& rover) {
   std::fprintf(stderr, "gssrtk solve: %s: %zu epochs, %zu solutions (single), %zu without solution",
-               a.rover.c_str(), st.epochs, st.solutions, st.epochs - st.solutions);
+               rover.fileName().c_str(), st.epochs, st.solutions, st.epochs - st.solutions);
   for (int i = 1; i < kNumStatuses; ++i)
     if (st.byStatus[std::size_t(i)])
       std::fprintf(stderr, "; %s: %zu", gnss::toString(gnss::SppStatus(i)), st.byStatus[std::size_t(i)]);
   std::fprintf(stderr, "\ngssrtk solve: %zu satellites excluded by RAIM; %.3f s (%.0f epochs/s)\n", st.exclusions,
                st.seconds, st.seconds > 0 ? double(st.epochs) / st.seconds : 0.0);
   const std::string w = rover.warnings().summary();
-  if (!w.empty()) std::fprintf(stderr, "gssrtk solve: warnings in %s:\n%s\n", a.rover.c_str(), w.c_str());
+  if (!w.empty()) std::fprintf(stderr, "gssrtk solve: warnings in %s:\n%s\n", rover.fileName().c_str(), w.c_str());
 }
 
 int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
-  gnss::NavigationData nav;
-  for (const std::string& path : a.nav) gnss::readRinexNav(path, nav);
-  const gnss::EphemerisStore store(nav);
-  if (store.size() == 0) throw gnss::InputError(a.nav.front(), 0, "no usable broadcast ephemeris");
-  gnss::RinexObsReader rover(a.rover);
-  if (!a.base.empty()) gnss::RinexObsReader checkBase(a.base);  // validated, not used by SPP
+  const SolveInputs in = openSolveInputs(a, false);  // a RINEX --base is validated, not used by SPP
+  const gnss::EphemerisStore store(in.nav);
+  if (store.size() == 0) throw gnss::InputError(in.navigationName, 0, "no usable broadcast ephemeris");
+  gnss::EpochSource& rover = *in.rover;
 
   io::PosWriter out(a.out);
-  out.writeHeader(makeHeader(a, opt));
+  out.writeHeader(makeHeader(in, opt));
   std::optional<SatStatusWriter> satStatus;
   if (!a.satStatus.empty()) satStatus.emplace(a.satStatus);
 
@@ -125,7 +123,7 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
     }
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  printSummary(a, st, rover);
+  printSummary(st, rover);
   if (st.solutions == 0) {
     std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
     return kExitNoSolution;  // the writers' destructors remove the temporary files
@@ -140,6 +138,7 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
 void printSolveHelp() {
   std::printf(
       "usage: gssrtk solve --rover FILE [--base FILE] --nav FILE [--nav FILE ...] --out FILE\n"
+      "       gssrtk solve --rawlog FILE.rawlog [--nav FILE ...] --out FILE\n"
       "                    [--mode spp|forward|backward|fbkf|gss|gss-window]\n"
       "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini]\n"
       "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
@@ -150,8 +149,12 @@ void printSolveHelp() {
       "and time of week, Q=5 for single point solutions). Observation files: RINEX 2.10-4.00, plain,\n"
       "gzip or Hatanaka; navigation files: RINEX 2-4 broadcast ephemerides (give several --nav).\n"
       "\n"
+      "  --rawlog F       read rover (sensorLabel ROVER), base (BASE) and the navigation data from one\n"
+      "                   GNSS rawlog written by `gssrtk convert`, instead of --rover/--base (which must\n"
+      "                   then not be given); --nav files are optional and are added to the rawlog's\n"
+      "                   navigation data. Same results as from the RINEX files it was made of.\n"
       "  --mode spp       single point positioning on L1/E1/B1I/G1 code\n"
-      "  --mode forward   RTK Kalman filter (needs --base), forward in time; backward: time reversed;\n"
+      "  --mode forward   RTK Kalman filter (needs a base), forward in time; backward: time reversed;\n"
       "  --mode fbkf      both, combined epoch by epoch (Q=1 fixed, 2 float in the .pos file)\n"
       "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
@@ -162,6 +165,7 @@ void printSolveHelp() {
       "\n"
       "Examples:\n"
       "  gssrtk solve --mode spp --rover rover.obs --nav base.nav --out rover.pos\n"
+      "  gssrtk solve --mode fbkf --rawlog nagoya.rawlog --out nagoya.pos --base-pos X,Y,Z\n"
       "  gssrtk solve --rover SEPT078M1.21O --nav SEPT078M.21P --out spp.pos --systems G,E,J --elmask 10\n"
       "  gssrtk solve --rover r.obs --nav gps.23N --nav gal.23L --out r.pos --set spp.err_a=0.5 \\\n"
       "               --sat-status r.sat.csv\n",

@@ -18,7 +18,7 @@ void printMainHelp() {
       "GNSS RTK post-processing.\n"
       "\n"
       "Commands:\n"
-      "  solve      compute positions from RINEX observation and navigation files (.pos output)\n"
+      "  solve      compute positions from RINEX files or a GNSS rawlog (.pos output)\n"
       "  convert    RINEX <-> MRPT rawlog, RINEX <-> Hatanaka compact RINEX\n"
       "  eval       evaluate a solution against truth    (not yet implemented)\n"
       "  plot       plot solutions                       (not yet implemented)\n"

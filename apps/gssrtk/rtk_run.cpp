@@ -14,6 +14,7 @@
 #include "gss/rtk/rtk_processor.h"
 #include "gss/rtk/slip_detector.h"
 #include "rtk_settings.h"
+#include "solve_inputs.h"
 
 namespace gss::app {
 
@@ -31,19 +32,20 @@ rtk::RtkOptions resolveOptions(const SolveArgs& a, IniConfig& cfg) {
   return o;
 }
 
-Eigen::Vector3d basePosition(const SolveArgs& a, const gnss::RinexObsReader& base) {
+Eigen::Vector3d basePosition(const SolveArgs& a, const gnss::EpochSource& base) {
   if (a.basePosition_m) return *a.basePosition_m;
   if (!base.header().hasApproxPosition || base.header().approxPosition_m.norm() < 6.0e6)
-    throw gnss::InputError(a.base, 0, "no base position: give --base-pos X,Y,Z or --base-llh LAT,LON,H");
-  std::fprintf(stderr, "gssrtk solve: warning: base position taken from the APPROX POSITION XYZ of %s\n", a.base.c_str());
+    throw gnss::InputError(base.fileName(), 0, "no base position: give --base-pos X,Y,Z or --base-llh LAT,LON,H");
+  std::fprintf(stderr, "gssrtk solve: warning: base position taken from the APPROX POSITION XYZ of %s\n",
+               base.fileName().c_str());
   return base.header().approxPosition_m;
 }
 
-io::PosHeader makeHeader(const SolveArgs& a, const rtk::RtkOptions& o, const Eigen::Vector3d& basePos) {
+io::PosHeader makeHeader(const SolveArgs& a, const SolveInputs& in, const rtk::RtkOptions& o,
+                         const Eigen::Vector3d& basePos) {
   io::PosHeader h;
   h.program = "gssrtk 0.1.0";
-  h.inputFiles = {a.rover, a.base};
-  for (const std::string& n : a.nav) h.inputFiles.push_back(n);
+  h.inputFiles = in.inputFiles;
   h.mode = o.positionModel == rtk::PositionModel::Static ? "static" : "kinematic";
   char buf[160];
   std::snprintf(buf, sizeof buf, "solution  : %s", a.mode.c_str());
@@ -93,13 +95,12 @@ void printPass(const char* name, const rtk::FilterTrajectory& t, const rtk::Filt
 
 int runRtk(const SolveArgs& a, IniConfig& cfg) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (a.base.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
+  if (a.base.empty() && a.rawlog.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
   const rtk::RtkOptions opt = resolveOptions(a, cfg);
-  gnss::NavigationData nav;
-  for (const std::string& path : a.nav) gnss::readRinexNav(path, nav);
-  const gnss::EphemerisStore eph(nav);
-  if (eph.size() == 0) throw gnss::InputError(a.nav.front(), 0, "no usable broadcast ephemeris");
-  gnss::RinexObsReader rover(a.rover), base(a.base);
+  const SolveInputs in = openSolveInputs(a, true);
+  const gnss::EphemerisStore eph(in.nav);
+  if (eph.size() == 0) throw gnss::InputError(in.navigationName, 0, "no usable broadcast ephemeris");
+  gnss::EpochSource &rover = *in.rover, &base = *in.base;
   const Eigen::Vector3d basePos = basePosition(a, base);
 
   rtk::MeasurementStore store;
@@ -136,7 +137,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     fixed += c.status == rtk::EpochStatus::Fixed;
     disagree += c.disagreement;
   }
-  const std::size_t written = writePos(a, makeHeader(a, opt, basePos), sol);
+  const std::size_t written = writePos(a, makeHeader(a, in, opt, basePos), sol);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "gssrtk solve: %s: %zu solutions written, %zu fixed (%.1f %%)%s; %.3f s (%.0f epochs/s)\n",
                a.mode.c_str(), written, fixed, written ? 100.0 * double(fixed) / double(written) : 0.0,

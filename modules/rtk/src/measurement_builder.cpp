@@ -191,7 +191,7 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
   ++stats_.pairedEpochs;
 }
 
-void MeasurementBuilder::build(gnss::RinexObsReader& rover, gnss::RinexObsReader& base, MeasurementStore& out) {
+void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out) {
   out.epochs.clear();
   out.sats.clear();
   out.basePosition_m = basePos_m_;

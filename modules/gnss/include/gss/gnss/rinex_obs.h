@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "gss/gnss/epoch_source.h"
 #include "gss/gnss/error.h"
 #include "gss/gnss/line_reader.h"
 #include "gss/gnss/observation.h"
@@ -61,23 +62,23 @@ struct RinexObsHeader {
 };
 
 /** Reads an observation file epoch by epoch. */
-class RinexObsReader {
+class RinexObsReader : public EpochSource {
  public:
   /** Opens and reads the header; throws InputError (file, line, problem). */
   explicit RinexObsReader(const std::string& path);
   explicit RinexObsReader(std::unique_ptr<LineReader> source);
-  ~RinexObsReader();
+  ~RinexObsReader() override;
 
-  const RinexObsHeader& header() const { return header_; }
+  const RinexObsHeader& header() const override { return header_; }
   /** Next epoch with observations (flags 0, 1, 6) into `epoch`, reusing its storage. Header
    *  events (flags 2-5) are applied to header() and skipped. Flag 6 (cycle-slip records) comes as
    *  its own epoch with flag CycleSlipRecords, usually at the time of the epoch before it. Returns
    *  false at end of file; throws InputError on invalid content. Epochs (flags 0, 1) with a time
    *  tag not after the previous one are skipped with a counted warning. */
-  bool next(ObservationEpoch& epoch);
+  bool next(ObservationEpoch& epoch) override;
   /** Skippable problems met so far (garbage lines, duplicated epochs, unknown systems, ...). */
-  const WarningCounter& warnings() const { return warnings_; }
-  const std::string& fileName() const;
+  const WarningCounter& warnings() const override { return warnings_; }
+  const std::string& fileName() const override;
   std::size_t epochsRead() const { return epochsRead_; }
 
  private:

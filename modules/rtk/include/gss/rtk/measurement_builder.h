@@ -29,7 +29,7 @@ class MeasurementBuilder {
  public:
   MeasurementBuilder(const RtkOptions& opt, const gnss::EphemerisStore& eph, const Eigen::Vector3d& basePosition_m);
   /** Reads both files to the end into `out` (cleared first). Throws gnss::InputError on bad input. */
-  void build(gnss::RinexObsReader& rover, gnss::RinexObsReader& base, MeasurementStore& out);
+  void build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out);
   const BuildStats& stats() const { return stats_; }
   gnss::WarningCounter& warnings() { return warnings_; }
 
