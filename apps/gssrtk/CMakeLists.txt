@@ -9,3 +9,10 @@ if(TARGET gss_obs)
   install(TARGETS gss_obs LIBRARY DESTINATION lib/gssrtk)
 endif()
 install(TARGETS gssrtk RUNTIME DESTINATION bin)
+# `gssrtk demo` carries the urban-canyon preset (config/scenarios/urban-canyon.ini) so that it runs
+# from any folder: the file becomes a string in the generated header demo_preset.h.
+set(gss_demo_preset ${PROJECT_SOURCE_DIR}/config/scenarios/urban-canyon.ini)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${gss_demo_preset})
+file(READ ${gss_demo_preset} GSS_DEMO_PRESET_TEXT)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/demo_preset.h.in ${CMAKE_CURRENT_BINARY_DIR}/demo_preset.h @ONLY)
+target_include_directories(gssrtk PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

@@ -6,6 +6,7 @@
 
 #include "cli_args.h"
 #include "cmd_convert.h"
+#include "cmd_demo.h"
 #include "cmd_simulate.h"
 #include "commands.h"
 
@@ -23,13 +24,14 @@ void printMainHelp() {
       "  eval       evaluate a solution against truth    (not yet implemented)\n"
       "  plot       plot solutions                       (not yet implemented)\n"
       "  simulate   simulate rover/base observations with truth, or degrade a real recording\n"
-      "  demo       run a demonstration                  (not yet implemented)\n"
+      "  demo       simulate an urban drive, solve it with every mode (and rnx2rtkp), compare with truth\n"
       "\n"
       "Run 'gssrtk <command> --help' for the options of a command.\n"
       "\n"
       "Examples:\n"
       "  gssrtk solve --mode spp --rover rover.obs --nav base.nav --out rover.pos\n"
-      "  gssrtk solve --help\n");
+      "  gssrtk solve --help\n"
+      "  gssrtk demo --out-dir /tmp/demo\n");
 }
 
 }  // namespace
@@ -50,7 +52,8 @@ int main(int argc, char** argv) {
     if (cmd == "solve") return gss::app::runSolve(rest);
     if (cmd == "convert") return gss::app::runConvertCommand(argc - 1, argv + 1);
     if (cmd == "simulate") return gss::app::runSimulate(rest);
-    if (cmd == "eval" || cmd == "plot" || cmd == "demo") {
+    if (cmd == "demo") return gss::app::runDemo(rest);
+    if (cmd == "eval" || cmd == "plot") {
       std::fprintf(stderr, "gssrtk: command %s is not yet implemented\n", cmd.c_str());
       return gss::app::kExitUsage;
     }

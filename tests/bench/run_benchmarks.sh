@@ -58,3 +58,32 @@ run_spp "Spirent dynamic rover" G 1 "$data/sim-spirent-stuttgart-2023/Rover-dyna
 run_spp "Nagoya rover" G,R,E,C,J 61 "$data/static-1m-nagoya-2024/rover.obs" "$data/static-1m-nagoya-2024/base.nav"
 run_spp "Fujisawa kinematic rover" G,E,J 25 "$data/kinematic-5km-fujisawa-2021/SEPT265G.21O" "$data/kinematic-5km-fujisawa-2021/SEPT2650.21P"
 run_spp "GEONET 2005 rover" G 1 "$data/static-3km-geonet-2005/07590920.05o" "$data/static-3km-geonet-2005/07590920.05n"
+
+echo
+echo "### RTK: \`gssrtk solve --mode forward|fbkf\` vs \`rnx2rtkp -p 2 -f 2 -m 15 -v 3\` (forward | \`-c\`), whole process, best of 3"
+echo
+echo "| dataset | systems | epochs | rnx2rtkp fwd s | gssrtk fwd s | rnx2rtkp -c s | gssrtk fbkf s | speed-up fwd / comb. | peak MB rnx2rtkp -c / gssrtk fbkf | fix % rnx2rtkp -c / gssrtk fbkf |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+qcol() {  # fix rate from the Q column: rnx2rtkp -e rows (calendar time: Q is field 6) and ours (week tow: field 6)
+  awk '!/^%/ && NF>=6 {n++; if ($6==1) f++} END{if(n) printf "%.1f", 100*f/n; else print "-"}' "$1"
+}
+run_rtk() {  # run_rtk <label> <systems> <navsys mask> <rover> <base> <base.xyz> <nav...>
+  local label=$1 sys=$2 mask=$3 rover=$4 base=$5 bxyz=$6; shift 6
+  local navargs=() n; for n in "$@"; do navargs+=(--nav "$n"); done
+  local bx by bz; read -r bx by bz < "$bxyz"
+  local k; k=$(conf "$mask")
+  local ep; ep=$(grep -c '^>' "$rover" || true)
+  [ "$ep" -gt 0 ] || ep=$(awk 'NR>h && /^ [0-9][0-9] [ 0-9][0-9] [ 0-9][0-9]/{c++} /END OF HEADER/{h=NR} END{print c}' "$rover")
+  local common=(-k "$k" -p 2 -f 2 -m 15 -v 3 -e -r "$bx" "$by" "$bz")
+  read -r trf _ <<< "$(best_of 3 rnx2rtkp "${common[@]}" -o "$tmp/rf.pos" "$rover" "$base" "$@")"
+  read -r trc mrc <<< "$(best_of 3 rnx2rtkp "${common[@]}" -c -o "$tmp/rc.pos" "$rover" "$base" "$@")"
+  local g=("$gss" solve --rover "$rover" --base "$base" "${navargs[@]}" --base-pos "$bx,$by,$bz" --systems "$sys" --elmask 15 --ratio 3 --freqs 2)
+  read -r tgf _ <<< "$(best_of 3 "${g[@]}" --mode forward --out "$tmp/gf.pos")"
+  read -r tgc mgc <<< "$(best_of 3 "${g[@]}" --mode fbkf --out "$tmp/gc.pos")"
+  echo "| $label | $sys | $ep | $trf | $tgf | $trc | $tgc | $(awk -v a="$trf" -v b="$tgf" -v c="$trc" -v d="$tgc" 'BEGIN{printf "%.1fx / %.1fx", (b>0)?a/b:0, (d>0)?c/d:0}') | $mrc / $mgc | $(qcol "$tmp/rc.pos") / $(qcol "$tmp/gc.pos") |"
+}
+S=sim-spirent-stuttgart-2023
+run_rtk "Spirent dynamic (GPS)" G 1 "$data/$S/Rover-dynamic_MO_Spirent.obs" "$data/$S/Base-static_MO_Spirent.obs" "$data/$S/base.xyz" "$data/$S/RINEX_GN_Spirent.23N"
+run_rtk "Nagoya 1 m (G,E,J)" G,E,J 25 "$data/static-1m-nagoya-2024/rover.obs" "$data/static-1m-nagoya-2024/base.obs" "$data/static-1m-nagoya-2024/base.xyz" "$data/static-1m-nagoya-2024/base.nav"
+run_rtk "Fujisawa static 5 km (G,E,J)" G,E,J 25 "$data/static-5km-fujisawa-2021/SEPT078M1.21O" "$data/static-5km-fujisawa-2021/3034078M1.21O" "$data/static-5km-fujisawa-2021/base.xyz" "$data/static-5km-fujisawa-2021/SEPT078M.21P"
+run_rtk "Fujisawa kinematic 5 km (G,E,J)" G,E,J 25 "$data/kinematic-5km-fujisawa-2021/SEPT265G.21O" "$data/kinematic-5km-fujisawa-2021/3034265G.21O" "$data/kinematic-5km-fujisawa-2021/base.xyz" "$data/kinematic-5km-fujisawa-2021/SEPT2650.21P"

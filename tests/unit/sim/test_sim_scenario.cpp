@@ -28,6 +28,15 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
+/** The file without its "PGM / RUN BY / DATE" lines, which carry the wall-clock time of writing. */
+std::string slurpWithoutRunDate(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::string line, out;
+  while (std::getline(f, line))
+    if (line.find("PGM / RUN BY / DATE") == std::string::npos) out += line + '\n';
+  return out;
+}
+
 sim::ScenarioConfig urbanConfig(uint64_t seed) {
   sim::ScenarioConfig c;
   c.set("scenario.duration_s", "300");
@@ -50,10 +59,9 @@ TEST(SimScenario, SameSeedSameFilesOtherSeedOtherFiles) {
   sim::runScenario(urbanConfig(5), b);
   sim::runScenario(urbanConfig(6), c);
   for (const char* f : {"rover.obs", "base.obs", "truth.csv", "faults.csv", "nav.rnx"}) {
-    const std::string fa = slurp(a + "/" + f), fb = slurp(b + "/" + f);
+    const std::string fa = slurpWithoutRunDate(a + "/" + f), fb = slurpWithoutRunDate(b + "/" + f);
     ASSERT_GT(fa.size(), 100u) << f;
-    // PGM / RUN BY / DATE carries the wall-clock date: compare from the second line on.
-    EXPECT_EQ(fa.substr(fa.find('\n')), fb.substr(fb.find('\n'))) << f;
+    EXPECT_EQ(fa, fb) << f;
   }
   EXPECT_NE(slurp(a + "/rover.obs").substr(200), slurp(c + "/rover.obs").substr(200));
 }
