@@ -87,3 +87,26 @@ run_rtk "Spirent dynamic (GPS)" G 1 "$data/$S/Rover-dynamic_MO_Spirent.obs" "$da
 run_rtk "Nagoya 1 m (G,E,J)" G,E,J 25 "$data/static-1m-nagoya-2024/rover.obs" "$data/static-1m-nagoya-2024/base.obs" "$data/static-1m-nagoya-2024/base.xyz" "$data/static-1m-nagoya-2024/base.nav"
 run_rtk "Fujisawa static 5 km (G,E,J)" G,E,J 25 "$data/static-5km-fujisawa-2021/SEPT078M1.21O" "$data/static-5km-fujisawa-2021/3034078M1.21O" "$data/static-5km-fujisawa-2021/base.xyz" "$data/static-5km-fujisawa-2021/SEPT078M.21P"
 run_rtk "Fujisawa kinematic 5 km (G,E,J)" G,E,J 25 "$data/kinematic-5km-fujisawa-2021/SEPT265G.21O" "$data/kinematic-5km-fujisawa-2021/3034265G.21O" "$data/kinematic-5km-fujisawa-2021/base.xyz" "$data/kinematic-5km-fujisawa-2021/SEPT2650.21P"
+
+echo
+echo "### MRPT rawlogs: conversion and solving from a rawlog vs from RINEX (whole process, best of 3)"
+echo
+echo "| dataset | RINEX MB (rover+base) | rawlog MB | size ratio | convert s | convert MB/s | spp RINEX s / rawlog s | fbkf RINEX s / rawlog s | fbkf peak MB RINEX / rawlog |"
+echo "|---|---|---|---|---|---|---|---|---|"
+run_rawlog() {  # run_rawlog <label> <systems> <rover> <base> <base.xyz> <nav...>
+  local label=$1 sys=$2 rover=$3 base=$4 bxyz=$5; shift 5
+  local navargs=() n; for n in "$@"; do navargs+=(--nav "$n"); done
+  local bx by bz; read -r bx by bz < "$bxyz"
+  read -r tc _ <<< "$(best_of 3 "$gss" convert --rover "$rover" --base "$base" "${navargs[@]}" --out "$tmp/x.rawlog")"
+  local mb_in mb_out
+  mb_in=$(awk -v a="$(stat -c %s "$rover")" -v b="$(stat -c %s "$base")" 'BEGIN{printf "%.2f", (a+b)/1e6}')
+  mb_out=$(awk -v a="$(stat -c %s "$tmp/x.rawlog")" 'BEGIN{printf "%.2f", a/1e6}')
+  local r=(--base-pos "$bx,$by,$bz" --systems "$sys" --elmask 15)
+  read -r tsr _ <<< "$(best_of 3 "$gss" solve --mode spp --rover "$rover" "${navargs[@]}" "${r[@]}" --out "$tmp/a.pos")"
+  read -r tsl _ <<< "$(best_of 3 "$gss" solve --mode spp --rawlog "$tmp/x.rawlog" "${r[@]}" --out "$tmp/b.pos")"
+  read -r tfr mfr <<< "$(best_of 3 "$gss" solve --mode fbkf --rover "$rover" --base "$base" "${navargs[@]}" "${r[@]}" --out "$tmp/c.pos")"
+  read -r tfl mfl <<< "$(best_of 3 "$gss" solve --mode fbkf --rawlog "$tmp/x.rawlog" "${r[@]}" --out "$tmp/d.pos")"
+  echo "| $label | $mb_in | $mb_out | $(awk -v a="$mb_out" -v b="$mb_in" 'BEGIN{printf "%.2f", a/b}') | $tc | $(awk -v a="$mb_in" -v b="$tc" 'BEGIN{printf "%.1f", (b>0)?a/b:0}') | $tsr / $tsl | $tfr / $tfl | $mfr / $mfl |"
+}
+run_rawlog "Spirent dynamic" G,E "$data/$S/Rover-dynamic_MO_Spirent.obs" "$data/$S/Base-static_MO_Spirent.obs" "$data/$S/base.xyz" "$data/$S/RINEX_GN_Spirent.23N" "$data/$S/RINEX_EN_Spirent.23L"
+run_rawlog "Nagoya 1 m" G,E,J "$data/static-1m-nagoya-2024/rover.obs" "$data/static-1m-nagoya-2024/base.obs" "$data/static-1m-nagoya-2024/base.xyz" "$data/static-1m-nagoya-2024/base.nav"
