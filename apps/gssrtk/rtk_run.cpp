@@ -131,7 +131,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     printPass("backward", tb, sb);
   }
   const std::vector<rtk::CombinedEpoch> sol =
-      fwd && bwd ? rtk::combineTrajectories(tf, tb) : rtk::singlePass(fwd ? tf : tb);
+      fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
   std::size_t fixed = 0, disagree = 0;
   for (const auto& c : sol) {
     fixed += c.status == rtk::EpochStatus::Fixed;

@@ -48,6 +48,8 @@ const std::map<std::string, Setter>& setters() {
       {"err_a", number(0, 1, [](Opt& o, double d) { o.phaseErrorA_m = d; })},
       {"err_b", number(0, 1, [](Opt& o, double d) { o.phaseErrorB_m = d; })},
       {"eratio", number(1, 10000, [](Opt& o, double d) { o.codePhaseRatio = d; })},
+      {"eratio_converged", number(0, 1e6, [](Opt& o, double d) { o.codePhaseRatioConverged = d; })},
+      {"eratio_init_epochs", number(0, 1e9, [](Opt& o, double d) { o.codeRatioInitEpochs = int(d); })},
       {"glonass_err_factor", number(0.1, 100, [](Opt& o, double d) { o.glonassErrorFactor = d; })},
       {"iono", flag([](Opt& o, bool b) { o.useIonosphere = b; })},
       {"trop", flag([](Opt& o, bool b) { o.useTroposphere = b; })},
@@ -57,6 +59,15 @@ const std::map<std::string, Setter>& setters() {
       {"gate_code", number(0, 1e6, [](Opt& o, double d) { o.maxInnovationCode_m = d; })},
       {"postfit_sigma", number(0, 1000, [](Opt& o, double d) { o.postfitSigmaFactor = d; })},
       {"max_postfit_resets", number(0, 100, [](Opt& o, double d) { o.maxPostfitResets = int(d); })},
+      {"adaptive_weights", flag([](Opt& o, bool b) { o.adaptiveWeights = b; })},
+      {"adaptive_max_factor", number(1, 1e6, [](Opt& o, double d) { o.adaptiveMaxFactor = d; })},
+      {"code_robust_k", number(0, 1000, [](Opt& o, double d) { o.codeRobustK = d; })},
+      {"doppler_sigma", number(0, 100, [](Opt& o, double d) { o.dopplerSigma_mps = d; })},
+      {"bias_init", [](Opt& o, const std::string& v, std::string& problem) {
+         if (v == "predicted") o.biasInitFromPrediction = true;
+         else if (v == "code") o.biasInitFromPrediction = false;
+         else problem = "expected predicted or code";
+       }},
       {"model",
        [](Opt& o, const std::string& v, std::string& problem) {
          if (v == "kinematic") o.positionModel = rtk::PositionModel::Kinematic;
@@ -79,6 +90,8 @@ const std::map<std::string, Setter>& setters() {
       {"ratio", number(1, 1000, [](Opt& o, double d) { o.ratioThreshold = d; })},
       {"min_success_rate", number(0, 1, [](Opt& o, double d) { o.minSuccessRate = d; })},
       {"ratio_override", number(1, 1e9, [](Opt& o, double d) { o.ratioOverridingSuccessRate = d; })},
+      {"ar_chi2_z", number(0, 100, [](Opt& o, double d) { o.arChiSquareZ = d; })},
+      {"ar_max_shift_chi2", number(0, 1e9, [](Opt& o, double d) { o.arMaxShiftChi2 = d; })},
       {"min_lock", number(0, 1e6, [](Opt& o, double d) { o.minLockForAr = int(d); })},
       {"ar_elmask", number(0, 89.9, [=](Opt& o, double d) { o.arElevationMask_rad = d * d2r; })},
       {"glonass_ar", flag([](Opt& o, bool b) { o.glonassAr = b; })},
@@ -88,6 +101,8 @@ const std::map<std::string, Setter>& setters() {
       {"ar_max_pos_var", number(0, 1e9, [](Opt& o, double d) { o.arMaxPosVariance_m2 = d; })},
       {"min_fix_hold", number(0, 1e6, [](Opt& o, double d) { o.minFixForHold = int(d); })},
       {"hold_partial", flag([](Opt& o, bool b) { o.holdPartialFixes = b; })},
+      {"fbkf_fix_float_chi2", number(0, 1e9, [](Opt& o, double d) { o.fbkfFixFloatChi2 = d; })},
+      {"fbkf_float_float_chi2", number(0, 1e9, [](Opt& o, double d) { o.fbkfFloatFloatChi2 = d; })},
       {"hold_var", number(1e-9, 1, [](Opt& o, double d) { o.holdVariance_cyc2 = d; })},
   };
   return s;
@@ -113,10 +128,11 @@ rtk::RtkOptions rtkOptionsFromConfig(IniConfig& cfg) {
 
 const char* rtkSettingsHelp() {
   return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
-         "    systems freqs elmask err_a err_b eratio glonass_err_factor iono trop trop_humidity max_age\n"
-         "    gate_phase gate_code postfit_sigma max_postfit_resets model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
-         "    slip_gf slip_mw slip_doppler armode ratio min_success_rate ratio_override min_lock ar_elmask glonass_ar partial_ar\n"
-         "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n";
+         "    systems freqs elmask err_a err_b eratio eratio_converged eratio_init_epochs glonass_err_factor iono trop trop_humidity max_age\n"
+         "    gate_phase gate_code postfit_sigma max_postfit_resets adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
+         "    slip_gf slip_mw slip_doppler armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
+         "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n"
+         "    fbkf_fix_float_chi2 fbkf_float_float_chi2\n";
 }
 
 }  // namespace gss::app

@@ -51,11 +51,21 @@ bool AmbiguityResolver::attempt(const std::vector<ArCandidate>& cands, const Eig
   res_.ambiguities = amb_;
   res_.successRate = sol.bootstrapSuccessRate;
   if (res_.ratio < opt_.ratioThreshold) return false;
+  if (opt_.arChiSquareZ > 0) {
+    // Wilson-Hilferty: chi2_n quantile ~ n (1 - 2/(9n) + z sqrt(2/(9n)))^3.
+    const double k = 2.0 / (9.0 * na), q = na * std::pow(1.0 - k + opt_.arChiSquareZ * std::sqrt(k), 3);
+    if (sol.bestSquaredNorm > q) return false;
+  }
   if (sol.bootstrapSuccessRate < opt_.minSuccessRate && res_.ratio < opt_.ratioOverridingSuccessRate) return false;
   const Eigen::LLT<Eigen::MatrixXd> llt(Qa_);
   if (llt.info() != Eigen::Success) return false;
   const Eigen::VectorXd d = llt.solve(a_ - sol.best);
-  res_.position_m = x.head<3>() - Pxa_ * d;
+  const Eigen::Vector3d shift = -(Pxa_ * d);
+  if (opt_.arMaxShiftChi2 > 0) {
+    const Eigen::LLT<Eigen::Matrix3d> prr(P.topLeftCorner<3, 3>());
+    if (prr.info() != Eigen::Success || shift.dot(prr.solve(shift)) > opt_.arMaxShiftChi2) return false;
+  }
+  res_.position_m = x.head<3>() + shift;
   res_.covariance_m2 = P.topLeftCorner<3, 3>() - Pxa_ * llt.solve(Pxa_.transpose());
   res_.integers = sol.best;
   res_.floatValues = a_;

@@ -35,13 +35,30 @@ bool weightedMean(const Eigen::Vector3d& rf, const Eigen::Matrix3d& Cf, const Ei
   return true;
 }
 
+/** Fixed + float: is the fix inside the other pass's float covariance (chi-square, 3 dof)? */
+bool fixInsideFloat(const TrajectoryEpoch& fix, const TrajectoryEpoch& flt, double chi2) {
+  const Eigen::Vector3d d = fix.bestPosition() - flt.floatPosition();
+  const Eigen::LLT<Eigen::Matrix3d> llt(unpackCovariance(flt.floatCov_m2) + fix.bestCovariance());
+  return llt.info() == Eigen::Success && d.dot(llt.solve(d)) <= chi2;
+}
+
 }  // namespace
 
-CombinedEpoch combineEpoch(const TrajectoryEpoch& f, const TrajectoryEpoch& b) {
+CombinedEpoch combineEpoch(const TrajectoryEpoch& f, const TrajectoryEpoch& b, const FbkfRules& rules) {
   if (f.status == EpochStatus::None) return fromPass(b);
   if (b.status == EpochStatus::None) return fromPass(f);
   const bool ff = f.status == EpochStatus::Fixed, bf = b.status == EpochStatus::Fixed;
-  if (ff != bf) return fromPass(ff ? f : b);
+  if (ff != bf) {
+    const TrajectoryEpoch &fix = ff ? f : b, &flt = ff ? b : f;
+    if (rules.fixFloatChi2 <= 0 || fixInsideFloat(fix, flt, rules.fixFloatChi2)) return fromPass(fix);
+    // The fix contradicts the other pass: smooth the two float solutions instead.
+    CombinedEpoch c = fromPass(flt);
+    c.disagreement = true;
+    c.numSats = std::max(f.numSats, b.numSats);
+    weightedMean(f.floatPosition(), unpackCovariance(f.floatCov_m2), b.floatPosition(), unpackCovariance(b.floatCov_m2),
+                 c.position_m, c.covariance_m2);  // singular: keeps the float pass as is
+    return c;
+  }
   CombinedEpoch c = fromPass(f);
   c.numSats = std::max(f.numSats, b.numSats);
   c.ratio = std::max(f.ratio, b.ratio);
@@ -55,12 +72,21 @@ CombinedEpoch combineEpoch(const TrajectoryEpoch& f, const TrajectoryEpoch& b) {
       pick.disagreement = true;
       return pick;
     }
+  } else if (rules.floatFloatChi2 > 0) {
+    const Eigen::Vector3d d = rf - rb;
+    const Eigen::LLT<Eigen::Matrix3d> llt(Cf + Cb);
+    if (llt.info() == Eigen::Success && d.dot(llt.solve(d)) > rules.floatFloatChi2) {
+      CombinedEpoch pick = fromPass(Cf.trace() <= Cb.trace() ? f : b);
+      pick.disagreement = true;
+      return pick;
+    }
   }
   if (!weightedMean(rf, Cf, rb, Cb, c.position_m, c.covariance_m2)) return fromPass(f);
   return c;
 }
 
-std::vector<CombinedEpoch> combineTrajectories(const FilterTrajectory& fwd, const FilterTrajectory& bwd) {
+std::vector<CombinedEpoch> combineTrajectories(const FilterTrajectory& fwd, const FilterTrajectory& bwd,
+                                               const FbkfRules& rules) {
   uint32_t maxEpoch = 0;
   for (const auto& e : fwd.epochs) maxEpoch = std::max(maxEpoch, e.storeEpoch);
   for (const auto& e : bwd.epochs) maxEpoch = std::max(maxEpoch, e.storeEpoch);
@@ -73,7 +99,7 @@ std::vector<CombinedEpoch> combineTrajectories(const FilterTrajectory& fwd, cons
     if (fi[e] < 0 && bi[e] < 0) continue;
     if (fi[e] < 0) out.push_back(fromPass(bwd.epochs[std::size_t(bi[e])]));
     else if (bi[e] < 0) out.push_back(fromPass(fwd.epochs[std::size_t(fi[e])]));
-    else out.push_back(combineEpoch(fwd.epochs[std::size_t(fi[e])], bwd.epochs[std::size_t(bi[e])]));
+    else out.push_back(combineEpoch(fwd.epochs[std::size_t(fi[e])], bwd.epochs[std::size_t(bi[e])], rules));
   }
   return out;
 }

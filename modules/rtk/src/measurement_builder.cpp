@@ -162,6 +162,8 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
     r.el_rad = float(azel.el_rad);
     r.satPos_m = g.sat.pos_m;
     r.satClock_s = g.sat.clockBias_s;
+    r.satVel_mps = g.sat.vel_mps;
+    r.satClockDrift_sps = g.sat.clockDrift_sps;
     r.tropo_m = opt_.useTroposphere ? gnss::saastamoinenSlantDelay_m(geo, azel.el_rad, opt_.troposphereHumidity) : 0.0;
     r.ionoL1_m = ionoL1_m(s.sat, geo, azel, rover.time);
     bool any = false;

@@ -87,6 +87,7 @@ bool RtkFilter::initialise(const EpochRecord& ep) {
   for (int i = 3; i < nBase_; ++i) P_(i, i) = opt_.initialVelStd_mps * opt_.initialVelStd_mps;
   initialised_ = true;
   consecutiveFixes_ = 0;
+  epochsSinceInit_ = 0;
   return true;
 }
 
@@ -188,9 +189,17 @@ void RtkFilter::manageBiases(std::size_t e) {
     if (step_ - slotOfState_[std::size_t(i - nBase_)].lastSeen > opt_.maxOutage_epochs) removeState(i);
 }
 
+double RtkFilter::codeRatio() const {
+  // A fresh filter converges on code (RTKLIB's ratio); afterwards the position is carried by phase and
+  // Doppler, and canyon code errors, correlated over tens of seconds, must not pull it (see options).
+  return epochsSinceInit_ <= opt_.codeRatioInitEpochs ? opt_.codePhaseRatio
+                                                      : std::max(opt_.codePhaseRatio, opt_.codePhaseRatioConverged);
+}
+
 void RtkFilter::buildObservations(std::size_t e) {
   obs_.clear();
   const Eigen::Vector3d rx = x_.head<3>();
+  const double eratio = codeRatio();
   for (const SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) {
     const double range = gnss::geometricRangeSagnac_m(s->satPos_m, rx);
     const Eigen::Vector3d los = (s->satPos_m - rx) / (s->satPos_m - rx).norm();
@@ -212,8 +221,17 @@ void RtkFilter::buildObservations(std::size_t e) {
       d.initialBias_cyc = (d.lambda_m * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m +
                            o.baseCodeResidual_m) / d.lambda_m;
       d.varPhase_m2 = varPhase;
-      d.varCode_m2 = varPhase * opt_.codePhaseRatio * opt_.codePhaseRatio;
+      d.varCode_m2 = varPhase * eratio * eratio;
       d.los = los;
+      if (f == 0 && nBase_ == 6 && opt_.dopplerSigma_mps > 0 && o.roverDoppler_Hz != 0) {
+        // -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate (RINEX: D > 0 when the range shrinks).
+        const Eigen::Vector3d& vs = s->satVel_mps;
+        const double sagnacRate = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps * (vs.x() * rx.y() - vs.y() * rx.x());
+        d.doppler_mps = -d.lambda_m * double(o.roverDoppler_Hz) - los.dot(vs) +
+                        gnss::kSpeedOfLight_mps * s->satClockDrift_sps - sagnacRate;
+        const double sn = std::max(std::sin(double(s->el_rad)), 0.05);
+        d.varDoppler_m2 = opt_.dopplerSigma_mps * opt_.dopplerSigma_mps * 0.5 * (1.0 + 1.0 / (sn * sn));
+      }
       obs_.push_back(d);
     }
   }
@@ -256,6 +274,107 @@ void RtkFilter::buildRows() {
       }
     }
   }
+  buildDopplerRows();
+}
+
+void RtkFilter::buildDopplerRows() {
+  // One receiver clock drift for all systems: one reference (highest elevation) over all of them.
+  int ref = -1;
+  for (int i = 0; i < int(obs_.size()); ++i)
+    if (obs_[std::size_t(i)].varDoppler_m2 > 0 && (ref < 0 || obs_[std::size_t(i)].el_rad > obs_[std::size_t(ref)].el_rad))
+      ref = i;
+  if (ref < 0) return;
+  const SdObs& r = obs_[std::size_t(ref)];
+  for (int i = 0; i < int(obs_.size()); ++i) {
+    const SdObs& d = obs_[std::size_t(i)];
+    if (i == ref || d.varDoppler_m2 <= 0) continue;
+    Row row;
+    row.obs = i;
+    row.ref = ref;
+    row.phase = false;
+    row.doppler = true;
+    // y_i - y_ref = -(e_i - e_ref).v_r
+    row.innovation = (d.doppler_mps - r.doppler_mps) + (d.los - r.los).dot(x_.segment<3>(3));
+    row.rejected = !dopplerExcluded_.empty() && dopplerExcluded_[std::size_t(i)];
+    rows_.push_back(row);
+  }
+}
+
+void RtkFilter::initBiasesFromPrediction() {
+  if (!opt_.biasInitFromPrediction) return;
+  for (const SdObs& d : obs_) {
+    if (!slotOfState_[std::size_t(d.state - nBase_)].resetNow) continue;
+    int ref = -1;
+    for (int j = 0; j < int(obs_.size()); ++j) {
+      const SdObs& r = obs_[std::size_t(j)];
+      if (r.sat.sys != d.sat.sys || r.slot != d.slot || slotOfState_[std::size_t(r.state - nBase_)].resetNow) continue;
+      if (ref < 0 || r.el_rad > obs_[std::size_t(ref)].el_rad) ref = j;
+    }
+    if (ref < 0) continue;
+    const SdObs& r = obs_[std::size_t(ref)];
+    // Zero DD phase innovation: (y_i - lambda_i B_i) - (y_ref - lambda_ref B_ref) = 0.
+    x_[d.state] = (d.phase_m - (r.phase_m - r.lambda_m * x_[r.state])) / d.lambda_m;
+  }
+}
+
+void RtkFilter::scaleWeightsFromInnovations(int m) {
+  if (!opt_.adaptiveWeights) return;
+  auto H = H_.topLeftCorner(m, n_);
+  auto R = R_.topLeftCorner(m, m);
+  reserveMatrix(HP_, m, n_);
+  auto HP = HP_.topLeftCorner(m, n_);
+  HP.noalias() = H * P_.topLeftCorner(n_, n_);
+  // Per type (0 phase, 1 code, 2 Doppler): sum of v^2 - h P h^T and of R_jj.
+  double excess[3] = {0, 0, 0}, model[3] = {0, 0, 0};
+  int count[3] = {0, 0, 0};
+  auto typeOf = [](const Row& r) { return r.phase ? 0 : r.doppler ? 2 : 1; };
+  int j = 0;
+  for (const Row& row : rows_) {
+    if (row.rejected) continue;
+    const int t = typeOf(row);
+    excess[t] += v_[j] * v_[j] - HP.row(j).dot(H.row(j));
+    model[t] += R(j, j);
+    ++count[t];
+    ++j;
+  }
+  double f[3];
+  for (int t = 0; t < 3; ++t)
+    f[t] = count[t] >= 3 && model[t] > 0 ? std::clamp(excess[t] / model[t], 1.0, opt_.adaptiveMaxFactor) : 1.0;
+  // R_jk *= sqrt(f_j f_k): a congruence with a positive diagonal, R stays positive definite.
+  j = 0;
+  for (const Row& a : rows_) {
+    if (a.rejected) continue;
+    int k = 0;
+    for (const Row& b : rows_) {
+      if (b.rejected) continue;
+      if (R(j, k) != 0) R(j, k) *= std::sqrt(f[typeOf(a)] * f[typeOf(b)]);
+      ++k;
+    }
+    ++j;
+  }
+}
+
+void RtkFilter::inflateOutlyingRows(int m) {
+  if (opt_.codeRobustK <= 0) return;
+  auto H = H_.topLeftCorner(m, n_);
+  auto R = R_.topLeftCorner(m, m);
+  const auto Pb = P_.topLeftCorner(nBase_, nBase_);
+  int j = 0;
+  for (const Row& row : rows_) {
+    if (row.rejected) continue;
+    if (!row.phase) {
+      // Code and Doppler rows touch only position / velocity: S_jj = h P_bb h^T + R_jj.
+      const Eigen::RowVectorXd h = H.row(j).head(nBase_);
+      const double S = (h * Pb * h.transpose())(0, 0) + R(j, j);
+      const double lim = opt_.codeRobustK * std::sqrt(std::max(S, 1e-12));
+      if (std::fabs(v_[j]) > lim) {
+        const double sf = std::fabs(v_[j]) / lim;  // scales the variance by sf^2, keeping R positive definite
+        R.row(j) *= sf;
+        R.col(j) *= sf;
+      }
+    }
+    ++j;
+  }
 }
 
 bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
@@ -274,13 +393,14 @@ bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
   for (const Row& row : rows_) {
     if (row.rejected) continue;
     const SdObs &d = obs_[std::size_t(row.obs)], &r = obs_[std::size_t(row.ref)];
-    H.block<1, 3>(j, 0) = -(d.los - r.los).transpose();
+    if (row.doppler) H.block<1, 3>(j, 3) = -(d.los - r.los).transpose();
+    else H.block<1, 3>(j, 0) = -(d.los - r.los).transpose();
     if (row.phase) {
       H(j, d.state) = d.lambda_m;
       H(j, r.state) = -r.lambda_m;
     }
     v_[j] = row.innovation;
-    R(j, j) = row.phase ? d.varPhase_m2 : d.varCode_m2;
+    R(j, j) = row.phase ? d.varPhase_m2 : row.doppler ? d.varDoppler_m2 : d.varCode_m2;
     ++j;
   }
   // Correlation through the common reference: every pair of rows of one group and type shares
@@ -289,11 +409,11 @@ bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
   for (std::size_t a = 0; a < rows_.size(); ++a) {
     if (rows_[a].rejected) continue;
     const SdObs& ra = obs_[std::size_t(rows_[a].ref)];
-    const double vr = rows_[a].phase ? ra.varPhase_m2 : ra.varCode_m2;
+    const double vr = rows_[a].phase ? ra.varPhase_m2 : rows_[a].doppler ? ra.varDoppler_m2 : ra.varCode_m2;
     int k = j;
     for (std::size_t b = a; b < rows_.size(); ++b) {
       if (rows_[b].rejected) continue;
-      if (rows_[b].ref == rows_[a].ref && rows_[b].phase == rows_[a].phase) {
+      if (rows_[b].ref == rows_[a].ref && rows_[b].phase == rows_[a].phase && rows_[b].doppler == rows_[a].doppler) {
         R(j, k) += vr;
         if (k != j) R(k, j) += vr;
       }
@@ -301,6 +421,8 @@ bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
     }
     ++j;
   }
+  scaleWeightsFromInnovations(m);
+  inflateOutlyingRows(m);
   if (!kalmanUpdate(x_.head(n_), P_.topLeftCorner(n_, n_), v_.head(m), H, R, ws_)) return false;
   // Record the DDs with pre- and post-fit residuals (post = v - H dx).
   j = 0;
@@ -310,6 +432,7 @@ bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
     rec.ref = obs_[std::size_t(row.ref)].sat;
     rec.slot = uint8_t(obs_[std::size_t(row.obs)].slot);
     rec.phase = row.phase;
+    rec.doppler = row.doppler;
     rec.rejected = row.rejected;
     rec.innovation_m = float(row.innovation);
     if (!row.rejected) {
@@ -330,7 +453,9 @@ int RtkFilter::worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& o
     const Row& r = rows_[k];
     if (r.rejected) continue;
     const SdObs &d = obs_[std::size_t(r.obs)], &ref = obs_[std::size_t(r.ref)];
-    const double var = r.phase ? d.varPhase_m2 + ref.varPhase_m2 : d.varCode_m2 + ref.varCode_m2;
+    const double var = r.phase     ? d.varPhase_m2 + ref.varPhase_m2
+                       : r.doppler ? d.varDoppler_m2 + ref.varDoppler_m2
+                                   : d.varCode_m2 + ref.varCode_m2;
     const double ratio = std::fabs(out.dds[te.firstDd + k].residual_m) / std::sqrt(var);
     if (ratio > worstRatio) {
       worstRatio = ratio;
@@ -346,6 +471,7 @@ void RtkFilter::updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out
   xBackup_.head(n_) = x_.head(n_);
   PBackup_.topLeftCorner(n_, n_) = P_.topLeftCorner(n_, n_);
   codeExcluded_.assign(obs_.size(), 0);
+  dopplerExcluded_.assign(obs_.size(), 0);
   for (int attempt = 0;; ++attempt) {
     out.dds.resize(te.firstDd);
     buildRows();
@@ -358,13 +484,21 @@ void RtkFilter::updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out
     x_.head(n_) = xBackup_.head(n_);
     P_.topLeftCorner(n_, n_) = PBackup_.topLeftCorner(n_, n_);
     const Row& row = rows_[std::size_t(bad)];
+    if (row.doppler) {
+      dopplerExcluded_[std::size_t(row.obs)] = 1;
+      continue;
+    }
     if (!row.phase) {
       codeExcluded_[std::size_t(row.obs)] = 1;
       ++stats_.postfitCodeRejections;
       continue;
     }
     const SdObs& d = obs_[std::size_t(row.obs)];
-    resetState(d.state, d.initialBias_cyc, opt_.initialBiasStd_cyc * opt_.initialBiasStd_cyc);
+    const SdObs& ref = obs_[std::size_t(row.ref)];
+    // A restart from the predicted geometry keeps the row inside the phase gate (see initBiasesFromPrediction).
+    const double b0 = opt_.biasInitFromPrediction ? (d.phase_m - (ref.phase_m - ref.lambda_m * x_[ref.state])) / d.lambda_m
+                                                  : d.initialBias_cyc;
+    resetState(d.state, b0, opt_.initialBiasStd_cyc * opt_.initialBiasStd_cyc);
     xBackup_[d.state] = x_[d.state];
     PBackup_.row(d.state).head(n_) = P_.row(d.state).head(n_);
     PBackup_.col(d.state).head(n_) = P_.col(d.state).head(n_);
@@ -460,8 +594,10 @@ void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
   }
   lastTime_ = ep.solutionTime;
   ++step_;
+  ++epochsSinceInit_;
   manageBiases(e);
   buildObservations(e);
+  initBiasesFromPrediction();
   bool ok = false;
   updateWithPostfitTest(te, out, ok);
   if (ok) {

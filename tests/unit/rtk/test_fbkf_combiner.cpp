@@ -57,6 +57,21 @@ TEST(FbkfCombiner, MissingPassUsesTheOther) {
   EXPECT_DOUBLE_EQ(combineEpoch(f, b).position_m.z(), 3.0);
 }
 
+TEST(FbkfCombiner, FixOutsideTheOtherFloatIsSmoothedAsFloat) {
+  // Backward float sigma 0.5 m; the forward fix 3 m away: d^2 / (0.25 + 1e-4) = 36 per axis > 16.3.
+  const auto f = epoch(EpochStatus::Fixed, {4.0, 2, 3}, 0.01, 5), b = epoch(EpochStatus::Float, {1.0, 2, 3}, 0.5);
+  EXPECT_EQ(combineEpoch(f, b).status, EpochStatus::Fixed);  // rule off by default
+  const CombinedEpoch c = combineEpoch(f, b, FbkfRules{16.3, 0});
+  EXPECT_EQ(c.status, EpochStatus::Float);
+  EXPECT_TRUE(c.disagreement);
+  // Floats of both passes (the fixed epoch's float is the same 4.0 with sigma 0.01): weighted mean.
+  EXPECT_NEAR(c.position_m.x(), (4.0 / 1e-4 + 1.0 / 0.25) / (1 / 1e-4 + 1 / 0.25), 1e-6);
+  // 1 m away: 1 / 0.2501 = 4 < 16.3, the fix is kept.
+  const auto near = epoch(EpochStatus::Fixed, {2.0, 2, 3}, 0.01, 5);
+  EXPECT_EQ(combineEpoch(near, b, FbkfRules{16.3, 0}).status, EpochStatus::Fixed);
+  EXPECT_EQ(combineEpoch(b, near, FbkfRules{16.3, 0}).status, EpochStatus::Fixed);
+}
+
 TEST(FbkfCombiner, CombinesTrajectoriesByStoreEpoch) {
   FilterTrajectory fwd, bwd;
   for (uint32_t e = 0; e < 3; ++e) {

@@ -166,5 +166,64 @@ TEST(RtkFilter, SlipResetsOnlyThatSatellitesBiases) {
   EXPECT_LT((last.fixedPosition() - s.rover).norm(), 0.005);
 }
 
+
+/** Rover Doppler of a static rover: -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate, with
+ *  satellites moving at ~3 km/s and clock drifts, so a sign error in any term shows as m/s of velocity. */
+void addStaticRoverDoppler(SyntheticSession& s, double rxDrift_mps) {
+  int k = 0;
+  for (SatelliteRecord& r : s.store.sats) {
+    ++k;
+    r.satVel_mps = Eigen::Vector3d(2900.0 * std::cos(0.7 * k), -1800.0 + 500.0 * k, 1200.0 * std::sin(1.3 * k));
+    r.satClockDrift_sps = 1e-11 * (k - 3);
+    const Eigen::Vector3d e = (r.satPos_m - s.rover).normalized();
+    const double sagnac = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps *
+                          (r.satVel_mps.x() * s.rover.y() - r.satVel_mps.y() * s.rover.x());
+    const double rangeRate = e.dot(r.satVel_mps) + rxDrift_mps - gnss::kSpeedOfLight_mps * r.satClockDrift_sps + sagnac;
+    r.slot[0].roverDoppler_Hz = float(-rangeRate / r.wavelength_m[0]);
+  }
+}
+
+TEST(RtkFilter, DopplerRowsMeasureTheVelocityFromTheFirstEpoch) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(3, [](int, int) { return true; });
+  addStaticRoverDoppler(s, 0.3);  // the session's rover clock drifts 0.3 m/s
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  o.dopplerSigma_mps = 0.05;
+  SlipDetector(o).run(s.store);  // arcs
+  RtkFilter with(o, s.store);
+  o.dopplerSigma_mps = 0;
+  RtkFilter without(o, s.store);
+  FilterTrajectory t1, t2;
+  with.process(0, t1);
+  without.process(0, t2);
+  const Eigen::Vector3d v = with.state().segment<3>(3);
+  EXPECT_LT(v.norm(), 0.02);  // static rover; 6 DD Doppler rows of 0.05-0.1 m/s
+  EXPECT_LT(std::sqrt(with.covariance().block<3, 3>(3, 3).trace()), 0.2);
+  EXPECT_GT(std::sqrt(without.covariance().block<3, 3>(3, 3).trace()), 5.0);  // the 10 m/s prior
+  // The rows are recorded as Doppler DDs against one reference for all systems.
+  int doppler = 0;
+  for (const DdRecord& r : t1.dds) doppler += r.doppler;
+  EXPECT_EQ(doppler, 6);
+}
+
+TEST(RtkFilter, DopplerOutlierIsRemovedByThePostfitTest) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(2, [](int, int) { return true; });
+  addStaticRoverDoppler(s, 0.3);
+  s.store.sats[4].slot[0].roverDoppler_Hz += 20.0f;  // ~3.8 m/s on one satellite
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  o.dopplerSigma_mps = 0.05;
+  SlipDetector(o).run(s.store);
+  RtkFilter f(o, s.store);
+  FilterTrajectory t;
+  f.process(0, t);
+  EXPECT_LT(f.state().segment<3>(3).norm(), 0.05);
+  int rejectedOrOff = 0;  // G19's row left the update (the post-fit test removes it)
+  for (const DdRecord& r : t.dds) rejectedOrOff += r.doppler && r.sat.prn == 19 && (r.rejected || r.residual_m == 0);
+  EXPECT_EQ(rejectedOrOff, 1);
+}
+
 }  // namespace
 }  // namespace gss::rtk

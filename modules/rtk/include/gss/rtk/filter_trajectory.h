@@ -23,6 +23,7 @@ struct DdRecord {
   gnss::SatId sat, ref;
   uint8_t slot = 0;
   bool phase = true;
+  bool doppler = false;    ///< a between-satellite rover Doppler row (phase false)
   bool rejected = false;   ///< failed the innovation gate
   float innovation_m = 0;  ///< pre-fit
   float residual_m = 0;    ///< post-fit (0 when rejected)

@@ -48,6 +48,8 @@ struct SatelliteRecord {
   float az_rad = 0, el_rad = 0;                           ///< at the rover's SPP position
   Eigen::Vector3d satPos_m = Eigen::Vector3d::Zero();      ///< at the rover's transmission time (its ECEF frame)
   double satClock_s = 0;                                   ///< at the rover's transmission time
+  Eigen::Vector3d satVel_mps = Eigen::Vector3d::Zero();    ///< at the rover's transmission time (Doppler rows)
+  double satClockDrift_sps = 0;                            ///< at the rover's transmission time
   double tropo_m = 0;                                      ///< rover slant troposphere (Saastamoinen) at SPP position
   double ionoL1_m = 0;                                     ///< rover broadcast iono on 1575.42 MHz, scaled by (f1/f)^2
   double wavelength_m[kMaxFreqSlots] = {0, 0, 0};

@@ -78,11 +78,14 @@ class RtkFilter {
     double varPhase_m2 = 0, varCode_m2 = 0;
     double lambda_m = 0;
     double initialBias_cyc = 0;      ///< Phi_sd - P_sd / lambda, for a reset
+    double doppler_mps = 0;          ///< -lambda D - e.v_sat + c dts_dot - Sagnac rate = -e.v_r + c dtr_dot
+    double varDoppler_m2 = 0;        ///< 0: no Doppler row
     Eigen::Vector3d los = Eigen::Vector3d::Zero();  ///< unit vector rover -> satellite
   };
   struct Row {
     int obs = 0, ref = 0;  ///< SdObs indices
     bool phase = true;
+    bool doppler = false;  ///< between-satellite rover Doppler (phase false)
     bool rejected = false;
     double innovation = 0;
   };
@@ -96,6 +99,13 @@ class RtkFilter {
   void ensureCapacity(int n);
   void buildObservations(std::size_t e);
   void buildRows();
+  void buildDopplerRows();
+  /** Restarted biases take the value that zeroes their DD phase innovation (biasInitFromPrediction). */
+  void initBiasesFromPrediction();
+  /** Huber inflation of code/Doppler rows of R against the predicted innovation variance. */
+  void inflateOutlyingRows(int m);
+  /** adaptiveWeights: scales R per row type by the innovation-based variance factor. */
+  void scaleWeightsFromInnovations(int m);
   bool update(TrajectoryEpoch& te, FilterTrajectory& out);
   /** Index into rows_ of the DD failing the post-fit test (largest |res|/sigma), or -1. */
   int worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& out) const;
@@ -103,6 +113,8 @@ class RtkFilter {
   void resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTrajectory& out);
   void holdAmbiguities(const ArResult& ar);
   double phaseVariance(gnss::GnssSystem sys, double el) const;
+  /** Code sigma / phase sigma of this epoch (codePhaseRatio .. codePhaseRatioConverged, see options). */
+  double codeRatio() const;
 
   RtkOptions opt_;
   const MeasurementStore& store_;
@@ -118,12 +130,14 @@ class RtkFilter {
   int64_t step_ = 0;
   gnss::GpsTime lastTime_;
   int consecutiveFixes_ = 0;
+  int epochsSinceInit_ = 0;  ///< epochs processed since initialise() (codeRatio)
   std::vector<SdObs> obs_;
   std::vector<Row> rows_;
   std::vector<ArCandidate> cands_;
   std::vector<char> usedObs_;
   std::vector<char> codeExcluded_;  // per obs_: code DD removed by the post-fit test this epoch
-  Eigen::MatrixXd H_, R_;
+  std::vector<char> dopplerExcluded_;  // per obs_: Doppler row removed by the post-fit test this epoch
+  Eigen::MatrixXd H_, R_, HP_;
   Eigen::VectorXd v_, xBackup_;
   Eigen::MatrixXd PBackup_;
   KalmanWorkspace ws_;

@@ -27,6 +27,11 @@ struct RtkOptions {
   double elevationMask_rad = 15.0 * gnss::kDegToRad;
   double phaseErrorA_m = 0.003, phaseErrorB_m = 0.003;  ///< phase sigma^2 = a^2 + b^2 / sin^2(el) (per receiver)
   double codePhaseRatio = 300.0;                    ///< code sigma / phase sigma (RTKLIB eratio)
+  /** Code ratio after the first codeRatioInitEpochs epochs of the filter (codePhaseRatio before):
+   *  canyon code errors are correlated over tens of seconds, so averaging them as white noise makes
+   *  the float solution follow NLOS code; a fresh filter still converges on code. <= codePhaseRatio: off. */
+  double codePhaseRatioConverged = 3000.0;
+  int codeRatioInitEpochs = 3;
   double glonassErrorFactor = 1.5;
   /** Broadcast Klobuchar, differenced. Off by default: on the real 5 km Fujisawa pair it biased the
    *  fixed position by 3 mm east (0.35 vs 0.16 cm H RMS); it only helps on the Spirent run, whose
@@ -42,12 +47,29 @@ struct RtkOptions {
    *  DD is dropped for the epoch (multipath, NLOS); 0 = off. */
   double postfitSigmaFactor = 4.0;
   int maxPostfitResets = 4;            ///< removals per epoch
+  /** Robust code weighting against the predicted state: a DD code (or Doppler) row whose innovation
+   *  exceeds k sqrt(H P H^T + R) has its variance inflated by (|v| / (k sqrt(S)))^2 (Huber), so NLOS
+   *  code cannot pull a phase-connected float solution; 0 = off. */
+  double codeRobustK = 0.0;
+  /** Per-epoch variance factors of the phase, code and Doppler rows from their innovations:
+   *  f = max(1, (sum v^2 - sum h P h^T) / sum R) over the accepted rows of a type (>= 3 rows), capped
+   *  at adaptiveMaxFactor; R of that type is scaled by f (canyons: phase noise 4-5x, code 2-3x the
+   *  open-sky model, lesson 3). */
+  bool adaptiveWeights = false;
+  double adaptiveMaxFactor = 100.0;
+  /** Sigma [m/s] at zenith of the rover's Doppler as a range rate (sigma^2 = s^2 (1 + 1/sin^2 el) / 2);
+   *  between-satellite differences measure the velocity state (dynamics on only); 0 = off. */
+  double dopplerSigma_mps = 0.03;
+  /** A restarted bias takes the value that zeroes its DD phase innovation at the predicted position
+   *  (the reference's bias kept) instead of Phi_sd - P_sd / lambda (NLOS code metres off), when its
+   *  group has a reference that was not reset. The sigma stays initialBiasStd_cyc. */
+  bool biasInitFromPrediction = false;
 
   // ---- dynamics and process noise
   PositionModel positionModel = PositionModel::Kinematic;
   bool dynamics = true;               ///< velocity states with white-acceleration noise
-  double accelNoiseH_mps2 = 3.0;      ///< horizontal acceleration sigma [m/s^2/sqrt(s)] (RTKLIB prnaccelh)
-  double accelNoiseV_mps2 = 1.0;      ///< vertical (RTKLIB prnaccelv)
+  double accelNoiseH_mps2 = 1.0;      ///< horizontal acceleration sigma [m/s^2/sqrt(s)] (RTKLIB prnaccelh; 3 before Doppler rows)
+  double accelNoiseV_mps2 = 0.3;      ///< vertical (RTKLIB prnaccelv)
   double biasNoise_cyc = 1e-4;        ///< bias random walk [cycles/sqrt(s)] (RTKLIB prn[0])
   double initialBiasStd_cyc = 30.0;   ///< sigma of a new arc's bias around Phi - P/lambda
   double initialPosStd_m = 30.0, initialVelStd_mps = 10.0;
@@ -67,6 +89,14 @@ struct RtkOptions {
   /** A ratio at or above this accepts the fix whatever the success rate (the first epochs of a
    *  session, where the float covariance is still wide but the geometry is strong). */
   double ratioOverridingSuccessRate = 20.0;
+  /** Fix only if the best candidate's squared norm (a - a_int)^T Q_a^-1 (a - a_int), chi-square with
+   *  n_a degrees of freedom for a consistent float solution, is below its quantile at this normal
+   *  z-score (Wilson-Hilferty; 3.09 = 0.999): a fix far outside the float covariance is a hypothesis
+   *  the float solution does not support (NLOS phase, missed slip); 0 = off. */
+  double arChiSquareZ = 0.0;
+  /** Fix only if the position shift d = r_fix - r_float is consistent with the float covariance:
+   *  d^T P_rr^-1 d below this (chi-square, 3 degrees of freedom; 16.3 = 0.999); 0 = off. */
+  double arMaxShiftChi2 = 0.0;
   int minLockForAr = 0;               ///< epochs of continuous lock before an arc joins AR (5 excludes new arcs; 0 measured best)
   double arElevationMask_rad = 15.0 * gnss::kDegToRad;
   bool glonassAr = false;             ///< GLONASS FDMA ambiguities take part in AR (needs calibrated IFBs)
@@ -76,8 +106,16 @@ struct RtkOptions {
   double arMaxPosVariance_m2 = 1e9;   ///< no AR while the float position variance (mean of diag) is above (0.25 as RTKLIB-EX costs fixes; off)
   /** Fix-and-hold also holds fixes that partial AR found by dropping satellites. */
   bool holdPartialFixes = false;
-  int minFixForHold = 10;             ///< consecutive validated fixes before fix-and-hold constrains the filter
+  int minFixForHold = 1;              ///< consecutive validated fixes before fix-and-hold constrains the filter (10 before the Doppler rows)
   double holdVariance_cyc2 = 0.001;   ///< variance of the hold pseudo-measurement
+
+  // ---- forward-backward combination
+  /** Fixed + float epochs: keep the fix only if d^T (C_float + C_fix)^-1 d <= this (d = fix - other
+   *  pass's float; chi-square 3 dof), else smooth the floats; 0 = always keep the fix. */
+  double fbkfFixFloatChi2 = 0.0;
+  /** Float + float epochs: if d^T (C_f + C_b)^-1 d exceeds this, the pass with the smaller tr(C)
+   *  instead of the weighted mean (one pass followed NLOS code with an optimistic covariance); 0 = off. */
+  double fbkfFloatFloatChi2 = 0.0;
 };
 
 }  // namespace gss::rtk
