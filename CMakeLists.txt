@@ -44,6 +44,22 @@ if(GSS_WITH_MRPT)
   find_package(MRPT 2.0 REQUIRED COMPONENTS obs topography math serialization io system img)
 endif()
 
+# CHOLMOD (SuiteSparse 5.12): bookworm ships no CMake config, so find header and libraries by hand.
+# Debian's libcholmod3 is built with METIS (ldd shows libmetis.so.5); the shared libcholmod brings
+# it in, so CHOLMOD_METIS/CHOLMOD_NESDIS orderings work without linking METIS ourselves.
+find_path(GSS_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+set(GSS_CHOLMOD_LIBRARIES "")
+foreach(lib cholmod amd colamd camd ccolamd suitesparseconfig)
+  find_library(GSS_${lib}_LIBRARY NAMES ${lib} REQUIRED)
+  list(APPEND GSS_CHOLMOD_LIBRARIES ${GSS_${lib}_LIBRARY})
+endforeach()
+find_package(BLAS REQUIRED)
+find_package(LAPACK REQUIRED)
+add_library(gss_cholmod INTERFACE)
+add_library(gss::cholmod ALIAS gss_cholmod)
+target_include_directories(gss_cholmod SYSTEM INTERFACE ${GSS_CHOLMOD_INCLUDE_DIR})
+target_link_libraries(gss_cholmod INTERFACE ${GSS_CHOLMOD_LIBRARIES} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
+
 # Path of the shared datasets (never copied into the repo); tests read them in place.
 set(GSS_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Folder holding datasets/ (shared data)")
 
@@ -63,6 +79,7 @@ gss_add_module(gnss DEPS Eigen3::Eigen ZLIB::ZLIB)
 gss_add_module(io DEPS gss::gnss)
 gss_add_module(rtk DEPS gss::gnss)
 gss_add_module(sim DEPS gss::gnss)
+gss_add_module(graph DEPS gss::rtk gss::cholmod)
 
 # gss_obs: MRPT observation classes + rawlog I/O. SHARED because it is also the plugin that
 # rawlog-edit (-p) and RawLogViewer (-l) load to read our rawlogs.

@@ -7,7 +7,7 @@ build="${1:-$here/build}"
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
-  libeigen3-dev libsuitesparse-dev zlib1g-dev
+  libeigen3-dev libsuitesparse-dev libblas-dev liblapack-dev zlib1g-dev
   libmrpt-dev mrpt-apps
   libgtest-dev googletest
   clang libclang-rt-14-dev          # libFuzzer targets and sanitizers

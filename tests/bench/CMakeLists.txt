@@ -6,3 +6,7 @@ target_link_libraries(bench_gnss_io PRIVATE gss::gnss gss_warnings)
 # One markdown row of statistics of a .pos file against truth, for run_side_by_side.sh.
 add_executable(bench_eval bench_eval.cpp)
 target_link_libraries(bench_eval PRIVATE gss::io gss_warnings)
+
+# Sparse optimiser core: assembly / analyse / factorize / solve of an RTK-shaped graph, per ordering.
+add_executable(bench_graph bench_graph.cpp)
+target_link_libraries(bench_graph PRIVATE gss::graph gss_warnings)

@@ -1,0 +1,170 @@
+#pragma once
+/** @file edges.h
+ *  The edges of the graphical state space model (paper sec. III, eq. 19-23):
+ *  position prior (the "priori factor"), double-difference phase and code (the "double-difference
+ *  measurement factor", C_c = -DE, C_b = lambda D), and motion edges between positions. */
+#include <gss/graph/edge.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace gss::graph {
+
+/** Range from a receiver at x to a satellite at s, with the Sagnac (earth rotation during
+ *  signal flight) term: rho = |s - x| + omega_e (s_x x_y - s_y x_x) / c. */
+double geometricRange_m(const Eigen::Vector3d& sat_m, const Eigen::Vector3d& rx_m);
+/** d rho / d x = -(s - x)/|s - x| + omega_e/c (-s_y, s_x, 0). */
+Eigen::RowVector3d geometricRangeGradient(const Eigen::Vector3d& sat_m, const Eigen::Vector3d& rx_m);
+
+/** One satellite of a double difference as seen from rover and base: satellite ECEF positions
+ *  at the two signal emission times (they differ by the receivers' distance / c). */
+struct SatelliteGeometry {
+  Eigen::Vector3d atRover_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d atBase_m = Eigen::Vector3d::Zero();
+};
+
+/** Unary prior on a position: r = x - prior (eq. 23, rows "I X_c = X_c^+"). */
+class PositionPriorEdge : public Edge {
+ public:
+  PositionPriorEdge(PositionVertex* x, const Eigen::Vector3d& prior_m, NoiseModel noise,
+                    RobustKernel kernel = RobustKernel::none());
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "PositionPrior"; }
+
+ private:
+  Eigen::Vector3d prior_m_;
+};
+
+/** Unary prior on an ambiguity [cycles] (weak priors, or tests). */
+class AmbiguityPriorEdge : public Edge {
+ public:
+  AmbiguityPriorEdge(AmbiguityVertex* n, double prior_cyc, double sigma_cyc);
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "AmbiguityPrior"; }
+
+ private:
+  double prior_cyc_;
+};
+
+/** Relative position: r = (x_j - x_i) - measured (a baseline or odometry increment). */
+class PositionDifferenceEdge : public Edge {
+ public:
+  PositionDifferenceEdge(PositionVertex* xi, PositionVertex* xj, const Eigen::Vector3d& measured_m,
+                         NoiseModel noise);
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "PositionDifference"; }
+
+ private:
+  Eigen::Vector3d measured_m_;
+};
+
+/** Double-difference range between rover x and fixed base b for satellites i (the pair's
+ *  first) and j:  DDrho(x) = [rho(s_i^r, x) - rho(s_i^b, b)] - [rho(s_j^r, x) - rho(s_j^b, b)].
+ *  Evaluated as the variation from the base, |s - x| - |s - b| = (b - x).(2s - x - b) /
+ *  (|s - x| + |s - b|), plus constants: this keeps ~1e-13 m precision where differencing two
+ *  2e7 m ranges would leave ~1e-8 m of rounding noise in the cost (which would blind the LM gain
+ *  ratio near the minimum). */
+class DoubleDifferenceRange {
+ public:
+  DoubleDifferenceRange(const SatelliteGeometry& i, const SatelliteGeometry& j, const Eigen::Vector3d& base_m);
+  double value_m(const Eigen::Vector3d& x_m) const;
+  /** d DDrho / dx = -(e_i - e_j)^T (+ Sagnac terms); e = unit LOS receiver -> satellite. */
+  Eigen::RowVector3d gradient(const Eigen::Vector3d& x_m) const;
+
+ private:
+  /** rho(s, x) - rho(s, b) with the precise difference formula (Sagnac included). */
+  double rangeChange_m(const Eigen::Vector3d& sat_m, double satToBase_m, const Eigen::Vector3d& x_m) const;
+  Eigen::Vector3d satI_m_, satJ_m_, base_m_;
+  double satIToBase_m_, satJToBase_m_;  // |s^r - b|
+  double constant_m_;  // [rho(s_i^r, b) - rho(s_i^b, b)] - [rho(s_j^r, b) - rho(s_j^b, b)]
+};
+
+/** DD carrier phase, one pair:  r = lambda (N_i - N_j) + DDrho(x) + corrections - DDphase
+ *  [m], N = single-difference ambiguities [cycles]. J_x = -(e_i - e_j)^T, J_Ni = lambda,
+ *  J_Nj = -lambda. Pairs sharing a reference satellite are correlated: use this edge only with a
+ *  decorrelated noise, or DoubleDifferencePhaseGroupEdge (exact). */
+class DoubleDifferencePhaseEdge : public Edge {
+ public:
+  DoubleDifferencePhaseEdge(PositionVertex* x, AmbiguityVertex* ni, AmbiguityVertex* nj,
+                            const DoubleDifferenceRange& range, double wavelength_m,
+                            double ddPhase_m, double corrections_m, double sigma_m,
+                            RobustKernel kernel = RobustKernel::none());
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "DoubleDifferencePhase"; }
+
+ private:
+  DoubleDifferenceRange range_;
+  double wavelength_m_, ddPhase_m_, corrections_m_;
+};
+
+/** DD pseudorange, one pair: r = DDrho(x) + corrections - DDcode [m]. */
+class DoubleDifferenceCodeEdge : public Edge {
+ public:
+  DoubleDifferenceCodeEdge(PositionVertex* x, const DoubleDifferenceRange& range, double ddCode_m,
+                           double corrections_m, double sigma_m, RobustKernel kernel = RobustKernel::none());
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "DoubleDifferenceCode"; }
+
+ private:
+  DoubleDifferenceRange range_;
+  double ddCode_m_, corrections_m_;
+};
+
+/** Covariance of the m DDs "ref - k" built from independent single differences with standard
+ *  deviations sdSigma (index 0 = reference): Sigma = diag(s_k^2) + s_ref^2 1 1^T. */
+Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m);
+
+/** All DD phases of one epoch/system/frequency against one reference satellite, with their
+ *  full covariance (whitened by its Cholesky factor). Vertices: x, N_ref, N_1..N_m.
+ *  r_k = lambda (N_ref - N_k) + DDrho_k(x) + corr_k - DDphase_k,  k = 1..m. */
+class DoubleDifferencePhaseGroupEdge : public Edge {
+ public:
+  DoubleDifferencePhaseGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
+                                 const std::vector<AmbiguityVertex*>& nOthers,
+                                 std::vector<DoubleDifferenceRange> ranges, double wavelength_m,
+                                 Eigen::VectorXd ddPhase_m, Eigen::VectorXd corrections_m,
+                                 const Eigen::MatrixXd& covariance_m2,
+                                 RobustKernel kernel = RobustKernel::none());
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "DoubleDifferencePhaseGroup"; }
+
+ private:
+  std::vector<DoubleDifferenceRange> ranges_;
+  double wavelength_m_;
+  Eigen::VectorXd ddPhase_m_, corrections_m_;
+};
+
+/** White-jerk motion over four consecutive positions (measured lesson 2): the jerk estimate
+ *  j = 6 f[t0,t1,t2,t3] (third divided difference; = Delta^3 x / dt^3 for equal spacing),
+ *  rotated to local ENU, r = R_enu j. For a white-jerk process of PSD q, Var(Delta^3 x) =
+ *  q dt^5 * 11/20 (the squared norm of the quadratic B-spline), so sigma_j = sqrt(q 11/20 / dt)
+ *  with dt the mean spacing; horizontal and vertical sqrt-PSDs are separate. The MA(2)
+ *  correlation between overlapping triples is neglected. */
+class WhiteJerkEdge : public Edge {
+ public:
+  WhiteJerkEdge(PositionVertex* x0, PositionVertex* x1, PositionVertex* x2, PositionVertex* x3,
+                const Eigen::Vector4d& times_s, const Eigen::Matrix3d& ecefToEnu,
+                double horizontalSqrtPsd, double verticalSqrtPsd);
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "WhiteJerk"; }
+
+ private:
+  Eigen::Matrix3d ecefToEnu_;
+  Eigen::Vector4d coefficients_;  // 6 / prod_{k != i} (t_i - t_k)
+};
+
+/** Constant velocity (white acceleration of PSD q [m^2/s^3] per axis) between (x_k, v_k) and
+ *  (x_{k+1}, v_{k+1}) dt apart: r = [x_{k+1} - x_k - dt v_k ; v_{k+1} - v_k] with the exact
+ *  discrete process covariance q [dt^3/3 I, dt^2/2 I; dt^2/2 I, dt I] (full 6x6 noise model). */
+class ConstantVelocityEdge : public Edge {
+ public:
+  ConstantVelocityEdge(PositionVertex* x0, VelocityVertex* v0, PositionVertex* x1, VelocityVertex* v1,
+                       double dt_s, double accelerationPsd_m2ps3);
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "ConstantVelocity"; }
+
+ private:
+  double dt_s_;
+};
+
+}  // namespace gss::graph

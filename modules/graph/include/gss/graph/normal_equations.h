@@ -1,0 +1,46 @@
+#pragma once
+/** @file normal_equations.h
+ *  Gauss-Newton normal equations H dx = -g of a graph, assembled block by block from the edges
+ *  (g2o style): H = sum_e w_e J_e^T J_e, g = sum_e w_e J_e^T r_e with whitened J_e, r_e and IRLS
+ *  weight w_e. Only the upper triangle of H is stored (compressed column). The sparsity pattern
+ *  is built once; every edge receives the value-array offsets of its blocks, so re-assembly only
+ *  refills values (never J^T J with a sparse product, measured 10-100x slower). */
+#include <gss/graph/graph.h>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+namespace gss::graph {
+
+class NormalEquations {
+ public:
+  using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+  /** Numbers the unknowns of `graph`, builds the pattern of H and the edges' block slots. */
+  explicit NormalEquations(Graph& graph);
+
+  int size() const { return static_cast<int>(gradient_.size()); }
+  /** Linearises every edge at the current values, refills H and g; returns the cost there. */
+  double assemble();
+  /** Upper triangle of H (diagonal last in every column). */
+  const SparseMatrix& hessian() const { return hessian_; }
+  const Eigen::VectorXd& gradient() const { return gradient_; }
+  Graph& graph() { return graph_; }
+
+  /** The free vertices' values as one state vector, and back (x <- x + dx for all of them). */
+  void getState(Eigen::VectorXd& x) const;
+  void setState(const Eigen::VectorXd& x);
+  void applyStep(const Eigen::VectorXd& dx);
+
+ private:
+  void buildPattern();
+  void assignSlots();
+  void addEdge(const Edge& e);
+
+  Graph& graph_;
+  std::vector<Vertex*> freeVertices_;
+  SparseMatrix hessian_;
+  Eigen::VectorXd gradient_;
+};
+
+}  // namespace gss::graph

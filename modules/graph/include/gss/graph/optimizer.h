@@ -1,0 +1,80 @@
+#pragma once
+/** @file optimizer.h
+ *  Sparse nonlinear least squares on a Graph: Levenberg-Marquardt with Nielsen's damping update,
+ *  or plain Gauss-Newton. Each iteration: assemble H, g (values only, pattern fixed), factorize
+ *  H + lambda I with CHOLMOD (symbolic analysis done once), solve (H + lambda I) dx = -g. */
+#include <gss/graph/graph.h>
+#include <gss/graph/marginals.h>
+#include <gss/graph/normal_equations.h>
+#include <gss/graph/sparse_cholesky.h>
+
+#include <string>
+#include <vector>
+
+namespace gss::graph {
+
+struct OptimizerOptions {
+  enum class Method { LevenbergMarquardt, GaussNewton };
+  Method method = Method::LevenbergMarquardt;
+  Ordering ordering = Ordering::Nesdis;
+  int maxIterations = 50;
+  /** Stop when (F_old - F_new) / F_old < this after an accepted step. The cost of ECEF-scale
+   *  ranges has a rounding floor near 1e-9 m / sigma per residual, so do not ask for much less. */
+  double relativeCostTolerance = 1e-10;
+  /** Stop when |dx| <= tol (|x| + tol) (Nielsen's step criterion). */
+  double relativeStepTolerance = 1e-14;
+  /** Stop when max |dx_i| <= this (0 disables); e.g. 1e-6 m for ECEF positions, where |x| is huge. */
+  double absoluteStepTolerance = 0.0;
+  /** LM: lambda_0 = tau * max diag(H). */
+  double initialLambdaFactor = 1e-6;
+  /** LM: consecutive rejected steps before giving up. */
+  int maxRejectedSteps = 20;
+  /** LM: undamped polishing steps after convergence, accepted while the cost stays within its
+   *  rounding floor (1e-9 relative). Near the minimum the LM gain ratio is blind below that
+   *  floor (steps of ~1e-8 m change the cost by ~1e-12, its noise is ~1e-10); the quadratic
+   *  model is not. */
+  int polishingSteps = 2;
+};
+
+struct IterationReport {
+  int iteration = 0;
+  double cost = 0.0;        ///< after the iteration
+  double stepNorm = 0.0;    ///< |dx| of the accepted (or last tried) step
+  double lambda = 0.0;      ///< damping used for the accepted step (0 for Gauss-Newton)
+  int rejectedSteps = 0;
+  double assemble_s = 0.0, factorize_s = 0.0, solve_s = 0.0, total_s = 0.0;
+};
+
+struct OptimizationReport {
+  double initialCost = 0.0, finalCost = 0.0;
+  bool converged = false;
+  std::string termination;
+  int unknowns = 0;
+  double analyze_s = 0.0;
+  int analyzeCount = 0;
+  std::vector<IterationReport> iterations;
+};
+
+class Optimizer {
+ public:
+  /** Freezes the graph's structure: numbers the unknowns and builds the pattern of H. */
+  Optimizer(Graph& graph, OptimizerOptions options = {});
+
+  OptimizationReport optimize();
+  /** Marginal covariances at the current values (re-linearises and factorizes H, no damping). */
+  Marginals marginals();
+
+  const NormalEquations& normalEquations() const { return equations_; }
+  const SparseCholesky& solver() const { return solver_; }
+
+ private:
+  bool stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& x) const;
+  void polish(OptimizationReport& report);
+
+  OptimizerOptions options_;
+  NormalEquations equations_;
+  SparseCholesky solver_;
+  Eigen::VectorXd x_, xBackup_, dx_, rhs_;
+};
+
+}  // namespace gss::graph

@@ -1,0 +1,236 @@
+#include <gss/graph/edges.h>
+
+#include <gss/gnss/constants.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace gss::graph {
+
+namespace {
+constexpr double kSagnacFactor = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps;  // [1/m]
+}
+
+double geometricRange_m(const Eigen::Vector3d& sat_m, const Eigen::Vector3d& rx_m) {
+  return (sat_m - rx_m).norm() + kSagnacFactor * (sat_m.x() * rx_m.y() - sat_m.y() * rx_m.x());
+}
+
+Eigen::RowVector3d geometricRangeGradient(const Eigen::Vector3d& sat_m, const Eigen::Vector3d& rx_m) {
+  const Eigen::Vector3d los = (sat_m - rx_m).normalized();
+  return Eigen::RowVector3d(-los.x() - kSagnacFactor * sat_m.y(), -los.y() + kSagnacFactor * sat_m.x(), -los.z());
+}
+
+// ---- priors and relative edges ----------------------------------------------------------------
+
+PositionPriorEdge::PositionPriorEdge(PositionVertex* x, const Eigen::Vector3d& prior_m, NoiseModel noise,
+                                     RobustKernel kernel)
+    : Edge({x}, 3, std::move(noise), kernel), prior_m_(prior_m) {}
+
+void PositionPriorEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  r = static_cast<const PositionVertex*>(vertices()[0])->value() - prior_m_;
+  if (J) (*J)[0].setIdentity();
+}
+
+AmbiguityPriorEdge::AmbiguityPriorEdge(AmbiguityVertex* n, double prior_cyc, double sigma_cyc)
+    : Edge({n}, 1, NoiseModel::isotropic(1, sigma_cyc)), prior_cyc_(prior_cyc) {}
+
+void AmbiguityPriorEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  r(0) = static_cast<const AmbiguityVertex*>(vertices()[0])->cycles() - prior_cyc_;
+  if (J) (*J)[0](0, 0) = 1.0;
+}
+
+PositionDifferenceEdge::PositionDifferenceEdge(PositionVertex* xi, PositionVertex* xj,
+                                               const Eigen::Vector3d& measured_m, NoiseModel noise)
+    : Edge({xi, xj}, 3, std::move(noise)), measured_m_(measured_m) {}
+
+void PositionDifferenceEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& xi = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const auto& xj = static_cast<const PositionVertex*>(vertices()[1])->value();
+  r = xj - xi - measured_m_;
+  if (J) {
+    (*J)[0] = -Eigen::Matrix3d::Identity();
+    (*J)[1].setIdentity();
+  }
+}
+
+// ---- double differences -----------------------------------------------------------------------
+
+DoubleDifferenceRange::DoubleDifferenceRange(const SatelliteGeometry& i, const SatelliteGeometry& j,
+                                             const Eigen::Vector3d& base_m)
+    : satI_m_(i.atRover_m),
+      satJ_m_(j.atRover_m),
+      base_m_(base_m),
+      satIToBase_m_((i.atRover_m - base_m).norm()),
+      satJToBase_m_((j.atRover_m - base_m).norm()),
+      constant_m_((geometricRange_m(i.atRover_m, base_m) - geometricRange_m(i.atBase_m, base_m)) -
+                  (geometricRange_m(j.atRover_m, base_m) - geometricRange_m(j.atBase_m, base_m))) {}
+
+double DoubleDifferenceRange::rangeChange_m(const Eigen::Vector3d& sat_m, double satToBase_m,
+                                            const Eigen::Vector3d& x_m) const {
+  const Eigen::Vector3d dx = x_m - base_m_;
+  const double satToX_m = (sat_m - x_m).norm();
+  // |s-x|^2 - |s-b|^2 = -(x-b).(2s - x - b)
+  const double geometric = -dx.dot(2.0 * sat_m - x_m - base_m_) / (satToX_m + satToBase_m);
+  return geometric + kSagnacFactor * (sat_m.x() * dx.y() - sat_m.y() * dx.x());
+}
+
+double DoubleDifferenceRange::value_m(const Eigen::Vector3d& x_m) const {
+  return rangeChange_m(satI_m_, satIToBase_m_, x_m) - rangeChange_m(satJ_m_, satJToBase_m_, x_m) + constant_m_;
+}
+
+Eigen::RowVector3d DoubleDifferenceRange::gradient(const Eigen::Vector3d& x_m) const {
+  return geometricRangeGradient(satI_m_, x_m) - geometricRangeGradient(satJ_m_, x_m);
+}
+
+DoubleDifferencePhaseEdge::DoubleDifferencePhaseEdge(PositionVertex* x, AmbiguityVertex* ni, AmbiguityVertex* nj,
+                                                     const DoubleDifferenceRange& range, double wavelength_m,
+                                                     double ddPhase_m, double corrections_m, double sigma_m,
+                                                     RobustKernel kernel)
+    : Edge({x, ni, nj}, 1, NoiseModel::isotropic(1, sigma_m), kernel),
+      range_(range),
+      wavelength_m_(wavelength_m),
+      ddPhase_m_(ddPhase_m),
+      corrections_m_(corrections_m) {}
+
+void DoubleDifferencePhaseEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const double ni = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
+  const double nj = static_cast<const AmbiguityVertex*>(vertices()[2])->cycles();
+  r(0) = wavelength_m_ * (ni - nj) + range_.value_m(x) + corrections_m_ - ddPhase_m_;
+  if (J) {
+    (*J)[0] = range_.gradient(x);
+    (*J)[1](0, 0) = wavelength_m_;
+    (*J)[2](0, 0) = -wavelength_m_;
+  }
+}
+
+DoubleDifferenceCodeEdge::DoubleDifferenceCodeEdge(PositionVertex* x, const DoubleDifferenceRange& range,
+                                                   double ddCode_m, double corrections_m, double sigma_m,
+                                                   RobustKernel kernel)
+    : Edge({x}, 1, NoiseModel::isotropic(1, sigma_m), kernel),
+      range_(range),
+      ddCode_m_(ddCode_m),
+      corrections_m_(corrections_m) {}
+
+void DoubleDifferenceCodeEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
+  r(0) = range_.value_m(x) + corrections_m_ - ddCode_m_;
+  if (J) (*J)[0] = range_.gradient(x);
+}
+
+Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m) {
+  const int m = static_cast<int>(sdSigma_m.size()) - 1;
+  if (m < 1) throw std::invalid_argument("doubleDifferenceCovariance: need a reference and >= 1 other");
+  const double refVariance = sdSigma_m(0) * sdSigma_m(0);
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Constant(m, m, refVariance);
+  cov.diagonal() += sdSigma_m.tail(m).array().square().matrix();
+  return cov;
+}
+
+namespace {
+std::vector<Vertex*> groupVertices(PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& others) {
+  std::vector<Vertex*> v{x, nRef};
+  v.insert(v.end(), others.begin(), others.end());
+  return v;
+}
+}  // namespace
+
+DoubleDifferencePhaseGroupEdge::DoubleDifferencePhaseGroupEdge(
+    PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
+    std::vector<DoubleDifferenceRange> ranges, double wavelength_m, Eigen::VectorXd ddPhase_m,
+    Eigen::VectorXd corrections_m, const Eigen::MatrixXd& covariance_m2, RobustKernel kernel)
+    : Edge(groupVertices(x, nRef, nOthers), static_cast<int>(nOthers.size()), NoiseModel::fromCovariance(covariance_m2),
+           kernel),
+      ranges_(std::move(ranges)),
+      wavelength_m_(wavelength_m),
+      ddPhase_m_(std::move(ddPhase_m)),
+      corrections_m_(std::move(corrections_m)) {
+  const size_t m = nOthers.size();
+  if (ranges_.size() != m || static_cast<size_t>(ddPhase_m_.size()) != m || static_cast<size_t>(corrections_m_.size()) != m)
+    throw std::invalid_argument("DoubleDifferencePhaseGroupEdge: sizes of ranges/phases/corrections differ");
+}
+
+void DoubleDifferencePhaseGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
+  const int m = residualDimension();
+  for (int k = 0; k < m; ++k) {
+    const double nk = static_cast<const AmbiguityVertex*>(vertices()[2 + k])->cycles();
+    r(k) = wavelength_m_ * (nRef - nk) + ranges_[k].value_m(x) + corrections_m_(k) - ddPhase_m_(k);
+  }
+  if (!J) return;
+  for (int k = 0; k < m; ++k) {
+    (*J)[0].row(k) = ranges_[k].gradient(x);
+    (*J)[2 + k].setZero();
+    (*J)[2 + k](k, 0) = -wavelength_m_;
+  }
+  (*J)[1].setConstant(wavelength_m_);
+}
+
+// ---- motion -------------------------------------------------------------------------------------
+
+namespace {
+NoiseModel jerkNoise(const Eigen::Vector4d& t, double horizontalSqrtPsd, double verticalSqrtPsd) {
+  const double dtMean = (t(3) - t(0)) / 3.0;
+  if (!(dtMean > 0.0)) throw std::invalid_argument("WhiteJerkEdge: times must increase");
+  const double factor = std::sqrt(11.0 / 20.0 / dtMean);  // sigma_j = sqrt(q * 11/20 / dt)
+  return NoiseModel::diagonal(Eigen::Vector3d(horizontalSqrtPsd, horizontalSqrtPsd, verticalSqrtPsd) * factor);
+}
+}  // namespace
+
+WhiteJerkEdge::WhiteJerkEdge(PositionVertex* x0, PositionVertex* x1, PositionVertex* x2, PositionVertex* x3,
+                             const Eigen::Vector4d& times_s, const Eigen::Matrix3d& ecefToEnu,
+                             double horizontalSqrtPsd, double verticalSqrtPsd)
+    : Edge({x0, x1, x2, x3}, 3, jerkNoise(times_s, horizontalSqrtPsd, verticalSqrtPsd)), ecefToEnu_(ecefToEnu) {
+  for (int i = 0; i < 4; ++i) {
+    double denominator = 1.0;
+    for (int k = 0; k < 4; ++k)
+      if (k != i) denominator *= times_s(i) - times_s(k);
+    if (denominator == 0.0) throw std::invalid_argument("WhiteJerkEdge: repeated time");
+    coefficients_(i) = 6.0 / denominator;
+  }
+}
+
+void WhiteJerkEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  Eigen::Vector3d jerk = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) jerk += coefficients_(i) * static_cast<const PositionVertex*>(vertices()[i])->value();
+  r = ecefToEnu_ * jerk;
+  if (J)
+    for (int i = 0; i < 4; ++i) (*J)[i] = coefficients_(i) * ecefToEnu_;
+}
+
+namespace {
+NoiseModel whiteAccelerationNoise(double dt, double q) {
+  if (!(dt > 0.0) || !(q > 0.0)) throw std::invalid_argument("ConstantVelocityEdge: dt and q must be > 0");
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(6, 6);
+  const Eigen::Matrix3d i3 = Eigen::Matrix3d::Identity();
+  cov.topLeftCorner<3, 3>() = q * dt * dt * dt / 3.0 * i3;
+  cov.topRightCorner<3, 3>() = q * dt * dt / 2.0 * i3;
+  cov.bottomLeftCorner<3, 3>() = q * dt * dt / 2.0 * i3;
+  cov.bottomRightCorner<3, 3>() = q * dt * i3;
+  return NoiseModel::fromCovariance(cov);
+}
+}  // namespace
+
+ConstantVelocityEdge::ConstantVelocityEdge(PositionVertex* x0, VelocityVertex* v0, PositionVertex* x1,
+                                           VelocityVertex* v1, double dt_s, double accelerationPsd_m2ps3)
+    : Edge({x0, v0, x1, v1}, 6, whiteAccelerationNoise(dt_s, accelerationPsd_m2ps3)), dt_s_(dt_s) {}
+
+void ConstantVelocityEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& x0 = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const auto& v0 = static_cast<const VelocityVertex*>(vertices()[1])->value();
+  const auto& x1 = static_cast<const PositionVertex*>(vertices()[2])->value();
+  const auto& v1 = static_cast<const VelocityVertex*>(vertices()[3])->value();
+  r.head<3>() = x1 - x0 - dt_s_ * v0;
+  r.tail<3>() = v1 - v0;
+  if (!J) return;
+  const Eigen::Matrix3d i3 = Eigen::Matrix3d::Identity();
+  for (auto& j : *J) j.setZero();
+  (*J)[0].topRows<3>() = -i3;
+  (*J)[1].topRows<3>() = -dt_s_ * i3;
+  (*J)[1].bottomRows<3>() = -i3;
+  (*J)[2].topRows<3>() = i3;
+  (*J)[3].bottomRows<3>() = i3;
+}
+
+}  // namespace gss::graph

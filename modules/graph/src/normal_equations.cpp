@@ -1,0 +1,171 @@
+#include <gss/graph/normal_equations.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace gss::graph {
+
+namespace {
+/** Slot index of the pair (i, j), i <= j, of an edge's local vertices. */
+inline int pairIndex(int i, int j) { return j * (j + 1) / 2 + i; }
+}  // namespace
+
+NormalEquations::NormalEquations(Graph& graph) : graph_(graph) {
+  const int n = graph_.numberUnknowns();
+  if (n == 0) throw std::invalid_argument("NormalEquations: the graph has no free vertex");
+  for (const auto& v : graph_.vertices())
+    if (!v->fixed()) freeVertices_.push_back(v.get());
+  gradient_ = Eigen::VectorXd::Zero(n);
+  buildPattern();
+}
+
+// Pattern of the upper triangle, block by block. Free vertices are numbered in id order, so
+// "lower offset" = "lower id". Column k of free vertex b holds, top to bottom: the rows of every
+// lower neighbour a (sorted), then rows offset(b) .. offset(b)+k (the diagonal block's upper
+// part). Hence a block (a, b) starts at the same position within every column of b, and each
+// edge needs one integer per vertex pair (its slot) to add its blocks in place.
+void NormalEquations::buildPattern() {
+  const auto& vertices = graph_.vertices();
+  std::vector<std::vector<int>> lowerNeighbours(vertices.size());
+  for (const auto& e : graph_.edges()) {
+    const auto& ev = e->vertices();
+    for (size_t j = 0; j < ev.size(); ++j) {
+      if (ev[j]->fixed()) continue;
+      for (size_t i = 0; i < ev.size(); ++i) {
+        if (i == j || ev[i]->fixed() || ev[i]->id() > ev[j]->id()) continue;
+        lowerNeighbours[ev[j]->id()].push_back(ev[i]->id());
+      }
+    }
+  }
+  // Per free vertex: sorted unique lower neighbours and the row position where each one's block
+  // starts inside the vertex's columns; the last position is the diagonal block's.
+  std::vector<std::vector<int>> blockStart(vertices.size());
+  long long nnz = 0;
+  for (Vertex* b : freeVertices_) {
+    auto& nb = lowerNeighbours[b->id()];
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    auto& start = blockStart[b->id()];
+    start.resize(nb.size() + 1);
+    int rows = 0;
+    for (size_t a = 0; a < nb.size(); ++a) {
+      start[a] = rows;
+      rows += vertices[nb[a]]->dimension();
+    }
+    start[nb.size()] = rows;
+    const int d = b->dimension();
+    nnz += static_cast<long long>(rows) * d + d * (d + 1) / 2;
+  }
+  if (nnz > 2000000000LL) throw std::length_error("NormalEquations: H too large for 32-bit indices");
+
+  const int n = size();
+  hessian_.resize(n, n);
+  hessian_.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+  int* outer = hessian_.outerIndexPtr();
+  int* inner = hessian_.innerIndexPtr();
+  int p = 0;
+  for (Vertex* b : freeVertices_) {
+    const auto& nb = lowerNeighbours[b->id()];
+    for (int k = 0; k < b->dimension(); ++k) {
+      outer[b->stateOffset() + k] = p;
+      for (int a : nb)
+        for (int r = 0; r < vertices[a]->dimension(); ++r) inner[p++] = vertices[a]->stateOffset() + r;
+      for (int r = 0; r <= k; ++r) inner[p++] = b->stateOffset() + r;
+    }
+  }
+  outer[n] = p;
+  std::fill(hessian_.valuePtr(), hessian_.valuePtr() + nnz, 0.0);
+
+  // Slots of every edge.
+  for (const auto& e : graph_.edges()) {
+    const auto& ev = e->vertices();
+    const int nv = static_cast<int>(ev.size());
+    e->hessianSlots_.assign(static_cast<size_t>(nv * (nv + 1) / 2), -1);
+    for (int j = 0; j < nv; ++j) {
+      for (int i = 0; i <= j; ++i) {
+        if (ev[i]->fixed() || ev[j]->fixed()) continue;
+        const Vertex* lo = ev[i]->id() < ev[j]->id() ? ev[i] : ev[j];
+        const Vertex* hi = ev[i]->id() < ev[j]->id() ? ev[j] : ev[i];
+        const auto& nb = lowerNeighbours[hi->id()];
+        const auto& start = blockStart[hi->id()];
+        int slot;
+        if (i == j) {
+          slot = start.back();
+        } else {
+          const auto it = std::lower_bound(nb.begin(), nb.end(), lo->id());
+          slot = start[static_cast<size_t>(it - nb.begin())];
+        }
+        e->hessianSlots_[static_cast<size_t>(pairIndex(i, j))] = slot;
+      }
+    }
+  }
+}
+
+double NormalEquations::assemble() {
+  std::fill(hessian_.valuePtr(), hessian_.valuePtr() + hessian_.nonZeros(), 0.0);
+  gradient_.setZero();
+  double cost = 0.0;
+  for (const auto& e : graph_.edges()) {
+    e->linearize();
+    cost += 0.5 * e->kernel().rho(e->residual_.squaredNorm());
+    addEdge(*e);
+  }
+  return cost;
+}
+
+// H_ab += w J_a^T J_b (upper blocks only), g_a += w J_a^T r, into the precomputed slots.
+void NormalEquations::addEdge(const Edge& e) {
+  const auto& ev = e.vertices();
+  const double w = e.weight_;
+  const int* outer = hessian_.outerIndexPtr();
+  double* values = hessian_.valuePtr();
+  const int nv = static_cast<int>(ev.size());
+  for (int j = 0; j < nv; ++j) {
+    if (ev[j]->fixed()) continue;
+    const Eigen::MatrixXd& jj = e.jacobians_[j];
+    const int oj = ev[j]->stateOffset();
+    const int dj = ev[j]->dimension();
+    gradient_.segment(oj, dj).noalias() += w * (jj.transpose() * e.residual_);
+    for (int i = 0; i <= j; ++i) {
+      if (ev[i]->fixed()) continue;
+      const int slot = e.hessianSlots_[static_cast<size_t>(pairIndex(i, j))];
+      if (i == j) {
+        for (int k = 0; k < dj; ++k) {
+          double* column = values + outer[oj + k] + slot;
+          for (int r = 0; r <= k; ++r) column[r] += w * jj.col(r).dot(jj.col(k));
+        }
+        continue;
+      }
+      const bool iLower = ev[i]->id() < ev[j]->id();
+      const Eigen::MatrixXd& jLo = iLower ? e.jacobians_[i] : jj;
+      const Eigen::MatrixXd& jHi = iLower ? jj : e.jacobians_[i];
+      const Vertex* hi = iLower ? ev[j] : ev[i];
+      const int dLo = static_cast<int>(jLo.cols());
+      for (int k = 0; k < hi->dimension(); ++k) {
+        double* column = values + outer[hi->stateOffset() + k] + slot;
+        if (dLo == 1) {
+          column[0] += w * jLo.col(0).dot(jHi.col(k));
+        } else {
+          Eigen::Map<Eigen::VectorXd>(column, dLo).noalias() += w * (jLo.transpose() * jHi.col(k));
+        }
+      }
+    }
+  }
+}
+
+void NormalEquations::getState(Eigen::VectorXd& x) const {
+  x.resize(size());
+  for (const Vertex* v : freeVertices_)
+    x.segment(v->stateOffset(), v->dimension()) = Eigen::Map<const Eigen::VectorXd>(v->data(), v->dimension());
+}
+
+void NormalEquations::setState(const Eigen::VectorXd& x) {
+  for (Vertex* v : freeVertices_)
+    Eigen::Map<Eigen::VectorXd>(v->data(), v->dimension()) = x.segment(v->stateOffset(), v->dimension());
+}
+
+void NormalEquations::applyStep(const Eigen::VectorXd& dx) {
+  for (Vertex* v : freeVertices_) v->plus(dx.data() + v->stateOffset());
+}
+
+}  // namespace gss::graph

@@ -1,0 +1,182 @@
+#include <gss/graph/optimizer.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace gss::graph {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+}  // namespace
+
+Optimizer::Optimizer(Graph& graph, OptimizerOptions options)
+    : options_(options), equations_(graph), solver_(options.ordering) {
+  const int n = equations_.size();
+  x_.resize(n);
+  xBackup_.resize(n);
+  dx_.resize(n);
+  rhs_.resize(n);
+}
+
+bool Optimizer::stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& x) const {
+  const double tol = options_.relativeStepTolerance;
+  if (dx.norm() <= tol * (x.norm() + tol)) return true;
+  return options_.absoluteStepTolerance > 0.0 && dx.lpNorm<Eigen::Infinity>() <= options_.absoluteStepTolerance;
+}
+
+// Levenberg-Marquardt after Nielsen (1999) / Madsen, Nielsen, Tingleff (2004):
+//   (H + lambda I) dx = -g;  gain ratio rho = (F(x) - F(x + dx)) / (L(0) - L(dx)),
+//   L(0) - L(dx) = 1/2 dx^T (lambda dx - g);
+//   rho > 0: accept, lambda *= max(1/3, 1 - (2 rho - 1)^3), nu = 2;  else lambda *= nu, nu *= 2.
+// Gauss-Newton is the same loop with lambda = 0 and every step accepted.
+OptimizationReport Optimizer::optimize() {
+  OptimizationReport report;
+  report.unknowns = equations_.size();
+  const bool lm = options_.method == OptimizerOptions::Method::LevenbergMarquardt;
+
+  auto t0 = Clock::now();
+  double cost = equations_.assemble();
+  const double firstAssemble_s = secondsSince(t0);
+  report.initialCost = cost;
+  if (!solver_.analyzed()) {
+    t0 = Clock::now();
+    solver_.analyze(equations_.hessian());
+    report.analyze_s = secondsSince(t0);
+  }
+
+  const Eigen::VectorXd diag = equations_.hessian().diagonal();
+  double lambda = lm ? options_.initialLambdaFactor * diag.maxCoeff() : 0.0;
+  double nu = 2.0;
+  double assemble_s = firstAssemble_s;
+  report.termination = "iteration limit";
+  for (int it = 1; it <= options_.maxIterations; ++it) {
+    const auto tIteration = Clock::now();
+    IterationReport ir;
+    ir.iteration = it;
+    ir.assemble_s = assemble_s;
+    bool accepted = false, stop = false;
+    while (!accepted) {
+      auto t = Clock::now();
+      const bool ok = solver_.factorize(equations_.hessian(), lambda);
+      ir.factorize_s += secondsSince(t);
+      if (!ok) {
+        if (!lm) {
+          report.termination = "H not positive definite";
+          stop = true;
+          break;
+        }
+        lambda = std::max(lambda, 1e-12) * nu;
+        nu *= 2.0;
+        if (++ir.rejectedSteps > options_.maxRejectedSteps) {
+          report.termination = "factorisation failed repeatedly";
+          stop = true;
+          break;
+        }
+        continue;
+      }
+      t = Clock::now();
+      rhs_ = -equations_.gradient();
+      solver_.solve(rhs_, dx_);
+      ir.solve_s += secondsSince(t);
+      ir.stepNorm = dx_.norm();
+      equations_.getState(x_);
+      if (!dx_.allFinite()) {
+        report.termination = "non-finite step";
+        stop = true;
+        break;
+      }
+      if (stepConverged(dx_, x_)) {
+        report.converged = true;
+        report.termination = "step below tolerance";
+        stop = true;
+        break;
+      }
+      xBackup_ = x_;
+      equations_.applyStep(dx_);
+      const double newCost = equations_.graph().cost();
+      const double predicted = 0.5 * dx_.dot(lambda * dx_ + rhs_);
+      const double gain = predicted > 0.0 ? (cost - newCost) / predicted : -1.0;
+      if (!lm && !(newCost <= cost)) {
+        // Gauss-Newton at the rounding floor of the cost (or diverging): keep the better state.
+        equations_.setState(xBackup_);
+        report.converged = std::isfinite(newCost) && newCost - cost <= 1e-6 * cost;
+        report.termination = "cost stopped decreasing";
+        stop = true;
+        break;
+      }
+      if (!lm || (std::isfinite(newCost) && gain > 0.0)) {
+        accepted = true;
+        ir.lambda = lambda;
+        if (lm) {
+          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
+          nu = 2.0;
+        }
+        const double relativeDecrease = cost > 0.0 ? (cost - newCost) / cost : 0.0;
+        t = Clock::now();
+        cost = equations_.assemble();
+        assemble_s = secondsSince(t);
+        if (std::abs(relativeDecrease) < options_.relativeCostTolerance) {
+          report.converged = true;
+          report.termination = "relative cost decrease below tolerance";
+          stop = true;
+        }
+      } else {
+        equations_.setState(xBackup_);
+        lambda *= nu;
+        nu *= 2.0;
+        if (++ir.rejectedSteps > options_.maxRejectedSteps) {
+          report.termination = "no cost decrease";
+          report.converged = true;  // at a minimum to the damping's resolution
+          stop = true;
+          break;
+        }
+      }
+    }
+    ir.cost = cost;
+    ir.total_s = secondsSince(tIteration);
+    report.iterations.push_back(ir);
+    if (stop) break;
+  }
+  if (lm && report.converged) polish(report);
+  report.finalCost = equations_.graph().cost();
+  report.analyzeCount = solver_.analyzeCount();
+  return report;
+}
+
+void Optimizer::polish(OptimizationReport& report) {
+  for (int i = 0; i < options_.polishingSteps; ++i) {
+    const double cost = equations_.assemble();
+    if (!solver_.factorize(equations_.hessian(), 0.0)) return;  // singular without damping
+    rhs_ = -equations_.gradient();
+    solver_.solve(rhs_, dx_);
+    equations_.getState(x_);
+    if (!dx_.allFinite()) return;
+    xBackup_ = x_;
+    equations_.applyStep(dx_);
+    const double newCost = equations_.graph().cost();
+    // Rounding floor of the cost: r_w carries ~1e-14 m / sigma of noise per residual, so
+    // F = 1/2 sum r_w^2 is only known to ~1e-10 relative (measured on the small test graph).
+    if (!(newCost <= cost * (1.0 + 1e-9))) {
+      equations_.setState(xBackup_);
+      return;
+    }
+    IterationReport ir;
+    ir.iteration = static_cast<int>(report.iterations.size()) + 1;
+    ir.cost = newCost;
+    ir.stepNorm = dx_.norm();
+    report.iterations.push_back(ir);
+    if (stepConverged(dx_, x_)) return;
+  }
+}
+
+Marginals Optimizer::marginals() {
+  equations_.assemble();
+  if (!solver_.analyzed()) solver_.analyze(equations_.hessian());
+  if (!solver_.factorize(equations_.hessian(), 0.0))
+    throw std::runtime_error("Optimizer::marginals: H is not positive definite (gauge not fixed?)");
+  return Marginals(equations_, solver_);
+}
+
+}  // namespace gss::graph

@@ -1,0 +1,152 @@
+// Every edge's analytic Jacobian against central numerical differentiation of its residual.
+#include <gss/graph/edges.h>
+#include <gss/graph/graph.h>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace gss::graph;
+
+namespace {
+
+// Central differences over every component of every vertex; h large enough that the rounding
+// error of ~2e7 m ranges (2e7 * 1e-16 / h) stays far below the 6e-6 Sagnac terms we must see.
+void expectJacobiansMatch(const Edge& e, double h, double tolerance) {
+  const int m = e.residualDimension();
+  Edge::Jacobians analytic;
+  for (const Vertex* v : e.vertices()) analytic.emplace_back(Eigen::MatrixXd::Constant(m, v->dimension(), 1e300));
+  Eigen::VectorXd r0(m), rPlus(m), rMinus(m);
+  e.evaluateError(r0, &analytic);
+  for (size_t vi = 0; vi < e.vertices().size(); ++vi) {
+    Vertex* v = e.vertices()[vi];
+    for (int c = 0; c < v->dimension(); ++c) {
+      const double saved = v->data()[c];
+      v->data()[c] = saved + h;
+      e.evaluateError(rPlus, nullptr);
+      v->data()[c] = saved - h;
+      e.evaluateError(rMinus, nullptr);
+      v->data()[c] = saved;
+      const Eigen::VectorXd numeric = (rPlus - rMinus) / (2.0 * h);
+      for (int row = 0; row < m; ++row)
+        EXPECT_NEAR(analytic[vi](row, c), numeric(row), tolerance)
+            << e.typeName() << " vertex " << vi << " (" << v->typeName() << ") component " << c << " row " << row;
+    }
+  }
+}
+
+struct Scene {
+  Eigen::Vector3d base_m{-3961904.9, 3348993.8, 3698211.7};
+  Eigen::Vector3d rover_m = base_m + Eigen::Vector3d(812.3, -431.0, 290.4);
+  SatelliteGeometry sat(double x, double y, double z) const {
+    SatelliteGeometry g;
+    g.atRover_m = Eigen::Vector3d(x, y, z);
+    g.atBase_m = g.atRover_m + Eigen::Vector3d(1.7, -2.1, 0.4);  // different emission times
+    return g;
+  }
+};
+
+}  // namespace
+
+TEST(GraphEdges, GeometricRangeGradientIncludesSagnac) {
+  const Eigen::Vector3d sat(-12e6, 21e6, 9e6), rx(-3961904.9, 3348993.8, 3698211.7);
+  const Eigen::RowVector3d g = geometricRangeGradient(sat, rx);
+  const Eigen::RowVector3d noSagnac = -(sat - rx).normalized().transpose();
+  EXPECT_GT((g - noSagnac).norm(), 1e-6);  // omega/c * |(-s_y, s_x)| ~ 6e-6
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Vector3d p = rx, m = rx;
+    p(c) += 10.0;  // rounding of a 2.6e7 m range: ~3e-9 m / 20 m
+    m(c) -= 10.0;
+    EXPECT_NEAR(g(c), (geometricRange_m(sat, p) - geometricRange_m(sat, m)) / 20.0, 1e-9);
+  }
+}
+
+TEST(GraphEdges, PositionPriorAndDifference) {
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(Eigen::Vector3d(1.0, -2.0, 3.0));
+  auto* y = g.addVertex<PositionVertex>(Eigen::Vector3d(4.0, 0.5, -1.0));
+  expectJacobiansMatch(PositionPriorEdge(x, Eigen::Vector3d(0.1, 0.2, 0.3), NoiseModel::isotropic(3, 0.1)), 0.5, 1e-9);
+  expectJacobiansMatch(PositionDifferenceEdge(x, y, Eigen::Vector3d(3, 2, 1), NoiseModel::isotropic(3, 0.1)), 0.5, 1e-9);
+  auto* n = g.addVertex<AmbiguityVertex>(12.3);
+  expectJacobiansMatch(AmbiguityPriorEdge(n, 12.0, 0.1), 0.5, 1e-9);
+}
+
+TEST(GraphEdges, DoubleDifferencePhaseAndCode) {
+  Scene s;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  auto* ni = g.addVertex<AmbiguityVertex>(103.0);
+  auto* nj = g.addVertex<AmbiguityVertex>(-57.0);
+  const DoubleDifferenceRange dd(s.sat(-12e6, 21e6, 9e6), s.sat(-20e6, 5e6, 16e6), s.base_m);
+  DoubleDifferencePhaseEdge phase(x, ni, nj, dd, 0.19, 1234.5, 0.01, 0.003);
+  expectJacobiansMatch(phase, 0.5, 1e-8);
+  // Residual by hand: lambda (Ni - Nj) + DD range + corrections - measurement.
+  Eigen::VectorXd r(1);
+  phase.evaluateError(r, nullptr);
+  const double ddRange = (geometricRange_m(s.sat(-12e6, 21e6, 9e6).atRover_m, s.rover_m) -
+                          geometricRange_m(s.sat(-12e6, 21e6, 9e6).atBase_m, s.base_m)) -
+                         (geometricRange_m(s.sat(-20e6, 5e6, 16e6).atRover_m, s.rover_m) -
+                          geometricRange_m(s.sat(-20e6, 5e6, 16e6).atBase_m, s.base_m));
+  EXPECT_NEAR(r(0), 0.19 * 160.0 + ddRange + 0.01 - 1234.5, 1e-7);
+  expectJacobiansMatch(DoubleDifferenceCodeEdge(x, dd, 321.0, -0.2, 0.3), 0.5, 1e-8);
+}
+
+TEST(GraphEdges, DoubleDifferencePhaseGroup) {
+  Scene s;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  auto* nRef = g.addVertex<AmbiguityVertex>(10.0);
+  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0), g.addVertex<AmbiguityVertex>(44.0),
+                                       g.addVertex<AmbiguityVertex>(7.5)};
+  const SatelliteGeometry ref = s.sat(-12e6, 21e6, 9e6);
+  std::vector<DoubleDifferenceRange> ranges{{ref, s.sat(-20e6, 5e6, 16e6), s.base_m},
+                                            {ref, s.sat(-2e6, 15e6, 21e6), s.base_m},
+                                            {ref, s.sat(-16e6, 18e6, -4e6), s.base_m}};
+  const Eigen::VectorXd cov_sigmas = (Eigen::VectorXd(4) << 0.003, 0.004, 0.005, 0.008).finished();
+  DoubleDifferencePhaseGroupEdge e(x, nRef, others, ranges, 0.19, Eigen::Vector3d(10, 20, 30), Eigen::Vector3d::Zero(),
+                                   doubleDifferenceCovariance(cov_sigmas));
+  expectJacobiansMatch(e, 0.5, 1e-8);
+  // The DD covariance: diag(s_k^2) + s_ref^2 11^T.
+  const Eigen::MatrixXd cov = doubleDifferenceCovariance(cov_sigmas);
+  EXPECT_DOUBLE_EQ(cov(0, 0), 0.003 * 0.003 + 0.004 * 0.004);
+  EXPECT_DOUBLE_EQ(cov(0, 2), 0.003 * 0.003);
+  // Whitening is exact: R^T R = Sigma^-1.
+  EXPECT_LT((e.noise().information() * cov - Eigen::MatrixXd::Identity(3, 3)).norm(), 1e-9);
+}
+
+TEST(GraphEdges, WhiteJerkAndConstantVelocity) {
+  Graph g;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 10.0);
+  std::vector<PositionVertex*> x;
+  for (int i = 0; i < 4; ++i) x.push_back(g.addVertex<PositionVertex>(Eigen::Vector3d(n(rng), n(rng), n(rng))));
+  const Eigen::Matrix3d rot = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.5, 1.0).normalized()).toRotationMatrix();
+  WhiteJerkEdge jerk(x[0], x[1], x[2], x[3], Eigen::Vector4d(0.0, 1.0, 2.5, 3.0), rot, 0.5, 0.05);
+  expectJacobiansMatch(jerk, 0.5, 1e-9);
+  // Equal spacing: residual = R (x3 - 3 x2 + 3 x1 - x0) / dt^3; a cubic in t has constant jerk 6 a3.
+  WhiteJerkEdge uniform(x[0], x[1], x[2], x[3], Eigen::Vector4d(0.0, 2.0, 4.0, 6.0), Eigen::Matrix3d::Identity(), 1, 1);
+  for (int i = 0; i < 4; ++i) {
+    const double t = 2.0 * i;
+    x[static_cast<size_t>(i)]->setValue(Eigen::Vector3d(0.3 * t * t * t - t, 1.0 + 2.0 * t * t, -0.1 * t * t * t));
+  }
+  Eigen::VectorXd r(3);
+  uniform.evaluateError(r, nullptr);
+  EXPECT_NEAR(r(0), 6 * 0.3, 1e-12);
+  EXPECT_NEAR(r(1), 0.0, 1e-12);
+  EXPECT_NEAR(r(2), -6 * 0.1, 1e-12);
+
+  auto* v0 = g.addVertex<VelocityVertex>(Eigen::Vector3d(1, 2, 3));
+  auto* v1 = g.addVertex<VelocityVertex>(Eigen::Vector3d(1.5, 2, 2));
+  ConstantVelocityEdge cv(x[0], v0, x[1], v1, 0.5, 0.2);
+  expectJacobiansMatch(cv, 0.5, 1e-9);
+  // Its full 6x6 noise: information * covariance = I.
+  const double q = 0.2, dt = 0.5;
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(6, 6);
+  for (int a = 0; a < 3; ++a) {
+    cov(a, a) = q * dt * dt * dt / 3;
+    cov(a, a + 3) = cov(a + 3, a) = q * dt * dt / 2;
+    cov(a + 3, a + 3) = q * dt;
+  }
+  EXPECT_LT((cv.noise().information() * cov - Eigen::MatrixXd::Identity(6, 6)).norm(), 1e-9);
+}
