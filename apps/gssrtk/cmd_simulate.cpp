@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "cli_args.h"
+#include "cmd_degrade.h"
 #include "gss/gnss/error.h"
 #include "gss/gnss/ephemeris_store.h"
 #include "gss/gnss/rinex_nav.h"
@@ -27,7 +28,7 @@ struct SimulateArgs {
   std::string duration, rate, seed;
 };
 
-SimulateArgs parseSimulateArgs(const std::vector<std::string>& args) {
+SimulateArgs parseSimulateArgs(const std::vector<std::string>& args, const std::string& command) {
   SimulateArgs a;
   for (std::size_t i = 0; i < args.size(); ++i) {
     std::string arg = args[i], value;
@@ -52,9 +53,13 @@ SimulateArgs parseSimulateArgs(const std::vector<std::string>& args) {
     else if (arg == "--duration") a.duration = take();
     else if (arg == "--rate") a.rate = take();
     else if (arg == "--seed") a.seed = take();
-    else throw UsageError("unknown option '" + arg + "' (see gssrtk simulate --help)");
+    else throw UsageError("unknown option '" + arg + "' (see gssrtk " + command + " --help)");
   }
   if (a.help) return a;
+  if (command == "degrade") {
+    if (a.degrade.empty()) throw UsageError("the rover recording to degrade is required (gssrtk degrade ROVER.obs ...)");
+    if (!a.duration.empty() || !a.rate.empty()) throw UsageError("--duration and --rate are simulation options");
+  }
   if (a.outDir.empty()) throw UsageError("--out-dir is required");
   if (!a.degrade.empty() && a.truth.empty()) throw UsageError("--degrade needs --truth T.csv");
   if (!a.degrade.empty() && a.nav.empty()) throw UsageError("--degrade needs --nav (satellite directions)");
@@ -84,8 +89,13 @@ sim::ScenarioConfig loadConfig(const SimulateArgs& a) {
   return cfg;
 }
 
-void reportUnused(const sim::ScenarioConfig& cfg) {
-  for (const std::string& k : cfg.unusedKeys()) std::fprintf(stderr, "gssrtk simulate: note: setting %s is not used\n", k.c_str());
+/** Notes the keys nobody read. Degrading reads only a few sections of a full scenario file, so
+ *  there only the command-line overrides (--set: no file) are reported, to catch a mistyped key. */
+void reportUnused(const sim::ScenarioConfig& cfg, bool overridesOnly = false) {
+  for (const std::string& k : cfg.unusedKeys()) {
+    if (overridesOnly && !cfg.entries().at(k).file.empty()) continue;
+    std::fprintf(stderr, "gssrtk simulate: note: setting %s is not used\n", k.c_str());
+  }
 }
 
 int runDegrade(const SimulateArgs& a, const sim::ScenarioConfig& cfg) {
@@ -94,18 +104,21 @@ int runDegrade(const SimulateArgs& a, const sim::ScenarioConfig& cfg) {
   const gnss::EphemerisStore store(nav);
   const sim::CsvTrajectory truth(a.truth);
   const sim::DegraderSettings set = sim::degraderSettingsFromConfig(cfg);
-  reportUnused(cfg);
+  reportUnused(cfg, true);
   std::filesystem::create_directories(a.outDir);
   const std::string out = (std::filesystem::path(a.outDir) / std::filesystem::path(a.degrade).filename()).string();
   const std::string outObs = out.size() > 3 && out.substr(out.size() - 3) == ".gz" ? out.substr(0, out.size() - 3) : out;
-  sim::FaultLog log((std::filesystem::path(a.outDir) / "faults.csv").string());
+  const std::string faultsCsv = (std::filesystem::path(a.outDir) / "faults.csv").string();
+  sim::FaultLog log(faultsCsv);
   sim::Degrader d(store, truth, set);
   const sim::DegraderStats st = d.run(a.degrade, outObs, log);
   log.close();
+  const DegradeManifest manifest{a.degrade, outObs, a.truth, a.scenario, faultsCsv, a.nav, set.seed, st};
+  writeDegradeManifest((std::filesystem::path(a.outDir) / "faults.json").string(), manifest, cfg);
   if (!a.quiet)
     std::printf("degraded %s -> %s\n  epochs in %zu, out %zu (%zu without truth, passed through), in canyon %zu\n"
                 "  median satellites: in %.0f, out %.0f, out in canyons %.0f\n"
-                "  slips %zu, lock losses %zu, outliers %zu, outages %zu; faults: %s/faults.csv\n",
+                "  slips %zu, lock losses %zu, outliers %zu, outages %zu; faults: %s/faults.csv, faults.json\n",
                 a.degrade.c_str(), outObs.c_str(), st.epochsIn, st.epochsOut, st.epochsWithoutTruth, st.canyonEpochs,
                 st.medianSatsIn, st.medianSatsOut, st.medianSatsOutCanyon, st.slips, st.lockLosses, st.outliers,
                 st.outages, a.outDir.c_str());
@@ -146,7 +159,7 @@ void printSimulateHelp() {
       "  --scenario FILE   scenario INI (presets: config/scenarios/open-sky, suburban, urban-canyon,\n"
       "                    severe, long-baseline-20km, static-24h, kinematic-10hz-1h)\n"
       "  --out-dir DIR     output folder: rover.obs base.obs nav truth.csv faults.csv base.xyz\n"
-      "                    rnx2rtkp.conf summary.txt (degrade: the degraded file + faults.csv)\n"
+      "                    rnx2rtkp.conf summary.txt (degrade: degraded file, faults.csv, faults.json)\n"
       "  --nav FILE...     real RINEX nav file(s): satellites move as they did (default: the built-in\n"
       "                    nominal GPS/Galileo/BeiDou constellation, written to nav.rnx)\n"
       "  --duration S      duration [s] (overrides scenario.duration_s)\n"
@@ -165,23 +178,25 @@ void printSimulateHelp() {
       "      --nav RINEX_GN_Spirent.23N RINEX_EN_Spirent.23L --scenario config/scenarios/urban-canyon.ini --out-dir /tmp/deg\n");
 }
 
-int runSimulate(const std::vector<std::string>& args) {
+int runSimulate(const std::vector<std::string>& args, const char* command) {
+  const std::string name = command;
   try {
-    const SimulateArgs a = parseSimulateArgs(args);
+    const SimulateArgs a = parseSimulateArgs(args, name);
     if (a.help) {
-      printSimulateHelp();
+      if (name == "degrade") printDegradeHelp();
+      else printSimulateHelp();
       return kExitOk;
     }
     const sim::ScenarioConfig cfg = loadConfig(a);
     return a.degrade.empty() ? runSimulation(a, cfg) : runDegrade(a, cfg);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "gssrtk simulate: %s\n", e.what());
+    std::fprintf(stderr, "gssrtk %s: %s\n", command, e.what());
     return kExitUsage;
   } catch (const gnss::InputError& e) {
-    std::fprintf(stderr, "gssrtk simulate: %s\n", e.what());
+    std::fprintf(stderr, "gssrtk %s: %s\n", command, e.what());
     return kExitInput;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gssrtk simulate: %s\n", e.what());
+    std::fprintf(stderr, "gssrtk %s: %s\n", command, e.what());
     return 1;
   }
 }

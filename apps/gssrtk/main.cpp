@@ -6,7 +6,9 @@
 
 #include "cli_args.h"
 #include "cmd_convert.h"
+#include "cmd_degrade.h"
 #include "cmd_demo.h"
+#include "cmd_eval.h"
 #include "cmd_simulate.h"
 #include "commands.h"
 
@@ -21,9 +23,10 @@ void printMainHelp() {
       "Commands:\n"
       "  solve      compute positions from RINEX files or a GNSS rawlog (.pos output)\n"
       "  convert    RINEX <-> MRPT rawlog, RINEX <-> Hatanaka compact RINEX\n"
-      "  eval       evaluate a solution against truth    (not yet implemented)\n"
+      "  eval       evaluate a solution against truth (fix rate, availability, ENU error statistics)\n"
       "  plot       plot solutions                       (not yet implemented)\n"
       "  simulate   simulate rover/base observations with truth, or degrade a real recording\n"
+      "  degrade    make a real rover recording hard (canyon, NLOS, slips, outages); faults.csv/.json\n"
       "  demo       simulate an urban drive, solve it with every mode (and rnx2rtkp), compare with truth\n"
       "\n"
       "Run 'gssrtk <command> --help' for the options of a command.\n"
@@ -53,7 +56,9 @@ int main(int argc, char** argv) {
     if (cmd == "convert") return gss::app::runConvertCommand(argc - 1, argv + 1);
     if (cmd == "simulate") return gss::app::runSimulate(rest);
     if (cmd == "demo") return gss::app::runDemo(rest);
-    if (cmd == "eval" || cmd == "plot") {
+    if (cmd == "eval") return gss::app::runEval(rest);
+    if (cmd == "degrade") return gss::app::runDegradeCommand(rest);
+    if (cmd == "plot") {
       std::fprintf(stderr, "gssrtk: command %s is not yet implemented\n", cmd.c_str());
       return gss::app::kExitUsage;
     }

@@ -1,14 +1,39 @@
 #!/usr/bin/env bash
-# Measures gssrtk against rnx2rtkp on the shared datasets and prints markdown tables for
-# doc/benchmarks.md. Usage: tests/bench/run_benchmarks.sh [build-dir]   (build with ./scripts/setup.sh first)
+# Measures gssrtk against rnx2rtkp on the shared datasets and the simulator's scenario presets and
+# prints markdown tables for doc/benchmarks.md (build with ./scripts/setup.sh first).
+#
+# usage: tests/bench/run_benchmarks.sh [--quick | --full] [--check] [--write-doc] [build-dir]
+#   (default)    speed tables (parsing, SPP, RTK, rawlog), then the harness: every implemented
+#                `gssrtk solve` mode and rnx2rtkp (forward and -c, same settings) on every shared
+#                dataset and scenario preset but static-24h / kinematic-10hz-1h, each evaluated
+#                against truth by `gssrtk eval --json`; a scaling series (1k, 10k, 100k epochs)
+#   --full       adds the static-24h and kinematic-10hz-1h presets and a 24 h 1 Hz scaling point
+#   --quick      only the cases named in tests/bench/floors.txt and the 1k scaling point (CI)
+#   --check      exit 1 if a gssrtk mode fails or a floor of tests/bench/floors.txt is not met
+#   --write-doc  write the harness section into doc/benchmarks.md between the marker comments
+#                <!-- harness:begin --> and <!-- harness:end --> (appended if absent)
+# env:   SEED (simulator seed, default 1), GSS_SHARED_DIR (folder holding datasets/)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
-build="${1:-$here/build}"
+quick=0 full=0 check=0 write_doc=0 build=""
+for a in "$@"; do
+  case "$a" in
+    --quick) quick=1 ;;
+    --full) full=1 ;;
+    --check) check=1 ;;
+    --write-doc) write_doc=1 ;;
+    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -*) echo "run_benchmarks.sh: unknown option $a (see --help)" >&2; exit 2 ;;
+    *) build="$a" ;;
+  esac
+done
+[ $quick -eq 1 ] && [ $full -eq 1 ] && { echo "run_benchmarks.sh: --quick and --full exclude each other" >&2; exit 2; }
+build="${build:-$here/build}"
 data="${GSS_SHARED_DIR:-$here/../shared}/datasets"
 gss="$build/apps/gssrtk/gssrtk"
 bench="$build/tests/bench/bench_gnss_io"
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
-[ -x "$gss" ] && [ -x "$bench" ] || { echo "build first: cmake --build $build -j2" >&2; exit 2; }
+[ -x "$gss" ] && { [ $quick -eq 1 ] || [ -x "$bench" ]; } || { echo "build first: cmake --build $build -j2" >&2; exit 2; }
 command -v rnx2rtkp >/dev/null || { echo "rnx2rtkp missing (apt-get install rtklib)" >&2; exit 2; }
 
 # best_of N cmd...: best wall time [s] of N runs, and the peak RSS [MB] of the last one.
@@ -26,6 +51,9 @@ conf() {  # conf <navsys mask>: a -k file for b34 (no blanks around '=': b34 ign
   echo "$tmp/k$1.conf"
 }
 
+
+# ---- speed tables (issues 2-4): parsing, SPP, RTK, rawlogs ------------------------------------
+speed_sections() {
 echo "Machine: $(nproc) cores, $(awk '/MemTotal/{printf "%.0f GiB", $2/1048576}' /proc/meminfo); $(date -u +%Y-%m-%d)"
 echo
 echo "### Observation parsing and SPP throughput (bench_gnss_io, best of 5, file in page cache)"
@@ -110,3 +138,11 @@ run_rawlog() {  # run_rawlog <label> <systems> <rover> <base> <base.xyz> <nav...
 }
 run_rawlog "Spirent dynamic" G,E "$data/$S/Rover-dynamic_MO_Spirent.obs" "$data/$S/Base-static_MO_Spirent.obs" "$data/$S/base.xyz" "$data/$S/RINEX_GN_Spirent.23N" "$data/$S/RINEX_EN_Spirent.23L"
 run_rawlog "Nagoya 1 m" G,E,J "$data/static-1m-nagoya-2024/rover.obs" "$data/static-1m-nagoya-2024/base.obs" "$data/static-1m-nagoya-2024/base.xyz" "$data/static-1m-nagoya-2024/base.nav"
+}
+
+source "$here/tests/bench/harness_lib.sh"
+if [ $quick -eq 0 ]; then
+  speed_sections
+  echo
+fi
+harness_main
