@@ -143,4 +143,29 @@ SolveArgs parseSolveArgs(const std::vector<std::string>& args) {
   return a;
 }
 
+bool OptionReader::next() {
+  if (next_ >= args_.size()) return false;
+  name_ = args_[next_++];
+  const std::size_t eq = name_.find('=');
+  hasInlineValue_ = name_.rfind("--", 0) == 0 && eq != std::string::npos;
+  if (hasInlineValue_) {
+    inlineValue_ = name_.substr(eq + 1);
+    name_.resize(eq);
+  }
+  return true;
+}
+
+std::string OptionReader::value() {
+  if (hasInlineValue_) return inlineValue_;
+  if (next_ >= args_.size()) throw UsageError("option " + name_ + " needs a value");
+  return args_[next_++];
+}
+
+std::vector<std::string> OptionReader::valueAndFollowing() {
+  const bool inlineGiven = hasInlineValue_;
+  std::vector<std::string> values{value()};
+  while (!inlineGiven && next_ < args_.size() && args_[next_].rfind("--", 0) != 0) values.push_back(args_[next_++]);
+  return values;
+}
+
 }  // namespace gss::app

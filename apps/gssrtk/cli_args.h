@@ -16,6 +16,29 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/** Walks the options of a subcommand, "--name value" or "--name=value":
+ *    for (OptionReader opt(args); opt.next();) { if (opt.name() == "--out") a.out = opt.value(); ... }
+ *  value() throws UsageError("option --name needs a value") when the value is missing. */
+class OptionReader {
+ public:
+  explicit OptionReader(const std::vector<std::string>& args) : args_(args) {}
+  /** Moves to the next argument; false after the last one. */
+  bool next();
+  /** The argument, without an "=value" part. */
+  const std::string& name() const { return name_; }
+  /** The value given after '=' or, else, the next argument (consumed). */
+  std::string value();
+  /** Also consumes the following arguments that do not start with "--" (e.g. "--nav A B C"),
+   *  unless the value was given after '='. */
+  std::vector<std::string> valueAndFollowing();
+
+ private:
+  const std::vector<std::string>& args_;
+  std::size_t next_ = 0;
+  std::string name_, inlineValue_;
+  bool hasInlineValue_ = false;
+};
+
 /** Exit codes of every subcommand. */
 enum ExitCode : int { kExitOk = 0, kExitUsage = 2, kExitInput = 3, kExitNoSolution = 4 };
 

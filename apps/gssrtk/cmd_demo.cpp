@@ -42,22 +42,14 @@ struct DemoArgs {
 
 DemoArgs parseDemoArgs(const std::vector<std::string>& args) {
   DemoArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string arg = args[i], value;
+  for (OptionReader opt(args); opt.next();) {
+    const std::string& arg = opt.name();
     if (arg == "--help" || arg == "-h") { a.help = true; continue; }
     if (arg == "--no-rnx2rtkp") { a.noRtklib = true; continue; }
-    const auto eq = arg.find('=');
-    const bool inlineValue = arg.rfind("--", 0) == 0 && eq != std::string::npos;
-    if (inlineValue) value = arg.substr(eq + 1), arg = arg.substr(0, eq);
-    const auto take = [&]() -> std::string {
-      if (inlineValue) return value;
-      if (i + 1 >= args.size()) throw UsageError("option " + arg + " needs a value");
-      return args[++i];
-    };
-    if (arg == "--out-dir") a.outDir = take();
-    else if (arg == "--scenario") a.scenario = take();
-    else if (arg == "--seed") a.seed = take();
-    else if (arg == "--duration") a.duration = take();
+    if (arg == "--out-dir") a.outDir = opt.value();
+    else if (arg == "--scenario") a.scenario = opt.value();
+    else if (arg == "--seed") a.seed = opt.value();
+    else if (arg == "--duration") a.duration = opt.value();
     else throw UsageError("unknown option '" + arg + "' (see gssrtk demo --help)");
   }
   if (a.outDir.empty()) throw UsageError("--out-dir must not be empty");

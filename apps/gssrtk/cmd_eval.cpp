@@ -27,26 +27,18 @@ struct EvalArgs {
 
 EvalArgs parseEvalArgs(const std::vector<std::string>& args) {
   EvalArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string arg = args[i], value;
+  for (OptionReader opt(args); opt.next();) {
+    const std::string& arg = opt.name();
     if (arg == "--help" || arg == "-h") { a.help = true; continue; }
     if (arg == "--json") { a.json = true; continue; }
-    const auto eq = arg.find('=');
-    const bool inlineValue = arg.rfind("--", 0) == 0 && eq != std::string::npos;
-    if (inlineValue) value = arg.substr(eq + 1), arg = arg.substr(0, eq);
-    const auto take = [&]() -> std::string {
-      if (inlineValue) return value;
-      if (i + 1 >= args.size()) throw UsageError("option " + arg + " needs a value");
-      return args[++i];
-    };
     const auto positive = [&](const char* what) {
-      const double v = parseNumber(take(), what);
+      const double v = parseNumber(opt.value(), what);
       if (!(v > 0)) throw UsageError(std::string(what) + " must be > 0");
       return v;
     };
-    if (arg == "--sol") a.solution = take();
-    else if (arg == "--truth") a.truth = take();
-    else if (arg == "--per-epoch") a.perEpoch = take();
+    if (arg == "--sol") a.solution = opt.value();
+    else if (arg == "--truth") a.truth = opt.value();
+    else if (arg == "--per-epoch") a.perEpoch = opt.value();
     else if (arg == "--max-gap") a.maxGap_s = positive("--max-gap");
     else if (arg == "--wrong-fix") a.settings.wrongFixThreshold_m = positive("--wrong-fix");
     else if (arg == "--interval") a.settings.interval_s = positive("--interval");

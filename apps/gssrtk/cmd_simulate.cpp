@@ -30,29 +30,20 @@ struct SimulateArgs {
 
 SimulateArgs parseSimulateArgs(const std::vector<std::string>& args, const std::string& command) {
   SimulateArgs a;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string arg = args[i], value;
+  for (OptionReader opt(args); opt.next();) {
+    const std::string& arg = opt.name();
     if (arg == "--help" || arg == "-h") { a.help = true; continue; }
     if (arg == "--quiet" || arg == "-q") { a.quiet = true; continue; }
-    const auto eq = arg.find('=');
-    const bool inlineValue = arg.rfind("--", 0) == 0 && eq != std::string::npos;
-    if (inlineValue) value = arg.substr(eq + 1), arg = arg.substr(0, eq);
-    const auto take = [&]() -> std::string {
-      if (inlineValue) return value;
-      if (i + 1 >= args.size()) throw UsageError("option " + arg + " needs a value");
-      return args[++i];
-    };
-    if (arg == "--scenario") a.scenario = take();
-    else if (arg == "--out-dir") a.outDir = take();
-    else if (arg == "--degrade") a.degrade = take();
-    else if (arg == "--truth") a.truth = take();
+    if (arg == "--scenario") a.scenario = opt.value();
+    else if (arg == "--out-dir") a.outDir = opt.value();
+    else if (arg == "--degrade") a.degrade = opt.value();
+    else if (arg == "--truth") a.truth = opt.value();
     else if (arg == "--nav") {
-      a.nav.push_back(take());
-      while (!inlineValue && i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0) a.nav.push_back(args[++i]);
-    } else if (arg == "--set") a.sets.push_back(take());
-    else if (arg == "--duration") a.duration = take();
-    else if (arg == "--rate") a.rate = take();
-    else if (arg == "--seed") a.seed = take();
+      for (std::string& n : opt.valueAndFollowing()) a.nav.push_back(std::move(n));
+    } else if (arg == "--set") a.sets.push_back(opt.value());
+    else if (arg == "--duration") a.duration = opt.value();
+    else if (arg == "--rate") a.rate = opt.value();
+    else if (arg == "--seed") a.seed = opt.value();
     else throw UsageError("unknown option '" + arg + "' (see gssrtk " + command + " --help)");
   }
   if (a.help) return a;
