@@ -11,27 +11,9 @@
 #include "gss/gnss/rinex_obs.h"
 #include "gss/gnss/rinex_obs_writer.h"
 #include "gss/gnss/signal.h"
+#include "count_histogram.h"
 
 namespace gss::sim {
-
-namespace {
-
-class Histogram {
- public:
-  void add(int n) { ++bins_[std::size_t(std::clamp(n, 0, 127))], ++total_; }
-  double median() const {
-    std::size_t acc = 0;
-    for (std::size_t i = 0; i < bins_.size(); ++i)
-      if ((acc += bins_[i]) * 2 >= total_ && total_ > 0) return double(i);
-    return 0;
-  }
-
- private:
-  std::array<std::size_t, 128> bins_{};
-  std::size_t total_ = 0;
-};
-
-}  // namespace
 
 DegraderSettings degraderSettingsFromConfig(const ScenarioConfig& cfg) {
   DegraderSettings s;
@@ -76,7 +58,7 @@ DegraderStats Degrader::run(const std::string& inObs, const std::string& outObs,
   CanyonSchedule schedule(s_.canyon, s_.seed);
   std::unique_ptr<StreetCanyon> canyon;
   uint64_t canyonId = ~uint64_t(0);
-  Histogram satsIn, satsOut, satsOutCanyon;
+  CountHistogram satsIn, satsOut, satsOutCanyon;
   DegraderStats st;
   gnss::ObservationEpoch in, out;
   gnss::GpsTime first, prev;

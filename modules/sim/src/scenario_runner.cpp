@@ -15,28 +15,13 @@
 #include "gss/sim/nominal_constellation.h"
 #include "gss/sim/rinex_nav_writer.h"
 #include "gss/sim/scenario_settings.h"
+#include "count_histogram.h"
 
 namespace gss::sim {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-/** Median of a histogram of small counts. */
-class CountHistogram {
- public:
-  void add(int n) { ++bins_[std::size_t(std::clamp(n, 0, 127))], ++total_; }
-  double median() const {
-    std::size_t acc = 0;
-    for (std::size_t i = 0; i < bins_.size(); ++i)
-      if ((acc += bins_[i]) * 2 >= total_ && total_ > 0) return double(i);
-    return 0;
-  }
-
- private:
-  std::array<std::size_t, 128> bins_{};
-  std::size_t total_ = 0;
-};
 
 gnss::RinexObsHeader makeObsHeader(const SignalSet& signals, const std::string& marker, const Eigen::Vector3d& approx,
                                    double interval_s, const std::vector<std::string>& comments) {
