@@ -48,7 +48,11 @@ const std::map<std::string, Handler>& valueOptions() {
       {"--rawlog", [](SolveArgs& a, const std::string& v) { a.rawlog = v; }},
       {"--nav", [](SolveArgs& a, const std::string& v) { a.nav.push_back(v); }},
       {"--out", [](SolveArgs& a, const std::string& v) { a.out = v; }},
-      {"--mode", [](SolveArgs& a, const std::string& v) { a.mode = v; }},
+      {"--mode",
+       [](SolveArgs& a, const std::string& v) {
+         a.mode = v;
+         a.modeGiven = true;
+       }},
       {"--config", [](SolveArgs& a, const std::string& v) { a.config = v; }},
       {"--set", [](SolveArgs& a, const std::string& v) { a.sets.push_back(v); }},
       {"--sat-status", [](SolveArgs& a, const std::string& v) { a.satStatus = v; }},

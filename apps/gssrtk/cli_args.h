@@ -48,6 +48,7 @@ struct SolveArgs {
   std::string rawlog;  ///< --rawlog: rover, base and navigation from one GNSS rawlog instead of RINEX
   std::vector<std::string> nav;
   std::string mode = "spp";
+  bool modeGiven = false;  ///< --mode was on the command line (it then wins over an RTKLIB .conf)
   std::optional<Eigen::Vector3d> basePosition_m;  ///< from --base-pos or --base-llh (converted to ECEF)
   std::vector<std::string> sets;                  ///< "section.key=value", in command-line order
   std::optional<std::string> systems;             ///< "G,R,E,C,J"

@@ -17,6 +17,7 @@
 #include "gss/gnss/spp.h"
 #include "gss/io/pos_writer.h"
 #include "ini_config.h"
+#include "rtklib_conf.h"
 #include "sat_status_writer.h"
 #include "rtk_run.h"
 #include "rtk_settings.h"
@@ -140,7 +141,7 @@ void printSolveHelp() {
       "usage: gssrtk solve --rover FILE [--base FILE] --nav FILE [--nav FILE ...] --out FILE\n"
       "       gssrtk solve --rawlog FILE.rawlog [--nav FILE ...] --out FILE\n"
       "                    [--mode spp|forward|backward|fbkf|gss|gss-window]\n"
-      "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini]\n"
+      "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini|FILE.conf]\n"
       "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
       "                    [--elmask DEG] [--ratio R] [--armode off|continuous|instantaneous|fix-and-hold]\n"
       "                    [--sat-status FILE]\n"
@@ -159,6 +160,12 @@ void printSolveHelp() {
       "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
+      "  --config F.conf  an RTKLIB options file (rnx2rtkp -k, rtkpost): pos1-posmode, -soltype (mode),\n"
+      "                   -frequency, -elmask, -navsys, -exclsats, -ionoopt, -tropopt, -dynamics,\n"
+      "                   pos2-armode, -arthres, -arminfix, -elmaskar, -arlockcnt, -maxage, -rejionno,\n"
+      "                   -slipthres, stats-eratio1, -errphase, -errphaseel, -prnaccelh/v, -prnbias,\n"
+      "                   ant2-postype llh|xyz with ant2-pos1..3 (base position), out-solformat are\n"
+      "                   translated; every other key is listed as ignored. Flags win over the file\n"
       "%s"
       "\n"
       "Exit codes: 0 success, 2 usage error, 3 input error (file:line: problem), 4 no solution.\n"
@@ -172,19 +179,40 @@ void printSolveHelp() {
       (std::string(sppSettingsHelp()) + rtkSettingsHelp()).c_str());
 }
 
+namespace {
+
+/** `--config FILE.conf`: an RTKLIB options file; command-line flags win over it. */
+void applyRtklibConf(SolveArgs& a, IniConfig& cfg) {
+  const RtklibConfImport imp = importRtklibConf(a.config, cfg);
+  if (imp.mode && !a.modeGiven) a.mode = *imp.mode;
+  if (imp.basePosition_m && !a.basePosition_m) a.basePosition_m = imp.basePosition_m;
+  if (imp.solutionFormat && *imp.solutionFormat != "xyz")
+    std::fprintf(stderr, "gssrtk solve: note: %s: out-solformat=%s: the output format follows --out/--format\n",
+                 a.config.c_str(), imp.solutionFormat->c_str());
+  if (!imp.ignored.empty()) {
+    std::string list;
+    for (const std::string& k : imp.ignored) list += "\n  " + k;
+    std::fprintf(stderr, "gssrtk solve: note: %zu RTKLIB options of %s have no gssrtk counterpart and were ignored:%s\n",
+                 imp.ignored.size(), a.config.c_str(), list.c_str());
+  }
+}
+
+}  // namespace
+
 int runSolve(const std::vector<std::string>& args) {
   try {
-    const SolveArgs a = parseSolveArgs(args);
+    SolveArgs a = parseSolveArgs(args);
     if (a.help) {
       printSolveHelp();
       return kExitOk;
     }
+    IniConfig cfg;
+    if (isRtklibConfName(a.config)) applyRtklibConf(a, cfg);
+    else if (!a.config.empty()) cfg.loadFile(a.config);
     if (a.mode != "spp" && a.mode != "forward" && a.mode != "backward" && a.mode != "fbkf") {
       std::fprintf(stderr, "gssrtk solve: mode %s is not yet implemented\n", a.mode.c_str());
       return kExitUsage;
     }
-    IniConfig cfg;
-    if (!a.config.empty()) cfg.loadFile(a.config);
     for (const std::string& s : a.sets) cfg.set(s);
     if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));

@@ -22,6 +22,10 @@ class IniConfig {
 
   /** Reads an INI file; throws gnss::InputError on an unreadable file or a malformed line. */
   void loadFile(const std::string& path);
+  /** Sets "section.key" to `value` as read from `file`:`line` (a translated RTKLIB .conf line). */
+  void put(const std::string& key, const std::string& value, const std::string& file, std::size_t line) {
+    entries_[key] = Entry{value, file, line, false};
+  }
   /** Applies "section.key=value"; throws UsageError when malformed. */
   void set(const std::string& assignment);
 

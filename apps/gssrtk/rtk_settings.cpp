@@ -43,6 +43,11 @@ const std::map<std::string, Setter>& setters() {
          if (!gnss::parseSystemMask(v, m) || m == 0) problem = "expected letters of G,R,E,C,J";
          else o.systems = m;
        }},
+      {"exclude",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         std::string bad;
+         if (!o.excludedSatellites.parse(v, &bad)) problem = "expected satellite ids like G01 R05, not '" + bad + "'";
+       }},
       {"freqs", number(1, 3, [](Opt& o, double d) { o.numFrequencies = int(d); })},
       {"elmask", number(0, 89.9, [=](Opt& o, double d) { o.elevationMask_rad = d * d2r; })},
       {"err_a", number(0, 1, [](Opt& o, double d) { o.phaseErrorA_m = d; })},
@@ -128,7 +133,7 @@ rtk::RtkOptions rtkOptionsFromConfig(IniConfig& cfg) {
 
 const char* rtkSettingsHelp() {
   return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
-         "    systems freqs elmask err_a err_b eratio eratio_converged eratio_init_epochs glonass_err_factor iono trop trop_humidity max_age\n"
+         "    systems exclude freqs elmask err_a err_b eratio eratio_converged eratio_init_epochs glonass_err_factor iono trop trop_humidity max_age\n"
          "    gate_phase gate_code postfit_sigma max_postfit_resets adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
          "    slip_gf slip_mw slip_doppler armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
          "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n"

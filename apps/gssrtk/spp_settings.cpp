@@ -49,6 +49,11 @@ const std::map<std::string, Setter>& setters() {
          if (!gnss::parseSystemMask(v, m) || m == 0) problem = "expected letters of G,R,E,C,J";
          else o.systems = m;
        }},
+      {"exclude",
+       [](gnss::SppOptions& o, const std::string& v, std::string& problem) {
+         std::string bad;
+         if (!o.excludedSatellites.parse(v, &bad)) problem = "expected satellite ids like G01 R05, not '" + bad + "'";
+       }},
       {"err_a", number(0, 100, [](gnss::SppOptions& o, double d) { o.errorA_m = d; })},
       {"err_b", number(0, 100, [](gnss::SppOptions& o, double d) { o.errorB_m = d; })},
       {"el_weight_power",
@@ -91,6 +96,7 @@ const char* sppSettingsHelp() {
   return "  [spp] keys (INI file or --set spp.KEY=VALUE):\n"
          "    elmask = 15            elevation mask [deg]\n"
          "    systems = G,R,E,C,J    systems used\n"
+         "    exclude = G01 R05      satellites never used (blank or comma separated)\n"
          "    err_a = 0.3, err_b = 0.3  code sigma^2 = a^2 + b^2/sin^p(el) [m]\n"
          "    el_weight_power = 1    p above (1 as RTKLIB 2.4.3, 2 textbook)\n"
          "    glonass_err_factor = 1.5\n"

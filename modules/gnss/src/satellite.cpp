@@ -84,4 +84,36 @@ std::string systemMaskToString(SystemMask mask) {
   return s;
 }
 
+bool SatelliteSet::parse(const std::string& text, std::string* bad) {
+  SatelliteSet out;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    if (text[i] == ' ' || text[i] == ',' || text[i] == '\t') {
+      ++i;
+      continue;
+    }
+    const std::size_t end = text.find_first_of(" ,\t", i);
+    const std::string token = text.substr(i, end == std::string::npos ? std::string::npos : end - i);
+    i = end == std::string::npos ? text.size() : end;
+    SatId sat;
+    if (token.size() != 3 || token[0] == ' ' || !SatId::parse(token.c_str(), sat) || !sat.valid()) {
+      if (bad) *bad = token;
+      return false;
+    }
+    out.insert(sat);
+  }
+  *this = out;
+  return true;
+}
+
+std::string SatelliteSet::toString() const {
+  std::string s;
+  for (int k = 0; k < kMaxSatIndex; ++k)
+    if (bits_.test(std::size_t(k))) {
+      if (!s.empty()) s += ',';
+      s += SatId::fromDenseIndex(k).toString();
+    }
+  return s;
+}
+
 }  // namespace gss::gnss

@@ -136,7 +136,8 @@ const SppSolution& SppSolver::solve(const ObservationEpoch& epoch, const Ephemer
   meas_.clear();
   for (const SatelliteObservation& so : epoch.satellites) {
     const GnssSystem sys = so.sat.sys;
-    if (!isPositioningSystem(sys) || !(opt_.systems & systemBit(sys))) continue;
+    if (!isPositioningSystem(sys) || !(opt_.systems & systemBit(sys)) || opt_.excludedSatellites.contains(so.sat))
+      continue;
     const SignalObservation* sig = selectSppSignal(epoch, so);
     if (!sig) continue;
     SignalGeometry g;

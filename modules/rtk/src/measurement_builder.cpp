@@ -59,8 +59,9 @@ double anyCode_m(const gnss::ObservationEpoch& ep, const gnss::SatelliteObservat
   return gnss::kNoValue;
 }
 
-bool usableSystem(const RtkOptions& opt, GnssSystem sys) {
-  return (opt.systems & gnss::systemBit(sys)) != 0 && bandOfSlot(sys, 0) != 0;
+bool usableSatellite(const RtkOptions& opt, gnss::SatId sat) {
+  return (opt.systems & gnss::systemBit(sat.sys)) != 0 && bandOfSlot(sat.sys, 0) != 0 &&
+         !opt.excludedSatellites.contains(sat);
 }
 
 }  // namespace
@@ -71,6 +72,7 @@ MeasurementBuilder::MeasurementBuilder(const RtkOptions& opt, const gnss::Epheme
       iono_(eph.iono()), baseSats_(gnss::kMaxSatIndex) {
   gnss::SppOptions so;
   so.systems = opt.systems;
+  so.excludedSatellites = opt.excludedSatellites;
   so.elevationMask_rad = opt.elevationMask_rad;
   spp_ = gnss::SppSolver(so);
 }
@@ -93,7 +95,7 @@ double MeasurementBuilder::ionoL1_m(gnss::SatId sat, const gnss::Geodetic& geo, 
 void MeasurementBuilder::prepareBase(const gnss::ObservationEpoch& base, const gnss::RinexObsHeader& header) {
   for (auto& b : baseSats_) b.present = false;
   for (const auto& s : base.satellites) {
-    if (!usableSystem(opt_, s.sat.sys)) continue;
+    if (!usableSatellite(opt_, s.sat)) continue;
     const double code = anyCode_m(base, s);
     gnss::SignalGeometry g;
     if (!gnss::hasValue(code) || !gnss::computeSignalGeometry(eph_, s.sat, base.time, code, g)) continue;
@@ -147,7 +149,7 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
   const gnss::Geodetic geo = gnss::ecefToGeodetic(rec.sppPosition_m);
   rec.firstSat = uint32_t(out.sats.size());
   for (const auto& s : rover.satellites) {
-    if (!usableSystem(opt_, s.sat.sys)) continue;
+    if (!usableSatellite(opt_, s.sat)) continue;
     const BaseSat& b = baseSats_[std::size_t(s.sat.denseIndex())];
     if (!b.present) continue;
     const double code = anyCode_m(rover, s);

@@ -1,3 +1,4 @@
+#include "gss/sim/nav_extension.h"
 #include "gss/sim/scenario_runner.h"
 
 #include <algorithm>
@@ -96,6 +97,7 @@ struct Setup {
   gnss::NavigationData nav;
   bool nominal = true;
   std::vector<std::string> navInputs;
+  std::size_t extendedRecords = 0;  ///< Keplerian records added by the sidereal-day extension
   std::unique_ptr<Trajectory> rover;
 };
 
@@ -137,6 +139,10 @@ Setup prepare(const ScenarioConfig& cfg) {
     n.seed = s.seed;
     s.nav = makeNominalNavigation(n);
   }
+  const std::string extend = cfg.text("nav.extend", "off");
+  if (extend != "off" && extend != "sidereal")
+    cfg.fail("nav.extend", "expected off or sidereal");
+  if (extend == "sidereal" && !s.nominal) s.extendedRecords = extendBySiderealDays(s.nav, s.start, s.start + s.duration_s);
   s.rover = trajectoryFromConfig(cfg, s.base_m, s.start, s.duration_s, s.seed);
   return s;
 }
@@ -188,9 +194,19 @@ ScenarioSummary runScenario(const ScenarioConfig& cfg, const std::string& outDir
     addComment(comments, "Orbits: gssrtk nominal constellation (see doc/simulator.md), written to nav.rnx.");
     sum.navFiles.push_back((fs::path(outDir) / "nav.rnx").string());
     writeRinexNav(sum.navFiles.back(), su.nav, {"gssrtk nominal constellation: synthetic orbits, not real"});
+  } else if (su.extendedRecords > 0) {
+    addComment(comments, "Orbits: the broadcast ephemerides of the given nav files, EXTENDED by " +
+                             std::to_string(su.extendedRecords) + " records shifted by whole sidereal days (86164 s, "
+                             "node longitude adjusted): the ground tracks and clocks of the files repeat every day; "
+                             "geometry-realistic, not the real constellation of the other days. Written to nav.rnx "
+                             "(Keplerian records only).");
+    sum.navFiles.push_back((fs::path(outDir) / "nav.rnx").string());
+    writeRinexNav(sum.navFiles.back(), su.nav,
+                  {"gssrtk: broadcast records of the input files plus copies shifted by whole sidereal days",
+                   "(86164 s, Omega0 adjusted): NOT the real ephemerides of the shifted days"});
   } else {
-    addComment(comments, "Orbits: the broadcast ephemerides of the given nav files. No validity extension: "
-                         "a satellite is simulated only while an ephemeris is valid.");
+    addComment(comments, "Orbits: the broadcast ephemerides of the given nav files. No validity extension "
+                         "(nav.extend = off): a satellite is simulated only while an ephemeris is valid.");
     for (const std::string& f : su.navInputs) {
       sum.navFiles.push_back((fs::path(outDir) / fs::path(f).filename()).string());
       fs::copy_file(f, sum.navFiles.back(), fs::copy_options::overwrite_existing);

@@ -43,6 +43,27 @@ TEST(SystemMask, Parse) {
   EXPECT_FALSE(parseSystemMask("", m));
 }
 
+TEST(SatelliteSet, ParseListsAndRejectsMalformedIds) {
+  SatelliteSet set;
+  ASSERT_TRUE(set.parse("G01 R05,E11  C30"));
+  EXPECT_EQ(set.size(), 4u);
+  EXPECT_TRUE(set.contains(SatId(GnssSystem::GPS, 1)));
+  EXPECT_TRUE(set.contains(SatId(GnssSystem::GLONASS, 5)));
+  EXPECT_TRUE(set.contains(SatId(GnssSystem::BeiDou, 30)));
+  EXPECT_FALSE(set.contains(SatId(GnssSystem::GPS, 5)));
+  EXPECT_FALSE(set.contains(SatId(GnssSystem::Galileo, 1)));
+  EXPECT_EQ(set.toString(), "G01,R05,E11,C30");
+  std::string bad;
+  SatelliteSet kept = set;
+  EXPECT_FALSE(kept.parse("G01 X07", &bad));
+  EXPECT_EQ(bad, "X07");
+  EXPECT_EQ(kept.size(), 4u);  // unchanged on failure
+  EXPECT_FALSE(kept.parse("G1", &bad));
+  EXPECT_FALSE(kept.parse("G99", &bad));
+  ASSERT_TRUE(kept.parse(""));
+  EXPECT_TRUE(kept.empty());
+}
+
 TEST(Signal, FrequenciesFromIcds) {
   EXPECT_DOUBLE_EQ(carrierFrequency_Hz(GnssSystem::GPS, '1'), 1575.42e6);
   EXPECT_DOUBLE_EQ(carrierFrequency_Hz(GnssSystem::GPS, '2'), 1227.60e6);

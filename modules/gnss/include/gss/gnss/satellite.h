@@ -2,6 +2,7 @@
 /** @file satellite.h
  *  Satellite systems and satellite identifiers ("G05", "R12", "E30", "C19", "J02"). */
 #include <cstdint>
+#include <bitset>
 #include <functional>
 #include <string>
 
@@ -51,6 +52,23 @@ constexpr SystemMask systemBit(GnssSystem s) { return SystemMask(1u << uint8_t(s
 /** Parses "G,R,E,C,J" or "GREC" into a mask; false on an unknown letter. */
 bool parseSystemMask(const std::string& text, SystemMask& out);
 std::string systemMaskToString(SystemMask mask);
+
+/** A set of satellites (e.g. excluded ones), one bit per SatId::denseIndex. */
+class SatelliteSet {
+ public:
+  void insert(SatId s) { bits_.set(std::size_t(s.denseIndex())); }
+  bool contains(SatId s) const { return s.valid() && bits_.test(std::size_t(s.denseIndex())); }
+  bool empty() const { return bits_.none(); }
+  std::size_t size() const { return bits_.count(); }
+  /** Parses a list of satellite ids separated by blanks or commas ("G01 R05,E11"); false and the
+   *  offending token in `bad` if one is malformed. Ids are 3 characters (RINEX 3 style). */
+  bool parse(const std::string& text, std::string* bad = nullptr);
+  /** "G01,R05" in denseIndex order ("" when empty). */
+  std::string toString() const;
+
+ private:
+  std::bitset<kMaxSatIndex> bits_;
+};
 
 }  // namespace gss::gnss
 

@@ -52,6 +52,7 @@ struct SppOptions {
   double chiSquareFalseAlarm = 1e-3; ///< false-alarm probability of the residual test
   bool residualTest = true;
   int maxExclusions = 3;             ///< RAIM-FDE: satellites excluded at most (0 disables)
+  SatelliteSet excludedSatellites;   ///< never used (RTKLIB pos1-exclsats)
 };
 
 /** One single-frequency pseudorange made ready for the estimator (satellite state at transmission). */

@@ -24,6 +24,7 @@ struct RtkOptions {
   gnss::SystemMask systems = gnss::systemBit(gnss::GnssSystem::GPS) | gnss::systemBit(gnss::GnssSystem::Galileo) |
                              gnss::systemBit(gnss::GnssSystem::QZSS) | gnss::systemBit(gnss::GnssSystem::BeiDou);
   int numFrequencies = 2;                          ///< 1: L1, 2: L1+L2, 3: L1+L2+L5
+  gnss::SatelliteSet excludedSatellites;           ///< never used, by rover or base (RTKLIB pos1-exclsats)
   double elevationMask_rad = 15.0 * gnss::kDegToRad;
   double phaseErrorA_m = 0.003, phaseErrorB_m = 0.003;  ///< phase sigma^2 = a^2 + b^2 / sin^2(el) (per receiver)
   double codePhaseRatio = 300.0;                    ///< code sigma / phase sigma (RTKLIB eratio)
