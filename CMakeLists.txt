@@ -88,10 +88,27 @@ if(GSS_WITH_MRPT)
   add_library(gss_obs SHARED ${gss_obs_srcs})
   add_library(gss::obs ALIAS gss_obs)
   target_include_directories(gss_obs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/modules/obs/include)
-  target_link_libraries(gss_obs PUBLIC gss::gnss mrpt::obs mrpt::serialization mrpt::io PRIVATE gss_warnings)
-  # The plugin carries its own copy of the gss_gnss code it uses; keep those symbols private so
+  target_link_libraries(gss_obs PUBLIC gss::gnss gss::io mrpt::obs mrpt::serialization mrpt::io PRIVATE gss_warnings)
+  # The plugin carries its own copy of the gss_gnss/gss_io code it uses (gss_io: the solution writer
+  # interface of its MRPT outputs); keep those symbols private so
   # that programs linking both gss_obs and gss_gnss never mix the two copies.
-  target_link_options(gss_obs PRIVATE -Wl,--exclude-libs,libgss_gnss.a)
+  target_link_options(gss_obs PRIVATE -Wl,--exclude-libs,libgss_gnss.a:libgss_io.a)
+endif()
+
+# gss_plot: the figure renderer of `gssrtk plot` (mrpt::img::CImage, OpenCV underneath). SHARED and
+# loaded with dlopen by the CLI, which does not link MRPT (gss/io/plot_plugin.h); its copies of
+# gss_io/gss_gnss code stay private like gss_obs's.
+if(GSS_WITH_MRPT)
+  find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
+  if(OpenCV_FOUND)
+    file(GLOB gss_plot_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/modules/io/plot/*.cpp)
+    add_library(gss_plot SHARED ${gss_plot_srcs})
+    target_include_directories(gss_plot SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+    target_link_libraries(gss_plot PRIVATE gss::io mrpt::img opencv_core opencv_imgproc opencv_imgcodecs gss_warnings)
+    target_link_options(gss_plot PRIVATE -Wl,--exclude-libs,libgss_io.a:libgss_gnss.a)
+  else()
+    message(STATUS "OpenCV not found: gss_plot not built (gssrtk plot unavailable)")
+  endif()
 endif()
 
 add_subdirectory(apps/gssrtk)

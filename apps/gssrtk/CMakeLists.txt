@@ -8,6 +8,12 @@ if(TARGET gss_obs)
   add_dependencies(gssrtk gss_obs)
   install(TARGETS gss_obs LIBRARY DESTINATION lib/gssrtk)
 endif()
+# Figures (`gssrtk plot`, `gssrtk demo`) are drawn by libgss_plot.so, also loaded at run time.
+if(TARGET gss_plot)
+  target_compile_definitions(gssrtk PRIVATE GSS_PLOT_PLUGIN_BUILD_PATH="$<TARGET_FILE:gss_plot>")
+  add_dependencies(gssrtk gss_plot)
+  install(TARGETS gss_plot LIBRARY DESTINATION lib/gssrtk)
+endif()
 install(TARGETS gssrtk RUNTIME DESTINATION bin)
 # `gssrtk demo` carries the urban-canyon preset (config/scenarios/urban-canyon.ini) so that it runs
 # from any folder: the file becomes a string in the generated header demo_preset.h.

@@ -41,13 +41,48 @@ namespace {
 
 using Handler = std::function<void(SolveArgs&, const std::string&)>;
 
+/** `--out FILE`: the format is the pending --format, else the file name's (solution_format.h). */
+void addOutput(SolveArgs& a, const std::string& path) {
+  if (path.empty()) throw UsageError("--out: empty file name");
+  OutputSpec o;
+  o.path = path;
+  if (a.pendingFormat) {
+    o.format = *a.pendingFormat;
+    o.formatGiven = true;
+    a.pendingFormat.reset();
+  } else if (const auto f = io::solutionFormatFromPath(path)) {
+    o.format = *f;
+  } else {
+    throw UsageError("--out " + path + ": cannot tell the format from the name; give --format NAME before it (" +
+                     io::solutionFormatNames() + ")");
+  }
+  for (const OutputSpec& other : a.outputs)
+    if (other.path == path) throw UsageError("--out " + path + " is given twice");
+  a.outputs.push_back(o);
+  if (a.out.empty()) a.out = path;
+}
+
 const std::map<std::string, Handler>& valueOptions() {
   static const std::map<std::string, Handler> opts = {
       {"--rover", [](SolveArgs& a, const std::string& v) { a.rover = v; }},
       {"--base", [](SolveArgs& a, const std::string& v) { a.base = v; }},
       {"--rawlog", [](SolveArgs& a, const std::string& v) { a.rawlog = v; }},
       {"--nav", [](SolveArgs& a, const std::string& v) { a.nav.push_back(v); }},
-      {"--out", [](SolveArgs& a, const std::string& v) { a.out = v; }},
+      {"--out", [](SolveArgs& a, const std::string& v) { addOutput(a, v); }},
+      {"--format",
+       [](SolveArgs& a, const std::string& v) {
+         if (a.pendingFormat) throw UsageError("--format " + v + ": the previous --format has no --out after it");
+         const auto f = io::solutionFormatFromName(v);
+         if (!f) throw UsageError("--format: unknown format '" + v + "' (" + io::solutionFormatNames() + ")");
+         a.pendingFormat = f;
+       }},
+      {"--origin",
+       [](SolveArgs& a, const std::string& v) {
+         const Eigen::Vector3d llh = parseTriple(v, "--origin");
+         if (std::fabs(llh[0]) > 90.0 || std::fabs(llh[1]) > 360.0 || std::fabs(llh[2]) > 1e5)
+           throw UsageError("--origin: expected LAT,LON in degrees and height in metres");
+         a.origin_m = gnss::geodeticToEcef({llh[0] * gnss::kDegToRad, llh[1] * gnss::kDegToRad, llh[2]});
+       }},
       {"--mode",
        [](SolveArgs& a, const std::string& v) {
          a.mode = v;
@@ -114,6 +149,9 @@ void checkRequired(const SolveArgs& a) {
     if (a.nav.empty()) throw UsageError("missing --nav FILE");
   }
   if (a.out.empty()) throw UsageError("missing --out FILE");
+  if (a.pendingFormat)
+    throw UsageError(std::string("--format ") + io::toString(*a.pendingFormat) +
+                     " applies to the --out after it, and none follows");
   const auto& modes = knownSolveModes();
   if (std::find(modes.begin(), modes.end(), a.mode) == modes.end())
     throw UsageError("unknown --mode '" + a.mode + "' (spp, forward, backward, fbkf, gss, gss-window)");

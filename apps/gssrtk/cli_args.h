@@ -9,6 +9,8 @@
 
 #include <Eigen/Core>
 
+#include "gss/io/solution_format.h"
+
 namespace gss::app {
 
 class UsageError : public std::runtime_error {
@@ -42,6 +44,14 @@ class OptionReader {
 /** Exit codes of every subcommand. */
 enum ExitCode : int { kExitOk = 0, kExitUsage = 2, kExitInput = 3, kExitNoSolution = 4 };
 
+/** One `--out FILE` of `gssrtk solve`: the file and its format, from the `--format` given just
+ *  before it or else from the file name (gss/io/solution_format.h). */
+struct OutputSpec {
+  std::string path;
+  io::SolutionFormat format = io::SolutionFormat::PosXyz;
+  bool formatGiven = false;  ///< by --format rather than by the extension
+};
+
 struct SolveArgs {
   bool help = false;
   std::string rover, base, out, config, satStatus;
@@ -55,6 +65,9 @@ struct SolveArgs {
   std::optional<int> freqs;
   std::optional<double> elmask_deg, ratio;
   std::optional<std::string> armode;  ///< off|continuous|instantaneous|fix-and-hold
+  std::vector<OutputSpec> outputs;    ///< every --out in command-line order; `out` is the first one's path
+  std::optional<Eigen::Vector3d> origin_m;  ///< --origin LAT,LON,H as ECEF: origin of the ENU outputs
+  std::optional<io::SolutionFormat> pendingFormat;  ///< parser state: a --format waiting for its --out
 };
 
 /** Parses the arguments after "solve". Checks presence of the required options unless --help. */

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "cli_args.h"
+#include "cmd_plot.h"
 #include "commands.h"
 #include "demo_preset.h"
 #include "gss/gnss/error.h"
@@ -209,6 +210,25 @@ sim::ScenarioConfig loadScenario(const DemoArgs& a, const fs::path& dir, std::st
   return cfg;
 }
 
+/** errors.png (every evaluated run against truth) and track.png (fbkf, else the first run) when
+ *  the plot library loads; returns the summary line naming them or saying why there are none. */
+std::string plotRuns(const std::vector<SolverRun>& runs, const io::TruthTrajectory& truth, const fs::path& dir) {
+  std::vector<LabelledPos> plotted;
+  std::string track;
+  for (const SolverRun& r : runs) {
+    if (!r.stats || r.stats->evaluatedEpochs == 0) continue;
+    plotted.push_back({r.posFile, r.name});
+    if (track.empty() || r.name == "gssrtk fbkf") track = r.posFile;
+  }
+  if (plotted.empty()) return "Figures: none (no solution to plot).\n";
+  std::string note;
+  const std::vector<std::string> files = writeDemoPlots(plotted, truth, track, dir.string(), note);
+  if (files.empty()) return "Figures: none (" + note + ").\n";
+  std::string line = "Figures:";
+  for (const std::string& f : files) line += " " + fs::path(f).filename().string();
+  return line + " (gssrtk plot).\n";
+}
+
 void writeSummary(const fs::path& path, const std::string& text) {
   std::ofstream f(path);
   f << text;
@@ -257,6 +277,7 @@ int runDemoSteps(const DemoArgs& a) {
   if (!rtklib) md += a.noRtklib ? "rnx2rtkp: skipped (--no-rnx2rtkp).\n" : "rnx2rtkp: not installed (apt-get install rtklib).\n";
   const std::string coming = comingModesLine();
   if (!coming.empty()) md += coming + "\n";
+  md += plotRuns(runs, truth, dir);
   const fs::path summary = dir / "demo-summary.md";
   writeSummary(summary, md);
   std::printf("\n%s\nFiles: %s/ (rover.obs base.obs nav truth.csv, *.pos, *.log, demo-summary.md)\n", md.c_str(),

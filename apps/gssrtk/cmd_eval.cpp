@@ -6,11 +6,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 
 #include "cli_args.h"
 #include "gss/gnss/error.h"
 #include "gss/gnss/line_reader.h"
+#include "gss/io/nmea_reader.h"
 #include "gss/io/solution_eval.h"
 #include "json_writer.h"
 
@@ -85,8 +87,24 @@ LoadedTruth truthFromPos(const std::string& path, double maxGap_s) {
   return {io::TruthTrajectory::fromLines(in, maxGap_s), "pos"};
 }
 
-LoadedTruth loadTruth(const EvalArgs& a) {
+/** NMEA truth (gss/io/nmea_reader.h): the GGA fixes, heights = altitude + geoid separation; the
+ *  date from RMC/ZDA or, before any, from `dateHint` (the solution's first epoch). */
+LoadedTruth truthFromNmea(const std::string& path, double maxGap_s, const std::optional<gnss::GpsTime>& dateHint) {
+  gnss::WarningCounter warnings;
+  std::vector<io::NmeaFix> fixes = io::readNmeaFile(path, dateHint, warnings);
+  if (warnings.total())
+    std::fprintf(stderr, "gssrtk eval: %s: skipped NMEA lines:\n%s\n", path.c_str(), warnings.summary().c_str());
+  std::stable_sort(fixes.begin(), fixes.end(), [](const io::NmeaFix& x, const io::NmeaFix& y) { return x.time < y.time; });
+  std::vector<std::pair<gnss::GpsTime, Eigen::Vector3d>> samples;
+  samples.reserve(fixes.size());
+  for (const io::NmeaFix& f : fixes)
+    if (samples.empty() || samples.back().first < f.time) samples.emplace_back(f.time, f.position_m);  // drop repeats
+  return {io::TruthTrajectory::fromSeries(samples, path, maxGap_s), "nmea"};
+}
+
+LoadedTruth loadTruth(const EvalArgs& a, const std::optional<gnss::GpsTime>& dateHint) {
   if (endsWith(a.truth, ".pos")) return truthFromPos(a.truth, a.maxGap_s);
+  if (io::looksLikeNmeaFile(a.truth)) return truthFromNmea(a.truth, a.maxGap_s, dateHint);
   io::TruthTrajectory t = io::TruthTrajectory::fromFile(a.truth, a.maxGap_s);
   const std::string kind = t.isStatic() ? "static" : "series";
   return {std::move(t), kind};
@@ -158,7 +176,10 @@ std::string tableRow(const char* name, const io::ClassStats& c) {
 
 std::string toTable(const EvalArgs& a, const LoadedTruth& truth, const io::SolutionStats& st) {
   char head[1024];
-  const char* kind = truth.kind == "static" ? "static point" : truth.kind == "pos" ? "reference .pos" : "time series";
+  const char* kind = truth.kind == "static" ? "static point"
+                     : truth.kind == "pos"  ? "reference .pos"
+                     : truth.kind == "nmea" ? "NMEA GGA time series"
+                                            : "time series";
   std::snprintf(head, sizeof head,
                 "solution: %s (%zu epochs, %zu with truth)\n"
                 "truth:    %s (%s)\n"
@@ -176,6 +197,12 @@ std::string toTable(const EvalArgs& a, const LoadedTruth& truth, const io::Solut
 
 }  // namespace
 
+io::TruthTrajectory readTruthFile(const std::string& path, double maxGap_s) {
+  if (endsWith(path, ".pos")) return truthFromPos(path, maxGap_s).trajectory;
+  if (io::looksLikeNmeaFile(path)) return truthFromNmea(path, maxGap_s, std::nullopt).trajectory;  // dates from RMC/ZDA
+  return io::TruthTrajectory::fromFile(path, maxGap_s);
+}
+
 void printEvalHelp() {
   std::printf(
       "usage: gssrtk eval --sol S.pos --truth T [--json] [--per-epoch E.csv] [--max-gap S] [options]\n"
@@ -188,7 +215,9 @@ void printEvalHelp() {
       "  --sol S.pos       solution, RTKLIB .pos format (ours or rnx2rtkp's; GPST/UTC, ECEF or llh)\n"
       "  --truth T         a file with one 'x y z' ECEF line (static), a CSV gps_week,tow_s,x,y,z\n"
       "                    (time series, linearly interpolated), or a reference .pos file (its fixed\n"
-      "                    epochs, or all its epochs if none is fixed)\n"
+      "                    epochs, or all its epochs if none is fixed), or an NMEA log (GGA fixes of\n"
+      "                    quality > 0; height = altitude + geoid separation; date from RMC/ZDA,\n"
+      "                    else the solution's first day)\n"
       "  --json            JSON on stdout instead of the table\n"
       "  --per-epoch CSV   write gps_week,tow_s,q,east_m,north_m,up_m,horizontal_m,vertical_m per epoch\n"
       "  --max-gap S       do not interpolate truth across gaps longer than S seconds (default %.1f)\n"
@@ -216,8 +245,9 @@ int runEval(const std::vector<std::string>& args) {
       printEvalHelp();
       return kExitOk;
     }
-    const LoadedTruth truth = loadTruth(a);
     const std::vector<io::SolutionEpoch> solution = io::readPosFile(a.solution);
+    const LoadedTruth truth =
+        loadTruth(a, solution.empty() ? std::nullopt : std::optional<gnss::GpsTime>(solution.front().time));
     std::vector<io::EpochError> perEpoch;
     const io::SolutionStats st =
         io::SolutionEvaluator(truth.trajectory, a.settings).evaluate(solution, a.perEpoch.empty() ? nullptr : &perEpoch);

@@ -6,7 +6,14 @@
 #include <string>
 #include <vector>
 
+#include "gss/io/solution_eval.h"
+
 namespace gss::app {
+
+/** Truth as `gssrtk eval --truth` reads it: one `x y z` line (static), a `gps_week,tow_s,x,y,z`
+ *  CSV, or a reference .pos file (its fixed epochs; all epochs if none is fixed). Also used by
+ *  `gssrtk plot errors`. Throws gnss::InputError. */
+io::TruthTrajectory readTruthFile(const std::string& path, double maxGap_s = io::TruthTrajectory::kDefaultMaxGap_s);
 
 /** Arguments after "eval". Exit codes: 0 ok, 2 usage, 3 input error (unreadable or malformed file,
  *  or no solution epoch with truth), 1 output error. */

@@ -22,6 +22,7 @@
 #include "rtk_run.h"
 #include "rtk_settings.h"
 #include "solve_inputs.h"
+#include "solution_outputs.h"
 #include "spp_settings.h"
 
 namespace gss::app {
@@ -90,8 +91,7 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
   if (store.size() == 0) throw gnss::InputError(in.navigationName, 0, "no usable broadcast ephemeris");
   gnss::EpochSource& rover = *in.rover;
 
-  io::PosWriter out(a.out);
-  out.writeHeader(makeHeader(in, opt));
+  io::SolutionOutputSet outputs = openSolutionOutputs(a, makeHeader(in, opt), a.basePosition_m);
   std::optional<SatStatusWriter> satStatus;
   if (!a.satStatus.empty()) satStatus.emplace(a.satStatus);
 
@@ -118,7 +118,7 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
     r.covariance_m2 = s.covariance_m2;
     r.quality = io::SolutionQuality::Single;
     r.numSatellites = s.numSatellites;
-    if (out.write(r)) {
+    if (outputs.write(r)) {
       ++st.solutions;
       guess = s.position_m;  // the next epoch starts from here
     }
@@ -126,10 +126,10 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   printSummary(st, rover);
   if (st.solutions == 0) {
-    std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
+    std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", outputList(a).c_str());
     return kExitNoSolution;  // the writers' destructors remove the temporary files
   }
-  out.commit();
+  outputs.commitAll();
   if (satStatus) satStatus->commit();
   return kExitOk;
 }
@@ -144,11 +144,12 @@ void printSolveHelp() {
       "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini|FILE.conf]\n"
       "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
       "                    [--elmask DEG] [--ratio R] [--armode off|continuous|instantaneous|fix-and-hold]\n"
-      "                    [--sat-status FILE]\n"
+      "                    [--sat-status FILE] [--format NAME] [--origin LAT,LON,H]\n"
       "\n"
-      "Computes receiver positions and writes an RTKLIB-compatible .pos file (ECEF x/y/z, GPS week\n"
-      "and time of week, Q=5 for single point solutions). Observation files: RINEX 2.10-4.00, plain,\n"
-      "gzip or Hatanaka; navigation files: RINEX 2-4 broadcast ephemerides (give several --nav).\n"
+      "Computes receiver positions and writes them to every --out file (an RTKLIB-compatible .pos:\n"
+      "ECEF x/y/z, GPS week and time of week, Q=1 fix, 2 float, 5 single; or another format, below).\n"
+      "Observation files: RINEX 2.10-4.00, plain, gzip or Hatanaka; navigation files: RINEX 2-4\n"
+      "broadcast ephemerides (give several --nav).\n"
       "\n"
       "  --rawlog F       read rover (sensorLabel ROVER), base (BASE) and the navigation data from one\n"
       "                   GNSS rawlog written by `gssrtk convert`, instead of --rover/--base (which must\n"
@@ -157,6 +158,16 @@ void printSolveHelp() {
       "  --mode spp       single point positioning on L1/E1/B1I/G1 code\n"
       "  --mode forward   RTK Kalman filter (needs a base), forward in time; backward: time reversed;\n"
       "  --mode fbkf      both, combined epoch by epoch (Q=1 fixed, 2 float in the .pos file)\n"
+      "  --out FILE       an output; repeat for several, all written from the same solutions and\n"
+      "                   committed together (none is left if one fails). Format from the name:\n"
+      "                   .pos RTKLIB ECEF, .llh.pos/.llh RTKLIB lat/lon/height, .csv, .tum (evo),\n"
+      "                   .kml, .geojson, .nmea (RMC+GGA+GST), .rawlog (MRPT CObservationGPS),\n"
+      "                   .pose3d (MRPT CPose3DInterpolator text); doc/formats.md has every column\n"
+      "  --format NAME    the format of the --out that follows: pos|xyz, llh, csv, tum, kml, geojson,\n"
+      "                   nmea, rawlog, pose3d (e.g. --format llh --out rover.pos)\n"
+      "  --origin L,L,H   origin (deg, deg, m ellipsoidal) of the east/north/up of csv, tum, pose3d;\n"
+      "                   default the base position (--base-pos/--base-llh, RTK: the one used), else\n"
+      "                   the first solution\n"
       "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
@@ -173,6 +184,8 @@ void printSolveHelp() {
       "Examples:\n"
       "  gssrtk solve --mode spp --rover rover.obs --nav base.nav --out rover.pos\n"
       "  gssrtk solve --mode fbkf --rawlog nagoya.rawlog --out nagoya.pos --base-pos X,Y,Z\n"
+      "  gssrtk solve --mode fbkf --rawlog nagoya.rawlog --base-pos X,Y,Z --out n.pos --out n.kml \\\n"
+      "               --out n.csv --out n.rawlog --format llh --out n_llh.pos\n"
       "  gssrtk solve --rover SEPT078M1.21O --nav SEPT078M.21P --out spp.pos --systems G,E,J --elmask 10\n"
       "  gssrtk solve --rover r.obs --nav gps.23N --nav gal.23L --out r.pos --set spp.err_a=0.5 \\\n"
       "               --sat-status r.sat.csv\n",

@@ -9,6 +9,7 @@
 #include "cmd_degrade.h"
 #include "cmd_demo.h"
 #include "cmd_eval.h"
+#include "cmd_plot.h"
 #include "cmd_simulate.h"
 #include "commands.h"
 
@@ -24,7 +25,7 @@ void printMainHelp() {
       "  solve      compute positions from RINEX files or a GNSS rawlog (.pos output)\n"
       "  convert    RINEX <-> MRPT rawlog, RINEX <-> Hatanaka compact RINEX\n"
       "  eval       evaluate a solution against truth (fix rate, availability, ENU error statistics)\n"
-      "  plot       plot solutions                       (not yet implemented)\n"
+      "  plot       PNG figures: ENU errors of several solutions, track by Q, satellites/ratio, sky plot\n"
       "  simulate   simulate rover/base observations with truth, or degrade a real recording\n"
       "  degrade    make a real rover recording hard (canyon, NLOS, slips, outages); faults.csv/.json\n"
       "  demo       simulate an urban drive, solve it with every mode (and rnx2rtkp), compare with truth\n"
@@ -58,10 +59,7 @@ int main(int argc, char** argv) {
     if (cmd == "demo") return gss::app::runDemo(rest);
     if (cmd == "eval") return gss::app::runEval(rest);
     if (cmd == "degrade") return gss::app::runDegradeCommand(rest);
-    if (cmd == "plot") {
-      std::fprintf(stderr, "gssrtk: command %s is not yet implemented\n", cmd.c_str());
-      return gss::app::kExitUsage;
-    }
+    if (cmd == "plot") return gss::app::runPlot(rest);
     std::fprintf(stderr, "gssrtk: unknown command '%s' (see gssrtk --help)\n", cmd.c_str());
     return gss::app::kExitUsage;
   } catch (const std::exception& e) {  // last resort: never crash without a message

@@ -15,6 +15,7 @@
 #include "gss/rtk/slip_detector.h"
 #include "rtk_settings.h"
 #include "solve_inputs.h"
+#include "solution_outputs.h"
 
 namespace gss::app {
 
@@ -64,10 +65,10 @@ io::PosHeader makeHeader(const SolveArgs& a, const SolveInputs& in, const rtk::R
   return h;
 }
 
-std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vector<rtk::CombinedEpoch>& sol) {
-  io::PosWriter out(a.out);
-  out.writeHeader(h);
-  std::size_t n = 0;
+/** Writes every --out from the same records; commits them all only when there is a solution. */
+std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vector<rtk::CombinedEpoch>& sol,
+                     const Eigen::Vector3d& basePos) {
+  io::SolutionOutputSet out = openSolutionOutputs(a, h, basePos);
   for (const rtk::CombinedEpoch& c : sol) {
     if (c.status == rtk::EpochStatus::None) continue;
     io::PosRecord r;
@@ -77,10 +78,10 @@ std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vect
     r.quality = c.status == rtk::EpochStatus::Fixed ? io::SolutionQuality::Fix : io::SolutionQuality::Float;
     r.numSatellites = c.numSats;
     r.ratio = c.ratio;
-    n += out.write(r);
+    out.write(r);
   }
-  if (n > 0) out.commit();
-  return n;
+  if (out.recordsWritten() > 0) out.commitAll();
+  return out.recordsWritten();
 }
 
 void printPass(const char* name, const rtk::FilterTrajectory& t, const rtk::FilterStats& s) {
@@ -137,7 +138,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     fixed += c.status == rtk::EpochStatus::Fixed;
     disagree += c.disagreement;
   }
-  const std::size_t written = writePos(a, makeHeader(a, in, opt, basePos), sol);
+  const std::size_t written = writePos(a, makeHeader(a, in, opt, basePos), sol, basePos);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr, "gssrtk solve: %s: %zu solutions written, %zu fixed (%.1f %%)%s; %.3f s (%.0f epochs/s)\n",
                a.mode.c_str(), written, fixed, written ? 100.0 * double(fixed) / double(written) : 0.0,

@@ -1,19 +1,13 @@
 #include "gss/io/pos_writer.h"
 
-#include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
-#include <filesystem>
+#include <cstdio>
 
-#include "gss/gnss/error.h"
+#include "gss/io/local_frame.h"
 
 namespace gss::io {
 
 namespace {
-/** sign(c) sqrt(|c|): RTKLIB's way of printing a covariance in metres. */
-double signedSqrt(double c) { return c < 0.0 ? -std::sqrt(-c) : std::sqrt(c); }
-
 void appendf(std::string& out, const char* fmt, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, fmt, v);
@@ -28,23 +22,33 @@ std::string posColumnCaption() {
          "  sdzx(m) age(s)  ratio";
 }
 
+void appendPosWeekTow(const gnss::GpsTime& t, std::string& out) {
+  const WeekTow w = roundedWeekTow(t, 3);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%4d %10.3f", w.week, w.tow_s);
+  out += buf;
+}
+
+void appendPosHeader(const PosHeader& h, const char* legend, const std::string& caption, std::string& out) {
+  out += "% program   : " + h.program + "\n";
+  for (const std::string& f : h.inputFiles) out += "% inp file  : " + f + "\n";
+  out += "% pos mode  : " + h.mode + "\n";
+  for (const std::string& o : h.options) out += "% " + o + "\n";
+  out += "%\n";
+  out += legend;
+  out += "\n" + caption + "\n";
+}
+
 bool formatPosRecord(const PosRecord& r, std::string& line) {
   const Eigen::Matrix3d& C = r.covariance_m2;
   if (!r.position_m.allFinite() || !C.allFinite() || !std::isfinite(r.age_s) || !std::isfinite(r.ratio)) return false;
-  // Round the time of week to the printed millisecond first, so that 604799.9996 reads as the next week.
-  int week = r.time.week();
-  double tow = std::round(r.time.tow_s() * 1e3) / 1e3;
-  if (tow >= 604800.0) {
-    tow -= 604800.0;
-    ++week;
-  }
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%4d %10.3f", week, tow);
-  line.assign(buf);
+  line.clear();
+  appendPosWeekTow(r.time, line);
   for (int i = 0; i < 3; ++i) appendf(line, " %14.4f", r.position_m[i]);
+  char buf[32];
   std::snprintf(buf, sizeof buf, " %3d %3d", int(r.quality), r.numSatellites);
   line += buf;
-  for (int i = 0; i < 3; ++i) appendf(line, " %8.4f", std::sqrt(std::max(C(i, i), 0.0)));
+  for (int i = 0; i < 3; ++i) appendf(line, " %8.4f", sigmaOf(C(i, i)));
   appendf(line, " %8.4f", signedSqrt(C(0, 1)));
   appendf(line, " %8.4f", signedSqrt(C(1, 2)));
   appendf(line, " %8.4f", signedSqrt(C(2, 0)));
@@ -53,59 +57,16 @@ bool formatPosRecord(const PosRecord& r, std::string& line) {
   return true;
 }
 
-PosWriter::PosWriter(std::string path) : path_(std::move(path)), tempPath_(path_ + ".tmp~") {
-  file_ = std::fopen(tempPath_.c_str(), "w");
-  if (!file_) throw gnss::InputError(path_, 0, std::string("cannot create output file: ") + std::strerror(errno));
+void PosWriter::appendHeader(const SolutionMeta& meta, std::string& out) {
+  appendPosHeader(meta, "% (x/y/z-ecef=WGS84,Q=1:fix,2:float,3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)",
+                  posColumnCaption(), out);
 }
 
-PosWriter::~PosWriter() { discard(); }
-
-void PosWriter::writeHeader(const PosHeader& h) {
-  if (!file_) return;
-  std::fprintf(file_, "%% program   : %s\n", h.program.c_str());
-  for (const std::string& f : h.inputFiles) std::fprintf(file_, "%% inp file  : %s\n", f.c_str());
-  std::fprintf(file_, "%% pos mode  : %s\n", h.mode.c_str());
-  for (const std::string& o : h.options) std::fprintf(file_, "%% %s\n", o.c_str());
-  std::fprintf(file_, "%%\n");
-  std::fprintf(file_, "%% (x/y/z-ecef=WGS84,Q=1:fix,2:float,3:sbas,4:dgps,5:single,6:ppp,ns=# of satellites)\n");
-  std::fprintf(file_, "%s\n", posColumnCaption().c_str());
-}
-
-bool PosWriter::write(const PosRecord& r) {
-  if (!file_) return false;
-  if (!formatPosRecord(r, line_)) {
-    ++rejected_;
-    return false;
-  }
-  line_ += '\n';
-  std::fwrite(line_.data(), 1, line_.size(), file_);
-  ++records_;
+bool PosWriter::appendRecord(const PosRecord& r, std::string& out) {
+  std::string& line = out;
+  if (!formatPosRecord(r, line)) return false;
+  line += '\n';
   return true;
-}
-
-void PosWriter::commit() {
-  if (!file_) throw gnss::InputError(path_, 0, "output already closed");
-  const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
-  const bool closed = std::fclose(file_) == 0;
-  file_ = nullptr;
-  std::error_code ec;
-  if (!ok || !closed) {
-    std::filesystem::remove(tempPath_, ec);
-    throw gnss::InputError(path_, 0, "write error (disk full?)");
-  }
-  std::filesystem::rename(tempPath_, path_, ec);
-  if (ec) {
-    std::filesystem::remove(tempPath_, ec);
-    throw gnss::InputError(path_, 0, "cannot rename temporary output: " + ec.message());
-  }
-}
-
-void PosWriter::discard() {
-  if (!file_) return;
-  std::fclose(file_);
-  file_ = nullptr;
-  std::error_code ec;
-  std::filesystem::remove(tempPath_, ec);
 }
 
 }  // namespace gss::io

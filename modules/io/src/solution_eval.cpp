@@ -123,6 +123,8 @@ SolutionEpoch parsePosRow(const std::vector<std::string>& f, const PosLayout& la
   if (!parseInt(f[k + 3], e.quality) || e.quality < 0 || e.quality > 6) fail("bad quality flag Q '" + f[k + 3] + "'");
   if (f.size() > k + 4 && (!parseInt(f[k + 4], e.numSatellites) || e.numSatellites < 0))
     fail("bad number of satellites '" + f[k + 4] + "'");
+  // Columns after ns: sdx sdy sdz sdxy sdyz sdzx age ratio (the ratio is field k + 12).
+  if (f.size() > k + 12 && (!parseDouble(f[k + 12], e.ratio) || e.ratio < 0)) fail("bad ratio '" + f[k + 12] + "'");
   if (layout.coords == PosLayout::Coords::LlhDeg) {
     if (std::fabs(v[0]) > 90.0 || std::fabs(v[1]) > 360.0) fail("latitude/longitude out of range");
     e.position_m = gnss::geodeticToEcef({v[0] * gnss::kDegToRad, v[1] * gnss::kDegToRad, v[2]});
@@ -262,6 +264,23 @@ TruthTrajectory TruthTrajectory::fromLines(gnss::LineReader& in, double maxGap_s
   }
   if (t.samples_.empty()) throw gnss::InputError(in.fileName(), in.lineNumber(), "no truth in the file");
   t.static_ = columns == 3;
+  return t;
+}
+
+TruthTrajectory TruthTrajectory::fromSeries(const std::vector<std::pair<gnss::GpsTime, Eigen::Vector3d>>& samples,
+                                            const std::string& source, double maxGap_s) {
+  if (!(maxGap_s > 0)) throw gnss::InputError(source, 0, "maximum truth gap must be > 0");
+  if (samples.empty()) throw gnss::InputError(source, 0, "no truth samples");
+  TruthTrajectory t;
+  t.maxGap_s_ = maxGap_s;
+  for (const auto& [time, p] : samples) {
+    if (!t.samples_.empty() && !(time > t.samples_.back().time))
+      throw gnss::InputError(source, 0, "truth times must strictly increase (at " + time.toString() + ")");
+    const double r = p.norm();
+    if (!(r >= 5.4e6 && r <= 7.0e6))
+      throw gnss::InputError(source, 0, "truth is not an ECEF point near the Earth (at " + time.toString() + ")");
+    t.samples_.push_back({time, p});
+  }
   return t;
 }
 

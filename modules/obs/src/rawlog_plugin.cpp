@@ -1,5 +1,7 @@
 #include "gss/obs/rawlog_plugin.h"
 
+#include "gss/obs/solution_mrpt_writers.h"
+
 namespace gss::obs {
 namespace {
 
@@ -26,6 +28,7 @@ extern "C" __attribute__((visibility("default"))) const gss::obs::RawlogPluginAp
     a.rinexToRawlog = &gss::obs::convertRinexToRawlog;
     a.rawlogToRinex = &gss::obs::convertRawlogToRinex;
     a.openRawlog = &gss::obs::openRawlog;
+    a.openSolutionWriter = &gss::obs::openMrptSolutionWriter;
     return a;
   }();
   return &api;

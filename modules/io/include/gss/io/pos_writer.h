@@ -8,65 +8,33 @@
  *  %8.4f, age %6.2f, ratio %6.1f; sdxy/sdyz/sdzx are the signed square roots of the covariances
  *  (sign(c) sqrt|c|). The file is written under a temporary name and renamed by commit(); a writer
  *  destroyed without commit() removes the temporary file, so failures leave nothing behind. */
-#include <cstdio>
 #include <string>
-#include <vector>
 
-#include <Eigen/Core>
-
-#include "gss/gnss/time.h"
+#include "gss/io/solution_record.h"
+#include "gss/io/solution_writer.h"
 
 namespace gss::io {
-
-/** Solution quality flag as RTKLIB's Q column. */
-enum class SolutionQuality : int { None = 0, Fix = 1, Float = 2, Sbas = 3, Dgps = 4, Single = 5, Ppp = 6 };
-
-struct PosHeader {
-  std::string program;                  ///< e.g. "gssrtk 0.1.0"
-  std::vector<std::string> inputFiles;
-  std::string mode;                     ///< e.g. "single"
-  std::vector<std::string> options;     ///< "key = value" lines
-};
-
-struct PosRecord {
-  gnss::GpsTime time;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();
-  SolutionQuality quality = SolutionQuality::Single;
-  int numSatellites = 0;
-  double age_s = 0.0;
-  double ratio = 0.0;
-};
 
 /** Formats one record line (no newline); false if a value is not finite (nothing is written). */
 bool formatPosRecord(const PosRecord& r, std::string& line);
 /** The column caption line. */
 std::string posColumnCaption();
 
-class PosWriter {
+/** "wwww ssssss.sss": GPS week and time of week rounded to the millisecond first, so that
+ *  604799.9996 reads as the next week. Appended to `out`. */
+void appendPosWeekTow(const gnss::GpsTime& t, std::string& out);
+/** The '%' lines of a .pos header: program, inputs, mode, options, the coordinate legend line
+ *  `legend` and the column caption. */
+void appendPosHeader(const PosHeader& h, const char* legend, const std::string& caption, std::string& out);
+
+class PosWriter final : public TextSolutionWriter {
  public:
   /** Opens `path` + ".tmp~"; throws gnss::InputError when it cannot be created. */
-  explicit PosWriter(std::string path);
-  ~PosWriter();
-  PosWriter(const PosWriter&) = delete;
-  PosWriter& operator=(const PosWriter&) = delete;
+  explicit PosWriter(std::string path) : TextSolutionWriter(std::move(path)) {}
 
-  void writeHeader(const PosHeader& h);
-  /** Writes one solution; returns false (and writes nothing) for a record with NaN/inf values. */
-  bool write(const PosRecord& r);
-  /** Flushes, closes and renames to the final path; throws gnss::InputError on I/O failure. */
-  void commit();
-  /** Closes and deletes the temporary file. */
-  void discard();
-  std::size_t recordsWritten() const { return records_; }
-  std::size_t recordsRejected() const { return rejected_; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_, tempPath_;
-  std::FILE* file_ = nullptr;
-  std::string line_;
-  std::size_t records_ = 0, rejected_ = 0;
+ protected:
+  void appendHeader(const SolutionMeta& meta, std::string& out) override;
+  bool appendRecord(const PosRecord& r, std::string& out) override;
 };
 
 }  // namespace gss::io

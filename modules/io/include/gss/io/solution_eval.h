@@ -15,6 +15,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -30,6 +31,7 @@ struct SolutionEpoch {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  ///< ECEF
   int quality = 0;                                    ///< RTKLIB Q: 1 fix, 2 float, ..., 5 single
   int numSatellites = 0;
+  double ratio = 0.0;  ///< ambiguity ratio test value (the .pos `ratio` column; 0 when absent)
 };
 
 /** Reads an RTKLIB-format .pos file. Rows: `week tow` or `yyyy/mm/dd hh:mm:ss.sss`; the time system
@@ -49,6 +51,10 @@ class TruthTrajectory {
    *  with strictly increasing times. `#` comments and a first caption line of words are skipped. */
   static TruthTrajectory fromFile(const std::string& path, double maxGap_s = kDefaultMaxGap_s);
   static TruthTrajectory fromLines(gnss::LineReader& in, double maxGap_s = kDefaultMaxGap_s);
+  /** A time series from (GPST, ECEF) samples in strictly increasing time order (e.g. NMEA GGA
+   *  fixes); throws gnss::InputError(source, 0, problem) when empty, unordered or off the Earth. */
+  static TruthTrajectory fromSeries(const std::vector<std::pair<gnss::GpsTime, Eigen::Vector3d>>& samples,
+                                    const std::string& source, double maxGap_s = kDefaultMaxGap_s);
 
   bool isStatic() const { return static_; }
   std::size_t size() const { return samples_.size(); }

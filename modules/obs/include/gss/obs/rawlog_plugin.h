@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "gss/io/solution_writer.h"
 #include "gss/obs/gnss_rawlog.h"
 
 namespace gss::obs {
@@ -24,13 +25,16 @@ class GnssEpochSource {
 
 /** Function table of the plugin. Errors are thrown as gss::gnss::InputError / std::runtime_error. */
 struct RawlogPluginApi {
-  static constexpr int kAbiVersion = 1;
+  static constexpr int kAbiVersion = 2;  ///< 2: openSolutionWriter
   int abiVersion = kAbiVersion;
   ConvertSummary (*rinexToRawlog)(const std::string& roverPath, const std::string& basePath,
                                   const std::vector<std::string>& navPaths, const std::string& outPath) = nullptr;
   std::vector<std::string> (*rawlogToRinex)(const std::string& rawlogPath, const std::string& outDir,
                                             ConvertSummary* summary) = nullptr;
   std::unique_ptr<GnssEpochSource> (*openRawlog)(const std::string& path) = nullptr;
+  /** The MRPT solution outputs (gss/obs/solution_mrpt_writers.h): kind "rawlog" or "pose3d". */
+  std::unique_ptr<gss::io::SolutionWriter> (*openSolutionWriter)(const std::string& kind,
+                                                                 const std::string& path) = nullptr;
 };
 
 }  // namespace gss::obs

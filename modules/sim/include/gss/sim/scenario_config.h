@@ -1,9 +1,8 @@
 #pragma once
 /** @file scenario_config.h
- *  Key/value settings of a simulation scenario: a tiny INI reader (`[section]`, `key = value`,
- *  `#`/`;` comments) plus `section.key=value` overrides. Keys are "section.key", lower case. Every
- *  value remembers its file and line so that a bad value is reported as InputError(file, line,
- *  problem). The sim module keeps its own reader so that it does not depend on the apps. */
+ *  Key/value settings of a simulation scenario: the project's INI store (gnss::IniSettings) with
+ *  typed accessors and `section.key=value` overrides. A bad value is reported as InputError(file,
+ *  line, problem), or with file "<override>" when it came from set(). */
 #include <cstddef>
 #include <map>
 #include <string>
@@ -11,24 +10,16 @@
 
 #include <Eigen/Core>
 
+#include "gss/gnss/ini_settings.h"
+
 namespace gss::sim {
 
-class ScenarioConfig {
+class ScenarioConfig : public gnss::IniSettings {
  public:
-  struct Entry {
-    std::string value;
-    std::string file;  ///< empty for an override
-    std::size_t line = 0;
-    mutable bool used = false;
-  };
-
-  /** Reads an INI file; throws gnss::InputError for an unreadable file or a malformed line. */
-  void loadFile(const std::string& path);
   /** "section.key=value"; throws gnss::InputError (file "<override>") when malformed. */
   void set(const std::string& assignment);
-  void set(const std::string& key, const std::string& value);
+  void set(const std::string& key, const std::string& value) { put(key, value); }
 
-  bool has(const std::string& key) const { return entries_.count(key) != 0; }
   std::string text(const std::string& key, const std::string& fallback) const;
   double number(const std::string& key, double fallback) const;
   /** number() that must lie in [lo, hi]. */
@@ -40,15 +31,8 @@ class ScenarioConfig {
   /** "a,b,c" as three numbers; `fallback` when absent. */
   Eigen::Vector3d triple(const std::string& key, const Eigen::Vector3d& fallback) const;
 
-  /** Keys never read (typos). */
-  std::vector<std::string> unusedKeys() const;
-  const std::map<std::string, Entry>& entries() const { return entries_; }
-  /** Throws InputError naming where `key` came from. */
+  /** Throws InputError naming where `key` came from ("<override>" for set()). */
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
-
- private:
-  const Entry* find(const std::string& key) const;
-  std::map<std::string, Entry> entries_;
 };
 
 }  // namespace gss::sim
