@@ -1,6 +1,6 @@
 file(GLOB gssrtk_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(gssrtk ${gssrtk_srcs})
-target_link_libraries(gssrtk PRIVATE gss::rtk gss::io gss::gnss gss::sim gss_warnings ${CMAKE_DL_LIBS})
+target_link_libraries(gssrtk PRIVATE gss::graph gss::rtk gss::io gss::gnss gss::sim gss_warnings ${CMAKE_DL_LIBS})
 # Rawlog support (MRPT) is loaded at run time from libgss_obs.so: see modules/obs/include/gss/obs/rawlog_plugin.h.
 if(TARGET gss_obs)
   target_include_directories(gssrtk PRIVATE ${PROJECT_SOURCE_DIR}/modules/obs/include)

@@ -167,6 +167,10 @@ SolveArgs parseSolveArgs(const std::vector<std::string>& args) {
       a.help = true;
       continue;
     }
+    if (name == "--quiet" || name == "-q") {
+      a.quiet = true;
+      continue;
+    }
     const std::size_t eq = name.find('=');
     const bool inlineValue = name.rfind("--", 0) == 0 && eq != std::string::npos;
     if (inlineValue) {

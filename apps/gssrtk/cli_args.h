@@ -58,6 +58,7 @@ struct SolveArgs {
   std::string rawlog;  ///< --rawlog: rover, base and navigation from one GNSS rawlog instead of RINEX
   std::vector<std::string> nav;
   std::string mode = "spp";
+  bool quiet = false;      ///< --quiet: no progress, notes or summary on stderr (errors only)
   bool modeGiven = false;  ///< --mode was on the command line (it then wins over an RTKLIB .conf)
   std::optional<Eigen::Vector3d> basePosition_m;  ///< from --base-pos or --base-llh (converted to ECEF)
   std::vector<std::string> sets;                  ///< "section.key=value", in command-line order

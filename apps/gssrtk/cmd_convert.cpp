@@ -114,7 +114,13 @@ void printConvertHelp() {
       "--nav may be repeated or followed by several files. Outputs are written to a temporary name\n"
       "and renamed when complete.\n"
       "\n"
-      "Exit codes: 0 ok, 2 usage error, 3 input error (file:line: problem), 1 output not writable.\n");
+      "Exit codes: 0 ok, 2 usage error, 3 input error (file:line: problem), 1 output not writable.\n"
+      "\n"
+      "Examples:\n"
+      "  gssrtk convert --rover SEPT265G.21O --base 3034265G.21O --nav SEPT2650.21P --out drive.rawlog\n"
+      "  gssrtk convert --rawlog drive.rawlog --to rinex --out-dir back/\n"
+      "  gssrtk convert --to crx --in SEPT265G.21O --out SEPT265G.21D\n"
+      "  gssrtk convert --to rinex --in SEPT265G.21D --out SEPT265G.21O\n");
 }
 
 int runConvertCommand(int argc, char** argv) {

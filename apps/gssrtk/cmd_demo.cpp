@@ -33,7 +33,7 @@ namespace {
 namespace fs = std::filesystem;
 
 /** The `gssrtk solve` modes the demo runs; the other knownSolveModes() are announced as coming. */
-const std::vector<std::string> kDemoModes = {"spp", "forward", "backward", "fbkf"};
+const std::vector<std::string> kDemoModes = {"spp", "forward", "backward", "fbkf", "gss"};
 constexpr double kDemoDuration_s = 600.0;
 
 struct DemoArgs {

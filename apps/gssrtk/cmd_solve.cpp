@@ -16,7 +16,9 @@
 #include "gss/gnss/rinex_obs.h"
 #include "gss/gnss/spp.h"
 #include "gss/io/pos_writer.h"
+#include "gss_settings.h"
 #include "ini_config.h"
+#include "progress_meter.h"
 #include "rtklib_conf.h"
 #include "sat_status_writer.h"
 #include "rtk_run.h"
@@ -29,7 +31,7 @@ namespace gss::app {
 
 namespace {
 
-constexpr int kNumStatuses = int(gnss::SppStatus::FailedResidualTest) + 1;
+constexpr int kNumStatuses = int(gnss::SppStatus::NoRedundancy) + 1;
 
 struct RunStats {
   std::size_t epochs = 0, solutions = 0, exclusions = 0;
@@ -41,8 +43,8 @@ gnss::SppOptions resolveSppOptions(const SolveArgs& a, IniConfig& cfg) {
   gnss::SppOptions opt = sppOptionsFromConfig(cfg);
   if (a.elmask_deg) opt.elevationMask_rad = *a.elmask_deg * gnss::kDegToRad;
   if (a.systems) gnss::parseSystemMask(*a.systems, opt.systems);
-  for (const std::string& k : cfg.unusedKeys())
-    std::fprintf(stderr, "gssrtk solve: note: setting %s is not used by mode spp\n", k.c_str());
+  for (const std::string& k : cfg.unusedKeysToReport())
+    if (!a.quiet) std::fprintf(stderr, "gssrtk solve: note: setting %s is not used by mode spp\n", k.c_str());
   return opt;
 }
 
@@ -99,9 +101,11 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
   gnss::ObservationEpoch epoch;
   Eigen::Vector3d guess = rover.header().hasApproxPosition ? rover.header().approxPosition_m : Eigen::Vector3d::Zero();
   RunStats st;
+  ProgressMeter progress("gssrtk solve: spp", 0, "epochs", a.quiet);
   while (rover.next(epoch)) {
     if (epoch.flag != gnss::EpochFlag::Ok && epoch.flag != gnss::EpochFlag::PowerFailure) continue;
     ++st.epochs;
+    progress.update(st.epochs);
     const gnss::SppSolution* sp = &solver.solve(epoch, store, guess);
     // A poor start (wrong header position, a far previous fix) can keep the iteration from settling:
     // retry once from the Earth's centre, which always converges for a sound geometry.
@@ -124,7 +128,8 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
     }
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  printSummary(st, rover);
+  progress.finish();
+  if (!a.quiet) printSummary(st, rover);
   if (st.solutions == 0) {
     std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", outputList(a).c_str());
     return kExitNoSolution;  // the writers' destructors remove the temporary files
@@ -144,7 +149,7 @@ void printSolveHelp() {
       "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini|FILE.conf]\n"
       "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
       "                    [--elmask DEG] [--ratio R] [--armode off|continuous|instantaneous|fix-and-hold]\n"
-      "                    [--sat-status FILE] [--format NAME] [--origin LAT,LON,H]\n"
+      "                    [--sat-status FILE] [--format NAME] [--origin LAT,LON,H] [--quiet]\n"
       "\n"
       "Computes receiver positions and writes them to every --out file (an RTKLIB-compatible .pos:\n"
       "ECEF x/y/z, GPS week and time of week, Q=1 fix, 2 float, 5 single; or another format, below).\n"
@@ -158,6 +163,10 @@ void printSolveHelp() {
       "  --mode spp       single point positioning on L1/E1/B1I/G1 code\n"
       "  --mode forward   RTK Kalman filter (needs a base), forward in time; backward: time reversed;\n"
       "  --mode fbkf      both, combined epoch by epoch (Q=1 fixed, 2 float in the .pos file)\n"
+      "  --mode gss       the forward filter, then one factor graph of the whole file: per-epoch\n"
+      "                   positions, one constant ambiguity per arc, motion and Doppler factors,\n"
+      "                   integer ambiguity resolution inside the graph ([gss] keys; doc/design.md)\n"
+      "  --mode gss-window  fixed-lag sliding window of the graph: not yet implemented\n"
       "  --out FILE       an output; repeat for several, all written from the same solutions and\n"
       "                   committed together (none is left if one fails). Format from the name:\n"
       "                   .pos RTKLIB ECEF, .llh.pos/.llh RTKLIB lat/lon/height, .csv, .tum (evo),\n"
@@ -168,6 +177,8 @@ void printSolveHelp() {
       "  --origin L,L,H   origin (deg, deg, m ellipsoidal) of the east/north/up of csv, tum, pose3d;\n"
       "                   default the base position (--base-pos/--base-llh, RTK: the one used), else\n"
       "                   the first solution\n"
+      "  --quiet, -q      nothing on stderr but errors (otherwise: progress with epochs/s and ETA on a\n"
+      "                   terminal, a line every 10 s when redirected, notes, and a closing summary)\n"
       "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
@@ -189,7 +200,7 @@ void printSolveHelp() {
       "  gssrtk solve --rover SEPT078M1.21O --nav SEPT078M.21P --out spp.pos --systems G,E,J --elmask 10\n"
       "  gssrtk solve --rover r.obs --nav gps.23N --nav gal.23L --out r.pos --set spp.err_a=0.5 \\\n"
       "               --sat-status r.sat.csv\n",
-      (std::string(sppSettingsHelp()) + rtkSettingsHelp()).c_str());
+      (std::string(sppSettingsHelp()) + rtkSettingsHelp() + gssSettingsHelp()).c_str());
 }
 
 namespace {
@@ -199,10 +210,16 @@ void applyRtklibConf(SolveArgs& a, IniConfig& cfg) {
   const RtklibConfImport imp = importRtklibConf(a.config, cfg);
   if (imp.mode && !a.modeGiven) a.mode = *imp.mode;
   if (imp.basePosition_m && !a.basePosition_m) a.basePosition_m = imp.basePosition_m;
-  if (imp.solutionFormat && *imp.solutionFormat != "xyz")
-    std::fprintf(stderr, "gssrtk solve: note: %s: out-solformat=%s: the output format follows --out/--format\n",
-                 a.config.c_str(), imp.solutionFormat->c_str());
-  if (!imp.ignored.empty()) {
+  // out-solformat applies to the .pos outputs whose format came from the extension (not --format):
+  // llh flavour; enu and nmea are separate formats here (.csv / .nmea), so only a note.
+  if (imp.solutionFormat && *imp.solutionFormat == "llh") {
+    for (OutputSpec& o : a.outputs)
+      if (!o.formatGiven && o.format == io::SolutionFormat::PosXyz) o.format = io::SolutionFormat::PosLlh;
+  } else if (imp.solutionFormat && *imp.solutionFormat != "xyz" && !a.quiet) {
+    std::fprintf(stderr, "gssrtk solve: note: %s: out-solformat=%s: .pos files stay xyz; use --out X.%s\n",
+                 a.config.c_str(), imp.solutionFormat->c_str(), *imp.solutionFormat == "enu" ? "csv (east/north/up)" : "nmea");
+  }
+  if (!imp.ignored.empty() && !a.quiet) {
     std::string list;
     for (const std::string& k : imp.ignored) list += "\n  " + k;
     std::fprintf(stderr, "gssrtk solve: note: %zu RTKLIB options of %s have no gssrtk counterpart and were ignored:%s\n",
@@ -222,7 +239,7 @@ int runSolve(const std::vector<std::string>& args) {
     IniConfig cfg;
     if (isRtklibConfName(a.config)) applyRtklibConf(a, cfg);
     else if (!a.config.empty()) cfg.loadFile(a.config);
-    if (a.mode != "spp" && a.mode != "forward" && a.mode != "backward" && a.mode != "fbkf") {
+    if (a.mode != "spp" && a.mode != "forward" && a.mode != "backward" && a.mode != "fbkf" && a.mode != "gss") {
       std::fprintf(stderr, "gssrtk solve: mode %s is not yet implemented\n", a.mode.c_str());
       return kExitUsage;
     }

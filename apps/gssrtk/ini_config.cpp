@@ -11,6 +11,16 @@ void IniConfig::set(const std::string& assignment) {
   put(key, value);
 }
 
+std::vector<std::string> IniConfig::unusedKeysToReport() const {
+  std::vector<std::string> keys;
+  for (const std::string& k : unusedKeys()) {
+    const std::string section = k.substr(0, k.find('.'));
+    const bool known = section == "spp" || section == "rtk" || section == "gss";
+    if (!known || entries().at(k).file.empty()) keys.push_back(k);
+  }
+  return keys;
+}
+
 void IniConfig::fail(const std::string& key, const std::string& problem) const {
   const auto it = entries().find(key);
   if (it != entries().end() && !it->second.file.empty())

@@ -1,6 +1,7 @@
 #include "rtk_run.h"
 
 #include <chrono>
+#include <cstdarg>
 #include <cstdio>
 
 #include "gss/gnss/constants.h"
@@ -8,11 +9,14 @@
 #include "gss/gnss/error.h"
 #include "gss/gnss/rinex_nav.h"
 #include "gss/gnss/rinex_obs.h"
+#include "gss/graph/gssm_solver.h"
 #include "gss/io/pos_writer.h"
 #include "gss/rtk/fbkf_combiner.h"
 #include "gss/rtk/measurement_builder.h"
 #include "gss/rtk/rtk_processor.h"
 #include "gss/rtk/slip_detector.h"
+#include "gss_settings.h"
+#include "progress_meter.h"
 #include "rtk_settings.h"
 #include "solve_inputs.h"
 #include "solution_outputs.h"
@@ -21,6 +25,15 @@ namespace gss::app {
 
 namespace {
 
+/** A progress or summary message: stderr unless --quiet (errors are printed regardless). */
+[[gnu::format(printf, 2, 3)]] void info(const SolveArgs& a, const char* fmt, ...) {
+  if (a.quiet) return;
+  std::va_list args;
+  va_start(args, fmt);
+  std::vfprintf(stderr, fmt, args);
+  va_end(args);
+}
+
 rtk::RtkOptions resolveOptions(const SolveArgs& a, IniConfig& cfg) {
   rtk::RtkOptions o = rtkOptionsFromConfig(cfg);
   if (a.elmask_deg) o.elevationMask_rad = *a.elmask_deg * gnss::kDegToRad;
@@ -28,8 +41,8 @@ rtk::RtkOptions resolveOptions(const SolveArgs& a, IniConfig& cfg) {
   if (a.freqs) o.numFrequencies = *a.freqs;
   if (a.ratio) o.ratioThreshold = *a.ratio;
   if (a.armode) rtk::parseArMode(a.armode->c_str(), o.arMode);
-  for (const std::string& k : cfg.unusedKeys())
-    std::fprintf(stderr, "gssrtk solve: note: setting %s is not used by mode %s\n", k.c_str(), a.mode.c_str());
+  for (const std::string& k : cfg.unusedKeysToReport())
+    info(a, "gssrtk solve: note: setting %s is not used by mode %s\n", k.c_str(), a.mode.c_str());
   return o;
 }
 
@@ -84,12 +97,40 @@ std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vect
   return out.recordsWritten();
 }
 
-void printPass(const char* name, const rtk::FilterTrajectory& t, const rtk::FilterStats& s) {
-  std::fprintf(stderr,
+void printPass(const SolveArgs& a, const char* name, const rtk::FilterTrajectory& t, const rtk::FilterStats& s) {
+  info(a,
                "gssrtk solve: %s: %zu epochs, %zu float, %zu fixed (%.1f %%), %zu without solution; rejected "
                "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit test), %zu holds\n",
                name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, 100.0 * t.fixRate(), s.noSolution,
                s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds);
+}
+
+/** `--mode gss`: the global graph on the forward pass (run with details), with a stage summary. */
+std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
+                                        const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
+  rtk::FilterStats sf;
+  const rtk::FilterTrajectory tf = [&] {
+    ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
+    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
+  }();
+  const double filter_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  printPass(a, "forward", tf, sf);
+  t0 = Clock::now();
+  graph::GssmSolver solver(opt, gopt, store);
+  std::vector<rtk::CombinedEpoch> sol = solver.solve(tf, arcs);
+  const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const graph::GssmReport& r = solver.report();
+  info(a,
+               "gssrtk solve: gss: filter %.3f s, graph %.3f s (build %.3f, solve %.3f, AR %.3f, marginals %.3f); "
+               "%zu unknowns, %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
+               "(%d LAMBDA calls), %d solves / %d LM iterations; %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
+               "%zu epochs fixed\n",
+               filter_s, graph_s, r.build_s, r.solve_s, r.ar_s, r.marginals_s, r.unknowns, r.positions, r.arcs,
+               r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.iterations, r.arcSplits, r.excludedPhase,
+               r.excludedCode, r.fixedEpochs);
+  return sol;
 }
 
 }  // namespace
@@ -97,6 +138,8 @@ void printPass(const char* name, const rtk::FilterTrajectory& t, const rtk::Filt
 int runRtk(const SolveArgs& a, IniConfig& cfg) {
   const auto t0 = std::chrono::steady_clock::now();
   if (a.base.empty() && a.rawlog.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
+  const bool gss = a.mode == "gss";
+  const graph::GssmOptions gopt = gss ? gssOptionsFromConfig(cfg) : graph::GssmOptions{};  // before the unused-key notes
   const rtk::RtkOptions opt = resolveOptions(a, cfg);
   const SolveInputs in = openSolveInputs(a, true);
   const gnss::EphemerisStore eph(in.nav);
@@ -106,11 +149,14 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
 
   rtk::MeasurementStore store;
   rtk::MeasurementBuilder builder(opt, eph, basePos);
-  builder.build(rover, base, store);
+  {
+    ProgressMeter meter("gssrtk solve: reading", 0, "epochs", a.quiet);
+    builder.build(rover, base, store, [&](std::size_t n) { meter.update(n); });
+  }
   rtk::SlipDetector slips(opt);
   const std::vector<rtk::ArcInfo> arcs = slips.run(store);
   const rtk::BuildStats& bs = builder.stats();
-  std::fprintf(stderr,
+  info(a,
                "gssrtk solve: %zu rover epochs, %zu paired with the base (%zu before the base, %zu base too old), "
                "%zu without SPP; %zu arcs (slips: LLI %zu, gap %zu, GF %zu, MW %zu, Doppler %zu); store %.1f MB\n",
                bs.roverEpochs, bs.pairedEpochs, bs.noBase, bs.baseTooOld, bs.sppFailed, arcs.size(), slips.counts().lli,
@@ -124,28 +170,37 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   rtk::FilterTrajectory tf, tb;
   rtk::FilterStats sf, sb;
   if (fwd) {
-    tf = rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, false);
-    printPass("forward", tf, sf);
+    ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
+    tf = rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, false, [&](std::size_t n) { meter.update(n); });
+    meter.finish();
+    printPass(a, "forward", tf, sf);
   }
   if (bwd) {
-    tb = rtk::runPass(opt, store, arcs, rtk::PassDirection::Backward, &sb, false);
-    printPass("backward", tb, sb);
+    ProgressMeter meter("gssrtk solve: backward", store.size(), "epochs", a.quiet);
+    tb = rtk::runPass(opt, store, arcs, rtk::PassDirection::Backward, &sb, false, [&](std::size_t n) { meter.update(n); });
+    meter.finish();
+    printPass(a, "backward", tb, sb);
   }
   const std::vector<rtk::CombinedEpoch> sol =
-      fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
-  std::size_t fixed = 0, disagree = 0;
+      gss ? runGssm(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
+  std::size_t fixed = 0, floats = 0, disagree = 0;
   for (const auto& c : sol) {
     fixed += c.status == rtk::EpochStatus::Fixed;
+    floats += c.status == rtk::EpochStatus::Float;
     disagree += c.disagreement;
   }
   const std::size_t written = writePos(a, makeHeader(a, in, opt, basePos), sol, basePos);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr, "gssrtk solve: %s: %zu solutions written, %zu fixed (%.1f %%)%s; %.3f s (%.0f epochs/s)\n",
-               a.mode.c_str(), written, fixed, written ? 100.0 * double(fixed) / double(written) : 0.0,
-               disagree ? (", " + std::to_string(disagree) + " forward/backward fix disagreements").c_str() : "", secs,
-               secs > 0 ? double(store.size()) / secs : 0.0);
+  // Closing summary: percentages of the rover epochs paired with the base.
+  const double pct = store.size() ? 100.0 / double(store.size()) : 0.0;
+  info(a, "gssrtk solve: %s: %zu epochs, %zu solutions written, %zu fixed (%.1f %%), %zu float (%.1f %%), %zu without "
+          "solution%s; %.3f s (%.0f epochs/s)\n",
+       a.mode.c_str(), store.size(), written, fixed, pct * double(fixed), floats, pct * double(floats),
+       store.size() - std::min(store.size(), written),
+       disagree ? (", " + std::to_string(disagree) + " forward/backward fix disagreements").c_str() : "", secs,
+       secs > 0 ? double(store.size()) / secs : 0.0);
   const std::string w = rover.warnings().summary() + base.warnings().summary();
-  if (!w.empty()) std::fprintf(stderr, "gssrtk solve: input warnings:\n%s\n", w.c_str());
+  if (!w.empty()) info(a, "gssrtk solve: input warnings:\n%s\n", w.c_str());
   if (written == 0) {
     std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
     return kExitNoSolution;

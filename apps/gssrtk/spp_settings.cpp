@@ -54,6 +54,7 @@ const std::map<std::string, Setter>& setters() {
          std::string bad;
          if (!o.excludedSatellites.parse(v, &bad)) problem = "expected satellite ids like G01 R05, not '" + bad + "'";
        }},
+      {"min_redundancy", number(0, 10, [](gnss::SppOptions& o, double d) { o.minRedundancy = int(d); })},
       {"err_a", number(0, 100, [](gnss::SppOptions& o, double d) { o.errorA_m = d; })},
       {"err_b", number(0, 100, [](gnss::SppOptions& o, double d) { o.errorB_m = d; })},
       {"el_weight_power",
@@ -103,7 +104,9 @@ const char* sppSettingsHelp() {
          "    iono = on, trop = on   Klobuchar / Saastamoinen corrections\n"
          "    beidou_klobuchar = on  BeiDou's own Klobuchar when broadcast\n"
          "    qzss_own_clock = off   separate QZSS receiver clock\n"
-         "    residual_test = on, max_exclusions = 3, max_gdop = 30\n";
+         "    residual_test = on, max_exclusions = 3, max_gdop = 30\n"
+         "    min_redundancy = 1     fewest redundant satellites of a solution (0 as RTKLIB: unverifiable\n"
+         "                           solutions with as many satellites as unknowns are accepted)\n";
 }
 
 }  // namespace gss::app

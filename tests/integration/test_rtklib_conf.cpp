@@ -80,7 +80,9 @@ TEST_F(RtklibConf, SinglePointModeAndExcludedSatellites) {
   GSS_REQUIRE_DATASET(nav, "static-3km-geonet-2005/07590920.05n");
   const std::string conf = dir.file("spp.conf");
   gss::test::writeFile(conf, "pos1-posmode =single\npos1-exclsats =G07 G24 +G01\npos1-elmask =10\n");
-  const std::string inputs = " --rover " + shellQuote(rover) + " --nav " + shellQuote(nav);
+  // Solutions without a redundant satellite are kept (as RTKLIB does) so that every run has the
+  // same epochs whatever the satellites excluded.
+  const std::string inputs = " --rover " + shellQuote(rover) + " --nav " + shellQuote(nav) + " --set spp.min_redundancy=0";
   const auto viaConf = runCommand(exe + " solve" + inputs + " --config " + shellQuote(conf) + " --out " +
                                   shellQuote(dir.file("conf.pos")));
   ASSERT_EQ(viaConf.exitCode, 0) << viaConf.output;
@@ -108,6 +110,22 @@ TEST_F(RtklibConf, SinglePointModeAndExcludedSatellites) {
     fewer += ns(a[i]) < ns(full[i]);
   }
   EXPECT_GT(fewer, 50);
+}
+
+TEST_F(RtklibConf, LlhSolutionFormatAppliesToPosOutputs) {
+  GSS_REQUIRE_DATASET(rover, "static-3km-geonet-2005/07590920.05o");
+  GSS_REQUIRE_DATASET(nav, "static-3km-geonet-2005/07590920.05n");
+  const std::string conf = dir.file("llh.conf");
+  gss::test::writeFile(conf, "pos1-posmode =single\nout-solformat =llh\n");
+  const std::string inputs = " --rover " + shellQuote(rover) + " --nav " + shellQuote(nav);
+  const auto viaConf = runCommand(exe + " solve" + inputs + " --config " + shellQuote(conf) + " --out " +
+                                  shellQuote(dir.file("conf.pos")) + " --format xyz --out " + shellQuote(dir.file("xyz.pos")));
+  ASSERT_EQ(viaConf.exitCode, 0) << viaConf.output;
+  const auto viaFlag = runCommand(exe + " solve --mode spp" + inputs + " --format llh --out " + shellQuote(dir.file("flag.pos")));
+  ASSERT_EQ(viaFlag.exitCode, 0) << viaFlag.output;
+  EXPECT_EQ(solutionLines(dir.file("conf.pos")), solutionLines(dir.file("flag.pos")));
+  // An explicit --format wins over the file's out-solformat.
+  EXPECT_NE(solutionLines(dir.file("xyz.pos")), solutionLines(dir.file("flag.pos")));
 }
 
 TEST_F(RtklibConf, BadValuesNameTheFileAndLine) {

@@ -386,9 +386,9 @@ TEST(SppCli, UsageErrorsAreExit2) {
   EXPECT_EQ(run(exe + " solve --rover a.obs --nav b.nav --out c.pos --base-pos 1,2", dir).exitCode, 2);
   EXPECT_EQ(run(exe + " frobnicate", dir).exitCode, 2);
   EXPECT_EQ(run(exe, dir).exitCode, 2);
-  const RunResult notYet = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss", dir);
+  const RunResult notYet = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window", dir);
   EXPECT_EQ(notYet.exitCode, 2);
-  EXPECT_NE(notYet.stderrText.find("mode gss is not yet implemented"), std::string::npos) << notYet.stderrText;
+  EXPECT_NE(notYet.stderrText.find("mode gss-window is not yet implemented"), std::string::npos) << notYet.stderrText;
   EXPECT_EQ(run(exe + " convert x", dir).exitCode, 2);
   EXPECT_EQ(run(exe + " --help", dir).exitCode, 0);
   EXPECT_EQ(run(exe + " solve --help", dir).exitCode, 0);

@@ -74,6 +74,7 @@ const char* toString(SppStatus s) {
     case SppStatus::SingularGeometry: return "singular geometry";
     case SppStatus::NotConverged: return "not converged";
     case SppStatus::FailedResidualTest: return "failed residual test";
+    case SppStatus::NoRedundancy: return "no redundant satellite";
   }
   return "?";
 }
@@ -325,6 +326,7 @@ void SppSolver::validate(SppSolution& out) {
   }
   computeDops(out);
   out.status = out.dops.gdop > 0.0 && out.dops.gdop <= opt_.maxGdop ? SppStatus::Ok : SppStatus::SingularGeometry;
+  if (out.status == SppStatus::Ok && out.degreesOfFreedom < opt_.minRedundancy) out.status = SppStatus::NoRedundancy;
 }
 
 void SppSolver::runFaultExclusion(const GpsTime& time, const std::vector<SppMeasurement>& meas,

@@ -135,36 +135,73 @@ std::vector<Vertex*> groupVertices(PositionVertex* x, AmbiguityVertex* nRef, con
 }
 }  // namespace
 
-DoubleDifferencePhaseGroupEdge::DoubleDifferencePhaseGroupEdge(
-    PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
-    std::vector<DoubleDifferenceRange> ranges, double wavelength_m, Eigen::VectorXd ddPhase_m,
-    Eigen::VectorXd corrections_m, const Eigen::MatrixXd& covariance_m2, RobustKernel kernel)
+DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
+                                                     const std::vector<AmbiguityVertex*>& nOthers,
+                                                     std::vector<DoubleDifferenceRange> ranges, double wavelength_m,
+                                                     Eigen::VectorXd dd_m, Eigen::VectorXd corrections_m,
+                                                     const Eigen::MatrixXd& covariance_m2, RobustKernel kernel)
     : Edge(groupVertices(x, nRef, nOthers), static_cast<int>(nOthers.size()), NoiseModel::fromCovariance(covariance_m2),
            kernel),
       ranges_(std::move(ranges)),
       wavelength_m_(wavelength_m),
-      ddPhase_m_(std::move(ddPhase_m)),
+      dd_m_(std::move(dd_m)),
       corrections_m_(std::move(corrections_m)) {
   const size_t m = nOthers.size();
-  if (ranges_.size() != m || static_cast<size_t>(ddPhase_m_.size()) != m || static_cast<size_t>(corrections_m_.size()) != m)
-    throw std::invalid_argument("DoubleDifferencePhaseGroupEdge: sizes of ranges/phases/corrections differ");
+  if (ranges_.size() != m || static_cast<size_t>(dd_m_.size()) != m || static_cast<size_t>(corrections_m_.size()) != m)
+    throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
 }
 
-void DoubleDifferencePhaseGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, std::vector<DoubleDifferenceRange> ranges,
+                                                     Eigen::VectorXd dd_m, Eigen::VectorXd corrections_m,
+                                                     const Eigen::MatrixXd& covariance_m2, RobustKernel kernel)
+    : Edge({x}, static_cast<int>(ranges.size()), NoiseModel::fromCovariance(covariance_m2), kernel),
+      ranges_(std::move(ranges)),
+      wavelength_m_(0.0),
+      dd_m_(std::move(dd_m)),
+      corrections_m_(std::move(corrections_m)) {
+  const size_t m = ranges_.size();
+  if (m == 0 || static_cast<size_t>(dd_m_.size()) != m || static_cast<size_t>(corrections_m_.size()) != m)
+    throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+}
+
+void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
   const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
-  const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
   const int m = residualDimension();
-  for (int k = 0; k < m; ++k) {
-    const double nk = static_cast<const AmbiguityVertex*>(vertices()[2 + k])->cycles();
-    r(k) = wavelength_m_ * (nRef - nk) + ranges_[k].value_m(x) + corrections_m_(k) - ddPhase_m_(k);
+  for (int k = 0; k < m; ++k) r(k) = ranges_[k].value_m(x) + corrections_m_(k) - dd_m_(k);
+  if (hasAmbiguities()) {
+    const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
+    for (int k = 0; k < m; ++k)
+      r(k) += wavelength_m_ * (nRef - static_cast<const AmbiguityVertex*>(vertices()[2 + k])->cycles());
   }
   if (!J) return;
+  for (int k = 0; k < m; ++k) (*J)[0].row(k) = ranges_[k].gradient(x);
+  if (!hasAmbiguities()) return;
   for (int k = 0; k < m; ++k) {
-    (*J)[0].row(k) = ranges_[k].gradient(x);
     (*J)[2 + k].setZero();
     (*J)[2 + k](k, 0) = -wavelength_m_;
   }
   (*J)[1].setConstant(wavelength_m_);
+}
+
+DopplerDisplacementGroupEdge::DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s,
+                                                           Eigen::MatrixXd losDifferences,
+                                                           Eigen::VectorXd rangeRateDifferences_mps,
+                                                           const Eigen::MatrixXd& covariance_m2ps2, RobustKernel kernel)
+    : Edge({x0, x1}, static_cast<int>(losDifferences.rows()), NoiseModel::fromCovariance(covariance_m2ps2), kernel),
+      dt_s_(dt_s),
+      u_(std::move(losDifferences)),
+      z_mps_(std::move(rangeRateDifferences_mps)) {
+  if (!(dt_s_ > 0.0) || u_.cols() != 3 || u_.rows() != z_mps_.size() || u_.rows() == 0)
+    throw std::invalid_argument("DopplerDisplacementGroupEdge: bad sizes or dt");
+}
+
+void DopplerDisplacementGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& x0 = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const auto& x1 = static_cast<const PositionVertex*>(vertices()[1])->value();
+  r = u_ * ((x1 - x0) / dt_s_) - z_mps_;
+  if (!J) return;
+  (*J)[0] = -u_ / dt_s_;
+  (*J)[1] = u_ / dt_s_;
 }
 
 // ---- motion -------------------------------------------------------------------------------------

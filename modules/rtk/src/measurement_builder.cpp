@@ -73,6 +73,9 @@ MeasurementBuilder::MeasurementBuilder(const RtkOptions& opt, const gnss::Epheme
   gnss::SppOptions so;
   so.systems = opt.systems;
   so.excludedSatellites = opt.excludedSatellites;
+  // The filter only takes its start position and the receiver clock (solution time tag) from SPP;
+  // an unverifiable solution still has a good clock, and the filter tests the position itself.
+  so.minRedundancy = 0;
   so.elevationMask_rad = opt.elevationMask_rad;
   spp_ = gnss::SppSolver(so);
 }
@@ -195,7 +198,8 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
   ++stats_.pairedEpochs;
 }
 
-void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out) {
+void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out,
+                               const std::function<void(std::size_t)>& progress) {
   out.epochs.clear();
   out.sats.clear();
   out.basePosition_m = basePos_m_;
@@ -211,6 +215,7 @@ void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base
   while (rover.next(roverEp)) {
     if (roverEp.flag != gnss::EpochFlag::Ok && roverEp.flag != gnss::EpochFlag::PowerFailure) continue;
     ++stats_.roverEpochs;
+    if (progress && (stats_.roverEpochs & 63) == 0) progress(stats_.roverEpochs);
     // Advance the base to its latest epoch not after the rover tag.
     for (;;) {
       if (!haveNext && !baseEnd) {

@@ -8,6 +8,7 @@
 #include "gss/gnss/constants.h"
 #include "gss/gnss/ephemeris_store.h"
 #include "gss/gnss/geodesy.h"
+#include "gss/rtk/sd_measurement.h"
 
 namespace gss::rtk {
 
@@ -67,12 +68,7 @@ void RtkFilter::ensureCapacity(int n) {
   P_.conservativeResize(cap, cap);
 }
 
-double RtkFilter::phaseVariance(gnss::GnssSystem sys, double el) const {
-  const double fact = sys == gnss::GnssSystem::GLONASS ? opt_.glonassErrorFactor : 1.0;
-  const double s = std::max(std::sin(el), 0.05);
-  // Single difference of two receivers: twice the zero-difference variance.
-  return 2.0 * fact * fact * (opt_.phaseErrorA_m * opt_.phaseErrorA_m + opt_.phaseErrorB_m * opt_.phaseErrorB_m / (s * s));
-}
+double RtkFilter::phaseVariance(gnss::GnssSystem sys, double el) const { return sdPhaseVariance_m2(opt_, sys, el); }
 
 bool RtkFilter::initialise(const EpochRecord& ep) {
   if (!ep.sppOk) return false;
@@ -160,11 +156,7 @@ void RtkFilter::manageBiases(std::size_t e) {
     for (int f = 0; f < store_.numFrequencies; ++f) {
       const SlotObservation& o = s->slot[f];
       if (!o.hasPhase() || !o.hasCode() || o.arcId == 0) continue;
-      const double lambda = s->wavelength_m[f];
-      const double iono = s->ionoL1_m * (gnss::kFreqL1_Hz / s->freq_Hz[f]) * (gnss::kFreqL1_Hz / s->freq_Hz[f]);
-      // B ~ (lambda Phi_sd - P_sd) / lambda; the geometry cancels, the ionosphere counts twice.
-      const double b0 = (lambda * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m +
-                         o.baseCodeResidual_m) / lambda;
+      const double b0 = sdInitialBias_cyc(*s, f);
       const int key = slotKey(s->sat, f);
       int i = stateOfKey_[std::size_t(key)];
       if (i < 0) {
@@ -203,32 +195,27 @@ void RtkFilter::buildObservations(std::size_t e) {
   for (const SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) {
     const double range = gnss::geometricRangeSagnac_m(s->satPos_m, rx);
     const Eigen::Vector3d los = (s->satPos_m - rx) / (s->satPos_m - rx).norm();
-    const double model = range - gnss::kSpeedOfLight_mps * s->satClock_s + s->tropo_m;
+    const double model = roverModel_m(*s, range);
     const double varPhase = phaseVariance(s->sat.sys, s->el_rad);
     for (int f = 0; f < store_.numFrequencies; ++f) {
       const SlotObservation& o = s->slot[f];
       const int state = stateOfKey_[std::size_t(slotKey(s->sat, f))];
       if (!o.hasPhase() || !o.hasCode() || state < 0) continue;
-      const double iono = s->ionoL1_m * (gnss::kFreqL1_Hz / s->freq_Hz[f]) * (gnss::kFreqL1_Hz / s->freq_Hz[f]);
       SdObs d;
       d.sat = s->sat;
       d.el_rad = s->el_rad;
       d.slot = f;
       d.state = state;
       d.lambda_m = s->wavelength_m[f];
-      d.phase_m = d.lambda_m * o.roverPhase_cyc - model + iono - o.basePhaseResidual_m;
-      d.code_m = o.roverCode_m - model - iono - o.baseCodeResidual_m;
-      d.initialBias_cyc = (d.lambda_m * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m +
-                           o.baseCodeResidual_m) / d.lambda_m;
+      const SdResidual y = sdResidual(*s, f, model);  // shared with the graph builder
+      d.phase_m = y.phase_m;
+      d.code_m = y.code_m;
+      d.initialBias_cyc = sdInitialBias_cyc(*s, f);
       d.varPhase_m2 = varPhase;
       d.varCode_m2 = varPhase * eratio * eratio;
       d.los = los;
       if (f == 0 && nBase_ == 6 && opt_.dopplerSigma_mps > 0 && o.roverDoppler_Hz != 0) {
-        // -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate (RINEX: D > 0 when the range shrinks).
-        const Eigen::Vector3d& vs = s->satVel_mps;
-        const double sagnacRate = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps * (vs.x() * rx.y() - vs.y() * rx.x());
-        d.doppler_mps = -d.lambda_m * double(o.roverDoppler_Hz) - los.dot(vs) +
-                        gnss::kSpeedOfLight_mps * s->satClockDrift_sps - sagnacRate;
+        d.doppler_mps = roverRangeRate_mps(*s, rx, los);  // shared with the graph builder
         const double sn = std::max(std::sin(double(s->el_rad)), 0.05);
         d.varDoppler_m2 = opt_.dopplerSigma_mps * opt_.dopplerSigma_mps * 0.5 * (1.0 + 1.0 / (sn * sn));
       }

@@ -3,7 +3,7 @@
 namespace gss::rtk {
 
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
-                         PassDirection dir, FilterStats* stats, bool details) {
+                         PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress) {
   FilterTrajectory t;
   t.backward = dir == PassDirection::Backward;
   t.arcs = arcs;
@@ -11,7 +11,11 @@ FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, c
   RtkFilter filter(opt, store);
   filter.setRecordDetails(details);
   const std::size_t n = store.size();
-  for (std::size_t k = 0; k < n; ++k) filter.process(t.backward ? n - 1 - k : k, t);
+  for (std::size_t k = 0; k < n; ++k) {
+    filter.process(t.backward ? n - 1 - k : k, t);
+    if (progress && (k & 63) == 63) progress(k + 1);
+  }
+  if (progress) progress(n);
   if (stats) *stats = filter.stats();
   return t;
 }

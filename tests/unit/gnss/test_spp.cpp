@@ -227,7 +227,9 @@ TEST(Spp, TooFewSatellites) {
   const BroadcastIonosphere iono(nagoyaIono());
   auto specs = gpsConstellation();
   specs.resize(3);
-  SppSolver solver;
+  SppOptions acceptUnverified;  // RTKLIB's behaviour: a solution without redundancy is accepted
+  acceptUnverified.minRedundancy = 0;
+  SppSolver solver(acceptUnverified);
   EXPECT_EQ(solver.solve(kTime, makeMeasurements(specs, clocks(0), iono), iono, Eigen::Vector3d::Zero()).status,
             SppStatus::TooFewSatellites);
   // Four GPS and one Galileo: 5 unknowns, 5 measurements -> still solvable, no redundancy.
@@ -236,6 +238,15 @@ TEST(Spp, TooFewSatellites) {
   const SppSolution& s = solver.solve(kTime, makeMeasurements(specs, clocks(0, 0, 10), iono), iono, Eigen::Vector3d::Zero());
   EXPECT_EQ(s.status, SppStatus::Ok) << toString(s.status) << " gdop " << s.dops.gdop << " it " << s.iterations;
   EXPECT_EQ(s.degreesOfFreedom, 0);
+  // By default such a solution is refused (a blunder in it could not be seen), with a reason.
+  SppSolver strict;
+  const auto meas = makeMeasurements(specs, clocks(0, 0, 10), iono);
+  EXPECT_EQ(strict.solve(kTime, meas, iono, Eigen::Vector3d::Zero()).status, SppStatus::NoRedundancy);
+  // One more satellite gives one redundant measurement: accepted.
+  specs.push_back(all[2]);
+  EXPECT_EQ(strict.solve(kTime, makeMeasurements(specs, clocks(0, 0, 10), iono), iono, Eigen::Vector3d::Zero()).status,
+            SppStatus::Ok);
+  specs.pop_back();
   // Three GPS and one Galileo: the Galileo satellite only fixes its own clock.
   specs.erase(specs.begin());
   EXPECT_EQ(solver.solve(kTime, makeMeasurements(specs, clocks(0, 0, 10), iono), iono, Eigen::Vector3d::Zero()).status,

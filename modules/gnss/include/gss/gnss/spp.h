@@ -28,6 +28,7 @@ enum class SppStatus : uint8_t {
   SingularGeometry,    ///< normal matrix not positive definite, or GDOP above the limit
   NotConverged,        ///< the iteration did not settle within maxIterations
   FailedResidualTest,  ///< chi-square test failed and exclusion could not repair it
+  NoRedundancy,        ///< fewer redundant measurements than minRedundancy: nothing can check it
 };
 const char* toString(SppStatus s);
 
@@ -52,6 +53,10 @@ struct SppOptions {
   double chiSquareFalseAlarm = 1e-3; ///< false-alarm probability of the residual test
   bool residualTest = true;
   int maxExclusions = 3;             ///< RAIM-FDE: satellites excluded at most (0 disables)
+  /** Fewest redundant measurements (satellites minus unknowns) of an accepted solution. With none
+   *  the residual test cannot see a blunder: in canyons (severe preset, 5 G+E satellites for 5
+   *  unknowns) such solutions were up to 72 km off. RTKLIB accepts them (0). */
+  int minRedundancy = 1;
   SatelliteSet excludedSatellites;   ///< never used (RTKLIB pos1-exclsats)
 };
 

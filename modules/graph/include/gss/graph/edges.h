@@ -6,6 +6,7 @@
 #include <gss/graph/edge.h>
 
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 namespace gss::graph {
@@ -114,24 +115,70 @@ class DoubleDifferenceCodeEdge : public Edge {
  *  deviations sdSigma (index 0 = reference): Sigma = diag(s_k^2) + s_ref^2 1 1^T. */
 Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m);
 
-/** All DD phases of one epoch/system/frequency against one reference satellite, with their
- *  full covariance (whitened by its Cholesky factor). Vertices: x, N_ref, N_1..N_m.
- *  r_k = lambda (N_ref - N_k) + DDrho_k(x) + corr_k - DDphase_k,  k = 1..m. */
-class DoubleDifferencePhaseGroupEdge : public Edge {
+/** All DDs of one epoch/system/frequency against one reference satellite, with their full
+ *  covariance (whitened by its Cholesky factor); one implementation for phase and code.
+ *  Phase (vertices x, N_ref, N_1..N_m):  r_k = lambda (N_ref - N_k) + DDrho_k(x) + corr_k - DD_k;
+ *  code  (vertex x only):                r_k = DDrho_k(x) + corr_k - DD_k,  k = 1..m [m]. */
+class DoubleDifferenceGroupEdge : public Edge {
  public:
-  DoubleDifferencePhaseGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
-                                 const std::vector<AmbiguityVertex*>& nOthers,
-                                 std::vector<DoubleDifferenceRange> ranges, double wavelength_m,
-                                 Eigen::VectorXd ddPhase_m, Eigen::VectorXd corrections_m,
-                                 const Eigen::MatrixXd& covariance_m2,
-                                 RobustKernel kernel = RobustKernel::none());
+  /** Phase group (nRef non-null, one ambiguity per member). */
+  DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
+                            std::vector<DoubleDifferenceRange> ranges, double wavelength_m, Eigen::VectorXd dd_m,
+                            Eigen::VectorXd corrections_m, const Eigen::MatrixXd& covariance_m2,
+                            RobustKernel kernel = RobustKernel::none());
+  /** Code group (no ambiguities). */
+  DoubleDifferenceGroupEdge(PositionVertex* x, std::vector<DoubleDifferenceRange> ranges, Eigen::VectorXd dd_m,
+                            Eigen::VectorXd corrections_m, const Eigen::MatrixXd& covariance_m2,
+                            RobustKernel kernel = RobustKernel::none());
   void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
-  const char* typeName() const override { return "DoubleDifferencePhaseGroup"; }
+  const char* typeName() const override { return hasAmbiguities() ? "DoubleDifferencePhaseGroup" : "DoubleDifferenceCodeGroup"; }
+  bool hasAmbiguities() const { return vertices().size() > 1; }
 
  private:
   std::vector<DoubleDifferenceRange> ranges_;
   double wavelength_m_;
-  Eigen::VectorXd ddPhase_m_, corrections_m_;
+  Eigen::VectorXd dd_m_, corrections_m_;
+};
+
+/** The phase form of DoubleDifferenceGroupEdge (name kept for its callers). */
+class DoubleDifferencePhaseGroupEdge : public DoubleDifferenceGroupEdge {
+ public:
+  DoubleDifferencePhaseGroupEdge(PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
+                                 std::vector<DoubleDifferenceRange> ranges, double wavelength_m,
+                                 Eigen::VectorXd ddPhase_m, Eigen::VectorXd corrections_m,
+                                 const Eigen::MatrixXd& covariance_m2, RobustKernel kernel = RobustKernel::none())
+      : DoubleDifferenceGroupEdge(x, nRef, nOthers, std::move(ranges), wavelength_m, std::move(ddPhase_m),
+                                  std::move(corrections_m), covariance_m2, kernel) {}
+};
+
+/** The code form of DoubleDifferenceGroupEdge. */
+class DoubleDifferenceCodeGroupEdge : public DoubleDifferenceGroupEdge {
+ public:
+  DoubleDifferenceCodeGroupEdge(PositionVertex* x, std::vector<DoubleDifferenceRange> ranges, Eigen::VectorXd ddCode_m,
+                                Eigen::VectorXd corrections_m, const Eigen::MatrixXd& covariance_m2,
+                                RobustKernel kernel = RobustKernel::none())
+      : DoubleDifferenceGroupEdge(x, std::move(ranges), std::move(ddCode_m), std::move(corrections_m), covariance_m2,
+                                  kernel) {}
+};
+
+/** Rover displacement between two epochs dt apart from between-satellite differences of the
+ *  rover's Doppler range rates (the receiver clock drift cancels):  r_k = u_k (x1 - x0) / dt - z_k
+ *  with u_k = -(e_k - e_ref)^T (unit LOS receiver -> satellite, at the interval's midpoint) and
+ *  z_k = the mean over both epochs of (rdot_k - rdot_ref), rdot = -lambda D - e.v_s + c dts_dot
+ *  - Sagnac rate = -e.v_r + c dtr_dot [m/s]. The chord (x1 - x0)/dt equals the mean velocity to
+ *  O(jerk dt^2 / 12). Full covariance of the m differences. */
+class DopplerDisplacementGroupEdge : public Edge {
+ public:
+  DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s, Eigen::MatrixXd losDifferences,
+                               Eigen::VectorXd rangeRateDifferences_mps, const Eigen::MatrixXd& covariance_m2ps2,
+                               RobustKernel kernel = RobustKernel::none());
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "DopplerDisplacementGroup"; }
+
+ private:
+  double dt_s_;
+  Eigen::MatrixXd u_;  // m x 3, rows u_k
+  Eigen::VectorXd z_mps_;
 };
 
 /** White-jerk motion over four consecutive positions (measured lesson 2): the jerk estimate

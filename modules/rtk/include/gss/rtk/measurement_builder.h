@@ -6,6 +6,7 @@
  *  t_tx = tag - P/c - dt_sat (so receiver clock jumps in the tags, e.g. GEONET 2005, stay consistent
  *  with the observables: geometry, code and phase all refer to the same receiver clock, which then
  *  cancels between satellites), and the base's zero-difference residuals. */
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,10 @@ struct BuildStats {
 class MeasurementBuilder {
  public:
   MeasurementBuilder(const RtkOptions& opt, const gnss::EphemerisStore& eph, const Eigen::Vector3d& basePosition_m);
-  /** Reads both files to the end into `out` (cleared first). Throws gnss::InputError on bad input. */
-  void build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out);
+  /** Reads both files to the end into `out` (cleared first). Throws gnss::InputError on bad input.
+   *  `progress` (optional) is called with the number of rover epochs read so far. */
+  void build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out,
+             const std::function<void(std::size_t)>& progress = {});
   const BuildStats& stats() const { return stats_; }
   gnss::WarningCounter& warnings() { return warnings_; }
 

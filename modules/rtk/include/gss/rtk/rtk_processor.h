@@ -2,6 +2,7 @@
 /** @file rtk_processor.h
  *  Runs the session: slip detection on the prepared store, then the forward and/or backward
  *  filter pass (the same RtkFilter, time reversed for backward). */
+#include <functional>
 #include <vector>
 
 #include "gss/rtk/filter_trajectory.h"
@@ -14,9 +15,13 @@ namespace gss::rtk {
 
 enum class PassDirection : uint8_t { Forward, Backward };
 
+/** Called with the number of epochs processed so far (progress display). */
+using PassProgress = std::function<void(std::size_t)>;
+
 /** Runs one pass over the whole store (arcs must already be assigned by SlipDetector). With
  *  `details` false the trajectory keeps only the per-epoch summary (see RtkFilter::setRecordDetails). */
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
-                         PassDirection dir, FilterStats* stats = nullptr, bool details = true);
+                         PassDirection dir, FilterStats* stats = nullptr, bool details = true,
+                         const PassProgress& progress = {});
 
 }  // namespace gss::rtk

@@ -1,0 +1,119 @@
+#include "gss_settings.h"
+
+#include <functional>
+#include <map>
+#include <string>
+
+#include "cli_args.h"
+
+namespace gss::app {
+
+namespace {
+
+using Opt = graph::GssmOptions;
+using Setter = std::function<void(Opt&, const std::string& value, std::string& problem)>;
+
+Setter number(double lo, double hi, std::function<void(Opt&, double)> apply) {
+  return [=](Opt& o, const std::string& v, std::string& problem) {
+    try {
+      const double x = parseNumber(v, "");
+      if (x < lo || x > hi) throw UsageError("");
+      apply(o, x);
+    } catch (const UsageError&) {
+      problem = "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    }
+  };
+}
+
+Setter flag(std::function<void(Opt&, bool)> apply) {
+  return [=](Opt& o, const std::string& v, std::string& problem) {
+    if (v == "1" || v == "on" || v == "true" || v == "yes") apply(o, true);
+    else if (v == "0" || v == "off" || v == "false" || v == "no") apply(o, false);
+    else problem = "expected on/off";
+  };
+}
+
+const std::map<std::string, Setter>& setters() {
+  static const std::map<std::string, Setter> s = {
+      {"code_ratio", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatio = d; })},
+      {"code_huber_k", number(0, 1e3, [](Opt& o, double d) { o.codeHuberK = d; })},
+      {"phase_huber_k", number(0, 1e3, [](Opt& o, double d) { o.phaseHuberK = d; })},
+      {"filter_rejections", flag([](Opt& o, bool b) { o.useFilterRejections = b; })},
+      {"jerk_h", number(0, 1e4, [](Opt& o, double d) { o.jerkSqrtPsdH = d; })},
+      {"jerk_v", number(0, 1e4, [](Opt& o, double d) { o.jerkSqrtPsdV = d; })},
+      {"max_doppler_interval", number(0, 1e6, [](Opt& o, double d) { o.maxDopplerInterval_s = d; })},
+      {"doppler_sigma", number(0, 100, [](Opt& o, double d) { o.dopplerSigma_mps = d; })},
+      {"doppler_huber_k", number(0, 1e3, [](Opt& o, double d) { o.dopplerHuberK = d; })},
+      {"max_motion_gap", number(0, 1e6, [](Opt& o, double d) { o.maxMotionGap_s = d; })},
+      {"prior_sigma", number(0, 1e7, [](Opt& o, double d) { o.positionPriorSigma_m = d; })},
+      {"max_iterations", number(1, 1000, [](Opt& o, double d) { o.maxIterations = int(d); })},
+      {"ordering",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         if (v == "nesdis") o.ordering = graph::Ordering::Nesdis;
+         else if (v == "metis") o.ordering = graph::Ordering::Metis;
+         else if (v == "amd") o.ordering = graph::Ordering::Amd;
+         else if (v == "default") o.ordering = graph::Ordering::CholmodDefault;
+         else problem = "expected nesdis, metis, amd or default";
+       }},
+      {"reweight_passes", number(0, 10, [](Opt& o, double d) { o.reweightPasses = int(d); })},
+      {"reweight_window", number(0, 1e6, [](Opt& o, double d) { o.reweightHalfWindow_epochs = int(d); })},
+      {"max_variance_factor", number(1, 1e6, [](Opt& o, double d) { o.maxVarianceFactor = d; })},
+      {"min_code_variance_factor", number(1e-6, 1, [](Opt& o, double d) { o.minCodeVarianceFactor = d; })},
+      {"postfit_sigma", number(0, 1e3, [](Opt& o, double d) { o.postfitSigmaFactor = d; })},
+      {"reweight_doppler", flag([](Opt& o, bool b) { o.reweightDoppler = b; })},
+      {"postfit_doppler", flag([](Opt& o, bool b) { o.postfitDoppler = b; })},
+      {"max_split_passes", number(0, 100, [](Opt& o, double d) { o.maxSplitPasses = int(d); })},
+      {"split_min_step", number(0, 1e3, [](Opt& o, double d) { o.splitMinStep_m = d; })},
+      {"split_sigma", number(0, 1e3, [](Opt& o, double d) { o.splitSigmaFactor = d; })},
+      {"ar", flag([](Opt& o, bool b) { o.ambiguityResolution = b; })},
+      {"ratio", number(1, 1e3, [](Opt& o, double d) { o.ratioThreshold = d; })},
+      {"min_success_rate", number(0, 1, [](Opt& o, double d) { o.minSuccessRate = d; })},
+      {"max_candidate_sigma", number(0, 100, [](Opt& o, double d) { o.maxCandidateSigma_cyc = d; })},
+      {"max_ambiguity_set", number(2, 1000, [](Opt& o, double d) { o.maxAmbiguitySet = int(d); })},
+      {"ar_sets",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         if (v == "epochs") o.epochSets = true;
+         else if (v == "chunks") o.epochSets = false;
+         else problem = "expected epochs or chunks";
+       }},
+      {"ar_drop",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         if (v == "variance") o.dropByVariance = true;
+         else if (v == "misfit") o.dropByVariance = false;
+         else problem = "expected variance or misfit";
+       }},
+      {"min_ambiguities", number(1, 1000, [](Opt& o, double d) { o.minAmbiguities = int(d); })},
+      {"max_ar_rounds", number(0, 100, [](Opt& o, double d) { o.maxArRounds = int(d); })},
+      {"min_fixed_dds", number(1, 100, [](Opt& o, double d) { o.minFixedDds = int(d); })},
+      {"min_fixed_fraction", number(0, 1, [](Opt& o, double d) { o.minFixedDdFraction = d; })},
+      {"max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.maxFixedPositionSigma_m = d; })},
+  };
+  return s;
+}
+
+}  // namespace
+
+graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
+  graph::GssmOptions o;
+  for (const auto& [key, entry] : cfg.entries()) {
+    if (key.rfind("gss.", 0) != 0) continue;
+    if (setters().find(key.substr(4)) == setters().end()) cfg.fail(key, "unknown [gss] key (see config/default.ini)");
+  }
+  for (const auto& [name, setter] : setters()) {
+    const IniConfig::Entry* e = cfg.find("gss." + name);
+    if (!e) continue;
+    std::string problem;
+    setter(o, e->value, problem);
+    if (!problem.empty()) cfg.fail("gss." + name, problem);
+  }
+  return o;
+}
+
+const char* gssSettingsHelp() {
+  return "  [gss] keys (--mode gss; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
+         "    code_ratio code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
+         "    reweight_passes reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
+         "    max_candidate_sigma max_ambiguity_set ar_sets ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n";
+}
+
+}  // namespace gss::app

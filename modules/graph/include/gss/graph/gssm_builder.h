@@ -1,0 +1,133 @@
+#pragma once
+/** @file gssm_builder.h
+ *  The graphical state space model of a whole session (paper sec. III, eq. 19-24) as a factor
+ *  graph: one PositionVertex per epoch with a forward-filter solution (linearised at the filter's
+ *  fixed position where fixed, else its float), one constant single-difference AmbiguityVertex per
+ *  arc, per epoch and (system, slot) one DD phase group and one DD code group against the graph's
+ *  own reference (highest elevation) with the full covariance D R_sd D^T, white-jerk motion edges
+ *  on consecutive positions and an optional weak position prior. Gauge: the SD ambiguities of a
+ *  (system, slot) are seen only as differences, so in every connected component of arcs (arcs
+ *  linked by sharing a DD group) one arc is held fixed (the pivot, the longest arc).
+ *
+ *  The graph's structure is frozen once an Optimizer is built on it, so the solver keeps what
+ *  changes between solves (values, fixed integers, variance factors, excluded measurements) in a
+ *  GssmState and rebuilds the graph from it. */
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gss/gnss/time.h"
+#include "gss/graph/edges.h"
+#include "gss/graph/graph.h"
+#include "gss/graph/gssm_options.h"
+#include "gss/rtk/filter_trajectory.h"
+#include "gss/rtk/measurement_store.h"
+#include "gss/rtk/rtk_options.h"
+#include "gss/rtk/slip_detector.h"
+
+namespace gss::graph {
+
+/** Role of an arc's ambiguity in the graph. */
+enum class ArcRole : uint8_t {
+  Unused = 0,  ///< in no DD group (no vertex)
+  Free,        ///< float unknown
+  Pivot,       ///< held at its filter value: the gauge of its component
+  Fixed,       ///< held at anchor + integer after validated AR
+};
+
+/** What persists across graph rebuilds. Arc-indexed vectors use the arc id (0 unused). */
+struct GssmState {
+  // per position (epochs with a forward-filter solution, in time order)
+  std::vector<uint32_t> storeEpochs;
+  std::vector<gnss::GpsTime> times;
+  std::vector<Eigen::Vector3d> positions_m;        ///< current values (linearisation points)
+  std::vector<Eigen::Vector3d> filterPositions_m;  ///< the filter's, for the weak prior
+  std::vector<float> phaseFactor, codeFactor, dopplerFactor;  ///< variance factors (Doppler: of the pair ending here)
+  // per arc id
+  std::vector<double> ambiguity_cyc;  ///< current values (SD, cycles)
+  std::vector<ArcRole> role;
+  std::vector<uint32_t> anchor;       ///< held arc its integer is relative to (itself when held)
+  std::vector<float> fixRatio;        ///< ratio of the AR step that fixed the arc
+  std::vector<uint32_t> arcEpochs;    ///< epochs in which the arc is in a phase group
+  // per store satellite record and slot: bit 1 phase, 2 code, 4 Doppler (slot 0: the pair ending
+  // at this epoch) excluded by the post-fit test
+  std::vector<uint8_t> excluded;
+  /** Per store satellite record and slot: its arc id (the slip detector's, until the graph splits
+   *  an arc at a jump of its residuals: an undetected slip or an NLOS onset). */
+  std::vector<uint32_t> arcOf;
+
+  std::size_t numArcs() const { return role.size(); }
+  /** Appends a free arc with this value; returns its id. */
+  uint32_t addArc(double value_cyc) {
+    ambiguity_cyc.push_back(value_cyc);
+    role.push_back(ArcRole::Unused);
+    anchor.push_back(0);
+    fixRatio.push_back(0.0f);
+    arcEpochs.push_back(0);
+    return uint32_t(role.size() - 1);
+  }
+  std::size_t excludedIndex(std::size_t storeSat, int slot) const { return storeSat * rtk::kMaxFreqSlots + std::size_t(slot); }
+};
+
+/** One SD member of a DD group (index 0 of a group = its reference). */
+struct GssmMember {
+  uint32_t storeSat = 0;
+  uint8_t slot = 0;
+  uint32_t arcId = 0;
+  double sigma_m = 0;  ///< SD sigma used (variance factor included)
+};
+
+/** One DD group edge of the built graph (phase, code, or Doppler between positions - 1 and this). */
+struct GssmGroup {
+  enum Type : uint8_t { Phase, Code, Doppler };
+  uint32_t position = 0;  ///< index into GssmState positions
+  bool phase = true;
+  Type type = Phase;
+  uint32_t firstMember = 0;
+  uint16_t numMembers = 0;  ///< reference included
+  const Edge* edge = nullptr;
+};
+
+/** A built graph with the indexes the solver needs to read it back. */
+struct GssmGraph {
+  Graph graph;
+  std::vector<PositionVertex*> positions;
+  std::vector<AmbiguityVertex*> ambiguities;  ///< by arc id (nullptr: no vertex)
+  std::vector<GssmGroup> groups;
+  std::vector<GssmMember> members;
+  std::size_t motionEdges = 0, dopplerEdges = 0;
+};
+
+class GssmBuilder {
+ public:
+  GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store);
+
+  /** Positions from the forward pass (run with details), ambiguities from its bias records (the
+   *  smallest-sigma record of each arc; else Phi_sd - P_sd / lambda); no arc held yet. */
+  GssmState initialState(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs) const;
+
+  /** Gauge: union-find of the arcs sharing phase groups (with the current exclusions); every
+   *  component without a held arc gets its longest arc as pivot; every arc's anchor is set. Also
+   *  marks arcs in no group Unused and counts arcEpochs. Returns the number of components. */
+  std::size_t updateGauge(GssmState& state) const;
+
+  /** Builds the graph of `state` (call updateGauge first). */
+  void build(const GssmState& state, GssmGraph& out) const;
+
+  /** Members of the DD groups of one position and (system, slot, type): SDs with phase and code,
+   *  an arc, not excluded; the highest elevation first (the reference). */
+  void groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot, bool phase,
+                    std::vector<GssmMember>& out) const;
+
+ private:
+  bool usable(gnss::GnssSystem sys) const;
+  void addDopplerEdges(const GssmState& state, GssmGraph& out) const;
+  void addMotionEdges(const GssmState& state, GssmGraph& out) const;
+
+  rtk::RtkOptions rtkOptions_;
+  GssmOptions options_;
+  const rtk::MeasurementStore& store_;
+};
+
+}  // namespace gss::graph

@@ -1,0 +1,98 @@
+#pragma once
+/** @file gssm_options.h
+ *  Options of the global graphical-state-space solution (`--mode gss`), read from the [gss] section
+ *  of the configuration (every key documented in config/default.ini). One plain struct handed to
+ *  the builder and solver by their owner. The measurement model (elevation weighting, systems,
+ *  frequencies, AR elevation mask) is the filter's RtkOptions, so filter and graph agree. */
+#include "gss/graph/sparse_cholesky.h"
+
+namespace gss::graph {
+
+struct GssmOptions {
+  // ---- measurements
+  /** Code sigma / phase sigma of the DD code groups. As the filter's converged eratio: the graph
+   *  averages code over whole arcs, and canyon code errors are correlated over tens of seconds
+   *  (300 gave 3.0 m 3-D RMS on the simulated canyon, 3000 0.5 m). */
+  double codePhaseRatio = 3000.0;
+  /** Huber threshold of a code group on its whitened norm: sqrt(m) + k for m DDs (<= 0: no kernel). */
+  double codeHuberK = 2.0;
+  /** Huber threshold of a phase group, as for code (<= 0: no kernel; phase outliers are removed by
+   *  the post-fit test instead). */
+  double phaseHuberK = 0.0;
+
+  /** SDs whose DD the forward filter's innovation gate rejected (against its prediction: NLOS
+   *  phase, code outliers) start excluded from the graph. */
+  bool useFilterRejections = true;
+
+  // ---- motion and priors
+  /** White-jerk sqrt-PSDs in local ENU [m/s^3 / sqrt(Hz)], horizontal and vertical (lesson 2: a real
+   *  car 0.3-1 / 0.03-0.1); <= 0 disables the motion edges. */
+  double jerkSqrtPsdH = 1.0, jerkSqrtPsdV = 0.1;
+  /** Doppler displacement edges between consecutive positions at most this far apart [s] (the
+   *  chord approximates the mean velocity); <= 0: none. */
+  double maxDopplerInterval_s = 2.0;
+  /** Zenith sigma of the rover Doppler as a range rate [m/s] (sigma^2 = s^2 (1 + 1/sin^2 el) / 2 as
+   *  the filter's); 0: the filter's doppler_sigma. */
+  double dopplerSigma_mps = 0.02;
+  /** Huber threshold of a Doppler group, as for code (<= 0: no kernel). */
+  double dopplerHuberK = 2.0;
+  /** A gap longer than this between consecutive solutions breaks the motion chain [s]. */
+  double maxMotionGap_s = 5.0;
+  /** Sigma of a per-epoch prior on the filter's position [m] (a regulariser for epochs with too few
+   *  DDs; the filter's fixes are hypotheses, not constraints: lesson 6); <= 0: none. */
+  double positionPriorSigma_m = 30.0;
+
+  // ---- solve, reweighting, robustness
+  int maxIterations = 30;
+  Ordering ordering = Ordering::Nesdis;
+  /** Re-solves with variance factors from the post-fit residuals (0 = none). */
+  int reweightPasses = 2;
+  /** Half-width [epochs] of the window over which the variance factor of an epoch is pooled. */
+  int reweightHalfWindow_epochs = 5;
+  /** Bounds of the variance factors: phase factors stay >= 1 (the elevation model is the open-sky
+   *  floor); code factors may fall to minCodeVarianceFactor (the a-priori code ratio is deliberately
+   *  weak, the residuals tell how good the code really is). */
+  double maxVarianceFactor = 100.0;
+  double minCodeVarianceFactor = 1.0;
+  /** Post-fit test: an SD (phase or code) whose common-mode-free residual exceeds this many sigmas
+   *  (its scaled sigma) is removed for that epoch before the next solve (the worst per group and
+   *  pass); 0 = off. */
+  double postfitSigmaFactor = 5.0;
+  /** Doppler groups take part in the reweighting / the post-fit test. */
+  bool reweightDoppler = false, postfitDoppler = false;
+
+  /** Arc splitting: a step in an arc's post-fit SD phase residuals (common mode removed) larger
+   *  than splitMinStep_m and splitSigmaFactor sigmas of the step estimate splits the arc there (a
+   *  slip the detectors missed, or an NLOS onset, whose excess path is the same on code and phase
+   *  and so invisible to geometry-free and Melbourne-Wubbena tests); one split per arc per pass. */
+  int maxSplitPasses = 4;
+  double splitMinStep_m = 0.3;
+  double splitSigmaFactor = 6.0;
+
+  // ---- ambiguity resolution in the graph
+  bool ambiguityResolution = true;
+  double ratioThreshold = 3.0;
+  double minSuccessRate = 0.999;
+  /** Candidates need a float marginal sigma below this [cycles]. */
+  double maxCandidateSigma_cyc = 10.0;
+  /** LAMBDA sets: per epoch, the candidate arcs it observes (as the filter, with the batch
+   *  covariance), else time-ordered chunks of candidates. */
+  bool epochSets = true;
+  /** Candidates per LAMBDA set (the best-determined ones; chunks keep 24 h files affordable). */
+  int maxAmbiguitySet = 40;
+  /** Partial AR drops the largest-variance arc first (else the largest contributor to the best
+   *  candidate's squared norm). */
+  bool dropByVariance = true;
+  /** Fewest ambiguities a validated (partial) set may have. */
+  int minAmbiguities = 4;
+  /** AR -> fix -> re-solve rounds (stop earlier when nothing new fixes). */
+  int maxArRounds = 4;
+  /** Q=1: an epoch needs this many phase DDs between fixed arcs (the pivot counts as fixed) ... */
+  int minFixedDds = 4;
+  /** ... and at least this fraction of its phase DDs between fixed arcs ... */
+  double minFixedDdFraction = 0.7;
+  /** ... and a 3-D marginal position sigma below this [m]. */
+  double maxFixedPositionSigma_m = 0.05;
+};
+
+}  // namespace gss::graph

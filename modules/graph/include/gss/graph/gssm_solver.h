@@ -1,0 +1,63 @@
+#pragma once
+/** @file gssm_solver.h
+ *  The global GSSM solution of a session: build the graph from the forward filter (GssmBuilder),
+ *  float solve (LM, NESDIS), re-solve with variance factors from the post-fit residuals and a
+ *  post-fit test, then integer ambiguity resolution inside the graph: LAMBDA on the arcs' joint
+ *  covariance from the graph (relative to their component's pivot), partial AR by dropping the
+ *  worst-determined arcs until ratio and bootstrapped success rate validate, fixing by elimination
+ *  (held vertices) and re-solving while new arcs fix. Output sigmas from the selected inversion of
+ *  the position blocks. */
+#include <cstddef>
+#include <vector>
+
+#include "gss/graph/gssm_builder.h"
+#include "gss/graph/gssm_options.h"
+#include "gss/rtk/fbkf_combiner.h"
+#include "gss/rtk/filter_trajectory.h"
+#include "gss/rtk/lambda.h"
+#include "gss/rtk/measurement_store.h"
+
+namespace gss::graph {
+
+struct GssmReport {
+  double build_s = 0, solve_s = 0, ar_s = 0, marginals_s = 0;
+  int solves = 0, iterations = 0, arRounds = 0, lambdaCalls = 0;
+  std::size_t unknowns = 0, positions = 0, arcs = 0, components = 0, arcsFixed = 0, edges = 0;
+  std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0;
+  std::size_t fixedEpochs = 0;
+  double finalCost = 0;
+};
+
+class GssmSolver {
+ public:
+  GssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store);
+
+  /** `forward`: the forward filter pass run with details (bias records). One epoch per position. */
+  std::vector<rtk::CombinedEpoch> solve(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs);
+
+  const GssmReport& report() const { return report_; }
+  /** The state after solve() (for tests: values, roles, anchors). */
+  const GssmState& state() const { return state_; }
+
+ private:
+  class Solution;
+  /** Builds the graph of the current state, optimises it and reads the values back. */
+  void solveState(Solution& s);
+  /** Variance factors from the post-fit residuals (pooled over a window) and the post-fit test. */
+  void reweight(const Solution& s);
+  /** Splits arcs at steps of their post-fit residual series; returns the number of splits. */
+  std::size_t splitArcs(const Solution& s);
+  /** One AR round on the solved graph; returns the number of arcs fixed. */
+  std::size_t resolveAmbiguities(Solution& s);
+  std::vector<rtk::CombinedEpoch> output(Solution& s);
+
+  rtk::RtkOptions rtkOptions_;
+  GssmOptions options_;
+  const rtk::MeasurementStore& store_;
+  GssmBuilder builder_;
+  GssmState state_;
+  GssmReport report_;
+  rtk::LambdaSolver lambda_;
+};
+
+}  // namespace gss::graph

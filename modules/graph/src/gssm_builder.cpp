@@ -1,0 +1,336 @@
+#include "gss/graph/gssm_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "gss/gnss/ephemeris_store.h"
+#include "gss/gnss/geodesy.h"
+#include "gss/rtk/sd_measurement.h"
+
+namespace gss::graph {
+
+namespace {
+
+constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2;
+
+/** Union-find over arc ids with path halving. */
+class ArcUnion {
+ public:
+  explicit ArcUnion(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
+  uint32_t find(uint32_t a) {
+    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
+    return a;
+  }
+  void join(uint32_t a, uint32_t b) { parent_[find(a)] = find(b); }
+
+ private:
+  std::vector<uint32_t> parent_;
+};
+
+}  // namespace
+
+GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
+                         const rtk::MeasurementStore& store)
+    : rtkOptions_(rtkOptions), options_(options), store_(store) {}
+
+bool GssmBuilder::usable(gnss::GnssSystem sys) const {
+  // GLONASS FDMA: one wavelength per satellite does not fit a group edge with one lambda, and the
+  // filter keeps it out of AR; the graph leaves it out.
+  return sys != gnss::GnssSystem::GLONASS && (rtkOptions_.systems & gnss::systemBit(sys)) != 0;
+}
+
+GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs) const {
+  GssmState st;
+  for (const rtk::TrajectoryEpoch& te : forward.epochs) {
+    if (te.status == rtk::EpochStatus::None || te.storeEpoch >= store_.size()) continue;
+    st.storeEpochs.push_back(te.storeEpoch);
+    st.times.push_back(store_.epochs[te.storeEpoch].solutionTime);
+    st.positions_m.push_back(te.bestPosition());
+    st.filterPositions_m.push_back(te.bestPosition());
+  }
+  const std::size_t n = st.storeEpochs.size();
+  st.phaseFactor.assign(n, 1.0f);
+  st.codeFactor.assign(n, 1.0f);
+  st.dopplerFactor.assign(n, 1.0f);
+  const std::size_t numArcs = arcs.size() + 1;
+  st.ambiguity_cyc.assign(numArcs, std::numeric_limits<double>::quiet_NaN());
+  st.role.assign(numArcs, ArcRole::Unused);
+  st.anchor.assign(numArcs, 0);
+  st.fixRatio.assign(numArcs, 0.0f);
+  st.arcEpochs.assign(numArcs, 0);
+  st.excluded.assign(store_.sats.size() * rtk::kMaxFreqSlots, 0);
+  st.arcOf.assign(store_.sats.size() * rtk::kMaxFreqSlots, 0);
+  for (std::size_t k = 0; k < store_.sats.size(); ++k)
+    for (int f = 0; f < rtk::kMaxFreqSlots; ++f) st.arcOf[st.excludedIndex(k, f)] = store_.sats[k].slot[f].arcId;
+  // The filter's innovation gate (against its predicted state) screens NLOS phase and code
+  // outliers: the SDs of the DDs it rejected start excluded.
+  if (options_.useFilterRejections)
+    for (const rtk::TrajectoryEpoch& te : forward.epochs) {
+      if (te.storeEpoch >= store_.size()) continue;
+      for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd && k < forward.dds.size(); ++k) {
+        const rtk::DdRecord& d = forward.dds[k];
+        if (!d.rejected || d.doppler) continue;
+        for (const rtk::SatelliteRecord* s = store_.begin(te.storeEpoch); s != store_.end(te.storeEpoch); ++s)
+          if (s->sat == d.sat) st.excluded[st.excludedIndex(std::size_t(s - store_.sats.data()), d.slot)] |= d.phase ? 1 : 2;
+      }
+    }
+  // The filter's most converged SD bias of each arc (same parameterisation: rover - base, cycles).
+  std::vector<float> bestStd(numArcs, std::numeric_limits<float>::infinity());
+  for (const rtk::BiasRecord& b : forward.biases) {
+    if (b.arcId == 0 || b.arcId >= numArcs || !(b.std_cyc < bestStd[b.arcId])) continue;
+    bestStd[b.arcId] = b.std_cyc;
+    st.ambiguity_cyc[b.arcId] = b.value_cyc;
+  }
+  // Arcs the filter never estimated: Phi_sd - P_sd / lambda at their first epoch.
+  for (std::size_t p = 0; p < n; ++p) {
+    const std::size_t e = st.storeEpochs[p];
+    for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s)
+      for (int f = 0; f < store_.numFrequencies; ++f) {
+        const rtk::SlotObservation& o = s->slot[f];
+        if (o.arcId == 0 || o.arcId >= numArcs || !o.hasPhase() || !o.hasCode()) continue;
+        if (std::isnan(st.ambiguity_cyc[o.arcId])) st.ambiguity_cyc[o.arcId] = rtk::sdInitialBias_cyc(*s, f);
+      }
+  }
+  return st;
+}
+
+void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,
+                               bool phase, std::vector<GssmMember>& out) const {
+  out.clear();
+  const std::size_t e = state.storeEpochs[position];
+  const rtk::SatelliteRecord* first = store_.begin(e);
+  float bestEl = -10.0f;
+  for (const rtk::SatelliteRecord* s = first; s != store_.end(e); ++s) {
+    if (s->sat.sys != sys) continue;
+    const rtk::SlotObservation& o = s->slot[slot];
+    const std::size_t k = std::size_t(s - store_.sats.data());
+    const uint32_t arc = state.arcOf[state.excludedIndex(k, slot)];
+    if (!o.hasPhase() || !o.hasCode() || arc == 0 || arc >= state.numArcs()) continue;
+    if (state.excluded[state.excludedIndex(k, slot)] & (phase ? kPhaseExcluded : kCodeExcluded)) continue;
+    GssmMember m;
+    m.storeSat = uint32_t(k);
+    m.slot = uint8_t(slot);
+    m.arcId = arc;
+    const double factor = phase ? state.phaseFactor[position] : state.codeFactor[position];
+    const double ratio = phase ? 1.0 : options_.codePhaseRatio;
+    m.sigma_m = ratio * std::sqrt(rtk::sdPhaseVariance_m2(rtkOptions_, sys, s->el_rad) * factor);
+    out.push_back(m);
+    if (s->el_rad > bestEl) {  // reference first: the highest satellite
+      bestEl = s->el_rad;
+      std::swap(out.front(), out.back());
+    }
+  }
+}
+
+std::size_t GssmBuilder::updateGauge(GssmState& st) const {
+  const std::size_t numArcs = st.numArcs();
+  ArcUnion uf(numArcs);
+  std::vector<char> used(numArcs, 0);
+  std::fill(st.arcEpochs.begin(), st.arcEpochs.end(), 0u);
+  std::vector<GssmMember> members;
+  for (std::size_t p = 0; p < st.storeEpochs.size(); ++p)
+    for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
+      if (!usable(gnss::GnssSystem(sys))) continue;
+      for (int f = 0; f < store_.numFrequencies; ++f) {
+        groupMembers(st, p, gnss::GnssSystem(sys), f, true, members);
+        if (members.size() < 2) continue;
+        for (const GssmMember& m : members) {
+          used[m.arcId] = 1;
+          ++st.arcEpochs[m.arcId];
+          uf.join(m.arcId, members.front().arcId);
+        }
+      }
+    }
+  // Per component: a held arc (pivot or fixed) if any, else the longest arc becomes the pivot.
+  std::vector<uint32_t> held(numArcs, 0), longest(numArcs, 0);
+  for (uint32_t a = 1; a < numArcs; ++a) {
+    if (!used[a]) {
+      st.role[a] = ArcRole::Unused;
+      continue;
+    }
+    if (st.role[a] == ArcRole::Unused) st.role[a] = ArcRole::Free;
+    const uint32_t c = uf.find(a);
+    if ((st.role[a] == ArcRole::Pivot || st.role[a] == ArcRole::Fixed) &&
+        (held[c] == 0 || st.role[a] == ArcRole::Pivot))
+      held[c] = a;
+    if (longest[c] == 0 || st.arcEpochs[a] > st.arcEpochs[longest[c]]) longest[c] = a;
+  }
+  std::size_t components = 0;
+  for (uint32_t a = 1; a < numArcs; ++a) {
+    if (!used[a]) continue;
+    const uint32_t c = uf.find(a);
+    if (c == a) ++components;
+    if (held[c] == 0) {
+      held[c] = longest[c];
+      st.role[longest[c]] = ArcRole::Pivot;
+    }
+  }
+  for (uint32_t a = 1; a < numArcs; ++a) st.anchor[a] = used[a] ? held[uf.find(a)] : 0;
+  return components;
+}
+
+void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
+  const std::size_t n = st.storeEpochs.size();
+  g.positions.assign(n, nullptr);
+  g.ambiguities.assign(st.numArcs(), nullptr);
+  g.groups.clear();
+  g.members.clear();
+  g.motionEdges = 0;
+  for (std::size_t p = 0; p < n; ++p) g.positions[p] = g.graph.addVertex<PositionVertex>(st.positions_m[p]);
+  for (std::size_t a = 1; a < st.numArcs(); ++a) {
+    if (st.role[a] == ArcRole::Unused) continue;
+    g.ambiguities[a] = g.graph.addVertex<AmbiguityVertex>(st.ambiguity_cyc[a]);
+    g.ambiguities[a]->setFixed(st.role[a] != ArcRole::Free);
+  }
+  if (options_.positionPriorSigma_m > 0)
+    for (std::size_t p = 0; p < n; ++p)
+      g.graph.addEdge<PositionPriorEdge>(g.positions[p], st.filterPositions_m[p],
+                                         NoiseModel::isotropic(3, options_.positionPriorSigma_m));
+
+  const Eigen::Vector3d& base = store_.basePosition_m;
+  std::vector<GssmMember> members;
+  std::vector<DoubleDifferenceRange> ranges;
+  std::vector<AmbiguityVertex*> others;
+  std::vector<double> sd_m;  // SD measurement minus rho(s, b), per member
+  for (std::size_t p = 0; p < n; ++p)
+    for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
+      if (!usable(gnss::GnssSystem(sys))) continue;
+      for (int f = 0; f < store_.numFrequencies; ++f)
+        for (int type = 0; type < 2; ++type) {
+          const bool phase = type == 0;
+          groupMembers(st, p, gnss::GnssSystem(sys), f, phase, members);
+          if (members.size() < 2) continue;
+          if (phase) {
+            bool allVertices = true;
+            for (const GssmMember& m : members) allVertices = allVertices && g.ambiguities[m.arcId] != nullptr;
+            if (!allVertices) continue;  // cannot happen after updateGauge with the same exclusions
+          }
+          const int m = int(members.size()) - 1;
+          sd_m.clear();
+          ranges.clear();
+          others.clear();
+          Eigen::VectorXd sigmas(m + 1);
+          for (int i = 0; i <= m; ++i) {
+            const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(i)].storeSat];
+            // The filter's SD residual evaluated at the base: lambda Phi_r - (rho(s,b) - c dts + T) + ...
+            const rtk::SdResidual y = rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
+            sd_m.push_back(phase ? y.phase_m : y.code_m);
+            sigmas(i) = members[std::size_t(i)].sigma_m;
+          }
+          const rtk::SatelliteRecord& ref = store_.sats[members.front().storeSat];
+          const SatelliteGeometry refGeometry{ref.satPos_m, ref.satPos_m};
+          Eigen::VectorXd dd(m);
+          for (int k = 1; k <= m; ++k) {
+            const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(k)].storeSat];
+            ranges.emplace_back(refGeometry, SatelliteGeometry{s.satPos_m, s.satPos_m}, base);
+            dd(k - 1) = sd_m.front() - sd_m[std::size_t(k)];
+            if (phase) others.push_back(g.ambiguities[members[std::size_t(k)].arcId]);
+          }
+          const Eigen::MatrixXd cov = doubleDifferenceCovariance(sigmas);
+          const double huberK = phase ? options_.phaseHuberK : options_.codeHuberK;
+          const RobustKernel kernel = huberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + huberK) : RobustKernel::none();
+          GssmGroup grp;
+          grp.position = uint32_t(p);
+          grp.phase = phase;
+          grp.type = phase ? GssmGroup::Phase : GssmGroup::Code;
+          grp.firstMember = uint32_t(g.members.size());
+          grp.numMembers = uint16_t(members.size());
+          if (phase)
+            grp.edge = g.graph.addEdge<DoubleDifferenceGroupEdge>(g.positions[p], g.ambiguities[members.front().arcId],
+                                                                  others, std::move(ranges), ref.wavelength_m[f], dd,
+                                                                  Eigen::VectorXd::Zero(m), cov, kernel);
+          else
+            grp.edge = g.graph.addEdge<DoubleDifferenceGroupEdge>(g.positions[p], std::move(ranges), dd,
+                                                                  Eigen::VectorXd::Zero(m), cov, kernel);
+          ranges = {};
+          g.members.insert(g.members.end(), members.begin(), members.end());
+          g.groups.push_back(grp);
+        }
+    }
+
+  addDopplerEdges(st, g);
+  addMotionEdges(st, g);
+}
+
+void GssmBuilder::addMotionEdges(const GssmState& st, GssmGraph& g) const {
+  // White jerk on every four consecutive positions of a chain without gaps > maxMotionGap_s.
+  if (options_.jerkSqrtPsdH <= 0 || options_.jerkSqrtPsdV <= 0) return;
+  const std::size_t n = st.storeEpochs.size();
+  std::size_t chainStart = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (p > 0 && st.times[p] - st.times[p - 1] > options_.maxMotionGap_s) chainStart = p;
+    if (p < chainStart + 3) continue;
+    const Eigen::Vector4d t(0.0, st.times[p - 2] - st.times[p - 3], st.times[p - 1] - st.times[p - 3],
+                            st.times[p] - st.times[p - 3]);
+    if (!(t(1) > 0 && t(2) > t(1) && t(3) > t(2))) continue;
+    const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[p - 1]));
+    g.graph.addEdge<WhiteJerkEdge>(g.positions[p - 3], g.positions[p - 2], g.positions[p - 1], g.positions[p], t, enu,
+                                   options_.jerkSqrtPsdH, options_.jerkSqrtPsdV);
+    ++g.motionEdges;
+  }
+}
+
+void GssmBuilder::addDopplerEdges(const GssmState& st, GssmGraph& g) const {
+  const double sigma = options_.dopplerSigma_mps > 0 ? options_.dopplerSigma_mps : rtkOptions_.dopplerSigma_mps;
+  if (options_.maxDopplerInterval_s <= 0 || sigma <= 0) return;
+  struct Member {
+    Eigen::Vector3d los;
+    double rate_mps, sigma_mps;
+    float el;
+    uint32_t storeSat;
+  };
+  std::vector<Member> members;
+  for (std::size_t p = 1; p < st.storeEpochs.size(); ++p) {
+    const double dt = st.times[p] - st.times[p - 1];
+    if (!(dt > 0) || dt > options_.maxDopplerInterval_s) continue;
+    const std::size_t e0 = st.storeEpochs[p - 1], e1 = st.storeEpochs[p];
+    const Eigen::Vector3d &x0 = st.positions_m[p - 1], &x1 = st.positions_m[p];
+    members.clear();
+    for (const rtk::SatelliteRecord* s1 = store_.begin(e1); s1 != store_.end(e1); ++s1) {
+      const std::size_t k1 = std::size_t(s1 - store_.sats.data());
+      if (!usable(s1->sat.sys) || s1->slot[0].roverDoppler_Hz == 0 || (st.excluded[st.excludedIndex(k1, 0)] & 4)) continue;
+      const rtk::SatelliteRecord* s0 = store_.begin(e0);
+      while (s0 != store_.end(e0) && !(s0->sat == s1->sat)) ++s0;
+      if (s0 == store_.end(e0) || s0->slot[0].roverDoppler_Hz == 0) continue;
+      const Eigen::Vector3d l0 = (s0->satPos_m - x0).normalized(), l1 = (s1->satPos_m - x1).normalized();
+      Member m;
+      m.los = (l0 + l1).normalized();
+      // The mean of the two epochs' range rates: the interval's mean velocity.
+      m.rate_mps = 0.5 * (rtk::roverRangeRate_mps(*s0, x0, l0) + rtk::roverRangeRate_mps(*s1, x1, l1));
+      const double sn = std::max(std::sin(double(s1->el_rad)), 0.05);
+      m.sigma_mps = sigma * std::sqrt(0.5 * (1.0 + 1.0 / (sn * sn)) * 0.5 * st.dopplerFactor[p]);  // filter's model, mean of two
+      m.storeSat = uint32_t(k1);
+      m.el = s1->el_rad;
+      members.push_back(m);
+      if (m.el > members.front().el) std::swap(members.front(), members.back());
+    }
+    if (members.size() < 2) continue;
+    const int m = int(members.size()) - 1;
+    Eigen::MatrixXd u(m, 3);
+    Eigen::VectorXd z(m), sigmas(m + 1);
+    sigmas(0) = members.front().sigma_mps;
+    for (int k = 1; k <= m; ++k) {
+      const Member& mk = members[std::size_t(k)];
+      u.row(k - 1) = -(mk.los - members.front().los).transpose();
+      z(k - 1) = mk.rate_mps - members.front().rate_mps;
+      sigmas(k) = mk.sigma_mps;
+    }
+    const RobustKernel kernel =
+        options_.dopplerHuberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + options_.dopplerHuberK) : RobustKernel::none();
+    GssmGroup grp;
+    grp.position = uint32_t(p);
+    grp.phase = false;
+    grp.type = GssmGroup::Doppler;
+    grp.firstMember = uint32_t(g.members.size());
+    grp.numMembers = uint16_t(members.size());
+    grp.edge = g.graph.addEdge<DopplerDisplacementGroupEdge>(g.positions[p - 1], g.positions[p], dt, u, z,
+                                                             doubleDifferenceCovariance(sigmas), kernel);
+    for (const Member& mm : members) g.members.push_back({mm.storeSat, 0, 0, mm.sigma_mps});
+    g.groups.push_back(grp);
+    ++g.dopplerEdges;
+  }
+}
+
+}  // namespace gss::graph

@@ -1,0 +1,422 @@
+#include "gss/graph/gssm_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include <Eigen/Cholesky>
+#include <numeric>
+
+#include "gss/graph/optimizer.h"
+
+namespace gss::graph {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+constexpr uint8_t kExcludedBit[3] = {1, 2, 4};  // phase, code, Doppler
+bool held(ArcRole r) { return r == ArcRole::Pivot || r == ArcRole::Fixed; }
+}  // namespace
+
+/** A built graph and the optimiser on it (the optimiser refers to the graph: destroy it first). */
+class GssmSolver::Solution {
+ public:
+  std::unique_ptr<GssmGraph> graph;
+  std::unique_ptr<Optimizer> optimizer;
+  void reset() {
+    optimizer.reset();
+    graph.reset();
+  }
+};
+
+GssmSolver::GssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store)
+    : rtkOptions_(rtkOptions), options_(options), store_(store), builder_(rtkOptions, options, store) {}
+
+void GssmSolver::solveState(Solution& s) {
+  s.reset();
+  auto t0 = Clock::now();
+  report_.components = builder_.updateGauge(state_);
+  s.graph = std::make_unique<GssmGraph>();
+  builder_.build(state_, *s.graph);
+  OptimizerOptions oo;
+  oo.ordering = options_.ordering;
+  oo.maxIterations = options_.maxIterations;
+  oo.absoluteStepTolerance = 1e-6;  // m and cycles: far below the noise
+  s.optimizer = std::make_unique<Optimizer>(s.graph->graph, oo);
+  report_.build_s += secondsSince(t0);
+  t0 = Clock::now();
+  const OptimizationReport r = s.optimizer->optimize();
+  report_.solve_s += secondsSince(t0);
+  ++report_.solves;
+  report_.iterations += int(r.iterations.size());
+  report_.unknowns = std::size_t(r.unknowns);
+  report_.finalCost = r.finalCost;
+  report_.edges = s.graph->graph.edges().size();
+  for (std::size_t p = 0; p < state_.positions_m.size(); ++p) state_.positions_m[p] = s.graph->positions[p]->value();
+  report_.arcs = 0;
+  for (std::size_t a = 1; a < state_.numArcs(); ++a) {
+    const AmbiguityVertex* v = s.graph->ambiguities[a];
+    if (!v) continue;
+    ++report_.arcs;
+    if (state_.role[a] == ArcRole::Free) state_.ambiguity_cyc[a] = v->cycles();
+  }
+}
+
+void GssmSolver::reweight(const Solution& s) {
+  const GssmGraph& g = *s.graph;
+  const std::size_t n = state_.positions_m.size();
+  // Per position and type: sum of squared whitened group norms and of their dimensions.
+  std::vector<double> sumS[3], sumM[3];
+  for (int t = 0; t < 3; ++t) {
+    sumS[t].assign(n + 1, 0.0);
+    sumM[t].assign(n + 1, 0.0);
+  }
+  Eigen::VectorXd r;
+  std::vector<double> v, w;
+  for (const GssmGroup& grp : g.groups) {
+    const int t = int(grp.type);
+    const int m = grp.numMembers - 1;
+    sumS[t][grp.position + 1] += grp.edge->squaredWhitenedNorm();
+    sumM[t][grp.position + 1] += m;
+    if (options_.postfitSigmaFactor <= 0 || grp.numMembers < 3 || (t == 2 && !options_.postfitDoppler)) continue;
+    // Post-fit test on SD residuals with the common mode (receiver-clock-like, reference) removed:
+    // v_ref = 0, v_k = -r_k, c = sum v_i / s_i^2 / sum 1 / s_i^2, u_i = |v_i - c| / s_i.
+    r.resize(m);
+    grp.edge->evaluateError(r, nullptr);  // r_k = e_k - e_ref (phase, code) or model - measured (Doppler)
+    v.assign(std::size_t(m + 1), 0.0);
+    w.assign(std::size_t(m + 1), 0.0);
+    double sw = 0, swv = 0;
+    for (int i = 0; i <= m; ++i) {
+      v[std::size_t(i)] = i == 0 ? 0.0 : -r(i - 1);
+      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m;
+      w[std::size_t(i)] = 1.0 / (sig * sig);
+      sw += w[std::size_t(i)];
+      swv += w[std::size_t(i)] * v[std::size_t(i)];
+    }
+    const double c = swv / sw;
+    int worst = -1;
+    double worstU = options_.postfitSigmaFactor;
+    for (int i = 0; i <= m; ++i) {
+      const double u = std::fabs(v[std::size_t(i)] - c) * std::sqrt(w[std::size_t(i)]);
+      if (u > worstU) {
+        worstU = u;
+        worst = i;
+      }
+    }
+    if (worst < 0) continue;
+    const GssmMember& bad = g.members[grp.firstMember + std::size_t(worst)];
+    state_.excluded[state_.excludedIndex(bad.storeSat, bad.slot)] |= kExcludedBit[t];
+    ++(t == 0 ? report_.excludedPhase : t == 1 ? report_.excludedCode : report_.excludedDoppler);
+  }
+  // Variance factor of position p: the pooled ratio sum s / sum m over [p - W, p + W] (post-fit
+  // whitened by the current factor, so it scales it), clamped to [1, cap].
+  const std::size_t W = std::size_t(std::max(0, options_.reweightHalfWindow_epochs));
+  for (int t = 0; t < 3; ++t) {
+    if (t == 2 && !options_.reweightDoppler) continue;
+    std::partial_sum(sumS[t].begin(), sumS[t].end(), sumS[t].begin());
+    std::partial_sum(sumM[t].begin(), sumM[t].end(), sumM[t].begin());
+    std::vector<float>& factor = t == 0 ? state_.phaseFactor : t == 1 ? state_.codeFactor : state_.dopplerFactor;
+    for (std::size_t p = 0; p < n; ++p) {
+      const std::size_t lo = p >= W ? p - W : 0, hi = std::min(n, p + W + 1);
+      const double dm = sumM[t][hi] - sumM[t][lo];
+      if (dm < 3) continue;
+      const double ratio = (sumS[t][hi] - sumS[t][lo]) / dm;
+      const double floor = t == 0 ? 1.0 : std::min(1.0, options_.minCodeVarianceFactor);
+      factor[p] = float(std::clamp(double(factor[p]) * ratio, floor, options_.maxVarianceFactor));
+    }
+  }
+}
+
+std::size_t GssmSolver::splitArcs(const Solution& s) {
+  const GssmGraph& g = *s.graph;
+  struct Residual {
+    uint32_t arc, position;
+    double e_m, sigma_m;  // SD measured - model, common mode of the group removed
+  };
+  std::vector<Residual> res;
+  Eigen::VectorXd r;
+  for (const GssmGroup& grp : g.groups) {
+    if (grp.type != GssmGroup::Phase || grp.numMembers < 3) continue;
+    const int m = grp.numMembers - 1;
+    r.resize(m);
+    grp.edge->evaluateError(r, nullptr);  // r_k = e_k - e_ref
+    double sw = 0, swe = 0;
+    for (int i = 0; i <= m; ++i) {
+      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m, e = i == 0 ? 0.0 : r(i - 1);
+      sw += 1.0 / (sig * sig);
+      swe += e / (sig * sig);
+    }
+    for (int i = 0; i <= m; ++i) {
+      const GssmMember& mm = g.members[grp.firstMember + std::size_t(i)];
+      res.push_back({mm.arcId, grp.position, (i == 0 ? 0.0 : r(i - 1)) - swe / sw, mm.sigma_m});
+    }
+  }
+  std::stable_sort(res.begin(), res.end(), [](const Residual& a, const Residual& b) { return a.arc < b.arc; });
+  std::size_t splits = 0;
+  for (std::size_t b = 0; b < res.size();) {
+    std::size_t e = b;
+    double sumE = 0, sumV = 0;
+    while (e < res.size() && res[e].arc == res[b].arc) {
+      sumE += res[e].e_m;
+      sumV += res[e].sigma_m * res[e].sigma_m;
+      ++e;
+    }
+    const std::size_t n = e - b;
+    const uint32_t arc = res[b].arc;
+    // Best step: maximise |mean_after - mean_before| / (sigma sqrt(1/k + 1/(n-k))).
+    double before = 0, bestScore = 0, bestStep = 0;
+    std::size_t bestK = 0;
+    const double sigma = std::sqrt(sumV / double(std::max<std::size_t>(n, 1)));
+    for (std::size_t k = 1; k < n; ++k) {
+      before += res[b + k - 1].e_m;
+      if (res[b + k].position == res[b + k - 1].position) continue;
+      const double step = (sumE - before) / double(n - k) - before / double(k);
+      const double score = std::fabs(step) / (sigma * std::sqrt(1.0 / double(k) + 1.0 / double(n - k)));
+      if (score > bestScore) {
+        bestScore = score;
+        bestStep = step;
+        bestK = k;
+      }
+    }
+    const bool split = bestK > 0 && bestScore > options_.splitSigmaFactor && std::fabs(bestStep) > options_.splitMinStep_m &&
+                       state_.role[arc] != ArcRole::Fixed;
+    if (split) {
+      // The later part becomes a new arc, its SD ambiguity shifted by the step (e = y - lambda N - rho).
+      const uint32_t from = res[b + bestK].position, to = res[e - 1].position;
+      const rtk::SatelliteRecord* any = nullptr;
+      int slot = -1;
+      for (std::size_t p = from; p <= to && slot < 0; ++p)
+        for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr)
+          for (int f = 0; f < store_.numFrequencies; ++f)
+            if (state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f)] == arc) {
+              any = sr;
+              slot = f;
+            }
+      if (any) {
+        const uint32_t fresh = state_.addArc(state_.ambiguity_cyc[arc] + bestStep / any->wavelength_m[slot]);
+        for (std::size_t p = from; p < state_.storeEpochs.size(); ++p) {
+          bool seen = false;
+          for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr) {
+            uint32_t& a = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), slot)];
+            if (a == arc) {
+              a = fresh;
+              seen = true;
+            }
+          }
+          if (!seen && p > to) break;
+        }
+        ++splits;
+      }
+    }
+    b = e;
+  }
+  report_.arcSplits += splits;
+  return splits;
+}
+
+std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
+  const GssmGraph& g = *s.graph;
+  const Marginals marginals = s.optimizer->marginals();
+  // Candidates: free arcs, in order of their first epoch in the graph.
+  std::vector<uint32_t> firstPosition(state_.numArcs(), UINT32_MAX);
+  for (const GssmGroup& grp : g.groups)
+    if (grp.phase)
+      for (std::size_t i = 0; i < grp.numMembers; ++i) {
+        uint32_t& f = firstPosition[g.members[grp.firstMember + i].arcId];
+        f = std::min(f, grp.position);
+      }
+  std::vector<uint32_t> free;
+  std::vector<const Vertex*> freeVertices;
+  for (uint32_t a = 1; a < state_.numArcs(); ++a)
+    if (state_.role[a] == ArcRole::Free && g.ambiguities[a]) {
+      free.push_back(a);
+      freeVertices.push_back(g.ambiguities[a]);
+    }
+  if (free.empty()) return 0;
+  const std::vector<Eigen::MatrixXd> diag = marginals.blockDiagonal(freeVertices);
+  std::vector<uint32_t> cands;
+  std::vector<double> var(state_.numArcs(), 0.0);
+  for (std::size_t i = 0; i < free.size(); ++i) {
+    var[free[i]] = diag[i](0, 0);
+    if (diag[i](0, 0) < options_.maxCandidateSigma_cyc * options_.maxCandidateSigma_cyc) cands.push_back(free[i]);
+  }
+  std::sort(cands.begin(), cands.end(), [&](uint32_t a, uint32_t b) { return firstPosition[a] < firstPosition[b]; });
+
+  // LAMBDA sets: per epoch, the candidate arcs it observes (the filter's choice, with the batch
+  // covariance; epochs whose set repeats are skipped), or time-ordered chunks of candidates.
+  std::vector<std::vector<uint32_t>> sets;
+  const std::size_t maxSet = std::size_t(std::max(options_.minAmbiguities, options_.maxAmbiguitySet));
+  if (options_.epochSets) {
+    std::vector<char> isCand(state_.numArcs(), 0);
+    for (uint32_t a : cands) isCand[a] = 1;
+    std::vector<uint32_t> cur, last;
+    for (std::size_t gi = 0; gi <= g.groups.size(); ++gi) {
+      const bool flush = gi == g.groups.size() || (gi > 0 && g.groups[gi].position != g.groups[gi - 1].position);
+      if (flush && !cur.empty()) {
+        std::sort(cur.begin(), cur.end());
+        cur.erase(std::unique(cur.begin(), cur.end()), cur.end());
+        if (cur != last) sets.push_back(cur);
+        last.swap(cur);
+        cur.clear();
+      }
+      if (gi == g.groups.size()) break;
+      const GssmGroup& grp = g.groups[gi];
+      if (!grp.phase) continue;
+      for (std::size_t i = 0; i < grp.numMembers; ++i) {
+        const uint32_t a = g.members[grp.firstMember + i].arcId;
+        if (isCand[a]) cur.push_back(a);
+      }
+    }
+  } else {
+    for (std::size_t begin = 0; begin < cands.size(); begin += maxSet)
+      sets.emplace_back(cands.begin() + long(begin), cands.begin() + long(std::min(cands.size(), begin + maxSet)));
+  }
+
+  std::size_t fixedNow = 0;
+  for (std::vector<uint32_t>& set : sets) {
+    // Arcs fixed by an earlier set of this round leave; the best-determined maxSet stay.
+    set.erase(std::remove_if(set.begin(), set.end(), [&](uint32_t a) { return state_.role[a] != ArcRole::Free; }), set.end());
+    if (set.size() > maxSet) {
+      std::sort(set.begin(), set.end(), [&](uint32_t a, uint32_t b) { return var[a] < var[b]; });
+      set.resize(maxSet);
+    }
+    if (int(set.size()) < options_.minAmbiguities) continue;
+    std::vector<const Vertex*> vs;
+    for (uint32_t a : set) vs.push_back(g.ambiguities[a]);
+    const Eigen::MatrixXd Qall = marginals.jointCovariance(vs);
+    std::vector<int> idx(set.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    // Partial AR: drop the worst-determined arc until the set validates.
+    while (int(idx.size()) >= options_.minAmbiguities) {
+      const int k = int(idx.size());
+      Eigen::MatrixXd Q(k, k);
+      Eigen::VectorXd a(k);
+      for (int i = 0; i < k; ++i) {
+        const uint32_t arc = set[std::size_t(idx[std::size_t(i)])];
+        a(i) = state_.ambiguity_cyc[arc] - state_.ambiguity_cyc[state_.anchor[arc]];  // relative to the pivot
+        for (int j = 0; j < k; ++j) Q(i, j) = Qall(idx[std::size_t(i)], idx[std::size_t(j)]);
+      }
+      ++report_.lambdaCalls;
+      const rtk::IntegerSolution sol = lambda_.solve(a, Q, 2);
+      // Success rate with Q scaled by the best candidate's normalised squared norm when above 1: a
+      // float that sits farther from its integers than Q says (time-correlated multipath, which the
+      // batch averages as white noise) is less certain than Q says (the ratio is scale-free).
+      double success = 0;
+      if (sol.ok && sol.ratio() >= options_.ratioThreshold) {
+        Eigen::MatrixXd L, Z;
+        Eigen::VectorXd D;
+        if (rtk::LambdaSolver::factorLtDL(Q, L, D)) {
+          rtk::LambdaSolver::reduce(L, D, Z);
+          success = rtk::LambdaSolver::bootstrapSuccessRate(D * std::max(1.0, sol.bestSquaredNorm / double(k)));
+        }
+      }
+      if (sol.ok && sol.ratio() >= options_.ratioThreshold && success >= options_.minSuccessRate) {
+        for (int i = 0; i < k; ++i) {
+          const uint32_t arc = set[std::size_t(idx[std::size_t(i)])];
+          state_.ambiguity_cyc[arc] = state_.ambiguity_cyc[state_.anchor[arc]] + std::round(sol.best(i));
+          state_.role[arc] = ArcRole::Fixed;
+          state_.fixRatio[arc] = float(std::min(sol.ratio(), 999.9));
+        }
+        fixedNow += std::size_t(k);
+        break;
+      }
+      // Drop the worst-determined arc (largest marginal variance), or the one contributing most to
+      // the best candidate's squared norm (a - a_int)^T Q^-1 (a - a_int) (a float disagreeing with
+      // its covariance: multipath, a missed slip).
+      int worst = 0;
+      if (options_.dropByVariance || !sol.ok) {
+        Eigen::VectorXd v(k);
+        for (int i = 0; i < k; ++i) v(i) = var[set[std::size_t(idx[std::size_t(i)])]];
+        v.maxCoeff(&worst);
+      } else {
+        const Eigen::VectorXd d = a - sol.best;
+        const Eigen::VectorXd w = Q.ldlt().solve(d);
+        (w.array() * d.array()).maxCoeff(&worst);
+      }
+      idx.erase(idx.begin() + worst);
+    }
+  }
+  report_.arcsFixed += fixedNow;
+  return fixedNow;
+}
+
+std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
+  const GssmGraph& g = *s.graph;
+  const std::size_t n = state_.positions_m.size();
+  auto t0 = Clock::now();
+  const Marginals marginals = s.optimizer->marginals();
+  const std::vector<const Vertex*> pv(g.positions.begin(), g.positions.end());
+  const std::vector<Eigen::MatrixXd> cov = marginals.blockDiagonal(pv);
+  report_.marginals_s += secondsSince(t0);
+  std::vector<int> fixedDds(n, 0), phaseDds(n, 0);
+  std::vector<float> ratio(n, 1e9f);
+  std::vector<std::vector<gnss::SatId>> sats(n);
+  for (const GssmGroup& grp : g.groups) {
+    if (!grp.phase) continue;
+    const GssmMember& ref = g.members[grp.firstMember];
+    for (std::size_t i = 0; i < grp.numMembers; ++i) {
+      const GssmMember& m = g.members[grp.firstMember + i];
+      const gnss::SatId sat = store_.sats[m.storeSat].sat;
+      if (std::find(sats[grp.position].begin(), sats[grp.position].end(), sat) == sats[grp.position].end())
+        sats[grp.position].push_back(sat);
+      if (i == 0) continue;
+      ++phaseDds[grp.position];
+      if (!held(state_.role[m.arcId]) || !held(state_.role[ref.arcId])) continue;
+      ++fixedDds[grp.position];
+      for (uint32_t a : {m.arcId, ref.arcId})
+        if (state_.role[a] == ArcRole::Fixed) ratio[grp.position] = std::min(ratio[grp.position], state_.fixRatio[a]);
+    }
+  }
+  std::vector<rtk::CombinedEpoch> out(n);
+  report_.fixedEpochs = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    rtk::CombinedEpoch& c = out[p];
+    c.time = state_.times[p];
+    c.position_m = state_.positions_m[p];
+    c.covariance_m2 = cov[p];
+    c.numSats = int(sats[p].size());
+    const bool fixed = fixedDds[p] >= options_.minFixedDds && ratio[p] < 1e9f &&
+                       fixedDds[p] >= options_.minFixedDdFraction * phaseDds[p] &&
+                       std::sqrt(std::max(0.0, cov[p].trace())) < options_.maxFixedPositionSigma_m;
+    c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;
+    c.ratio = fixed ? ratio[p] : 0.0f;
+    report_.fixedEpochs += fixed;
+  }
+  return out;
+}
+
+std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& forward,
+                                                  const std::vector<rtk::ArcInfo>& arcs) {
+  report_ = GssmReport{};
+  state_ = builder_.initialState(forward, arcs);
+  report_.positions = state_.positions_m.size();
+  if (state_.positions_m.empty()) return {};
+  Solution s;
+  // Float passes: split arcs at residual steps first (their residuals would inflate the variance
+  // factors and trip the post-fit test), then reweight and test.
+  int splitPasses = 0, reweights = 0;
+  for (;;) {
+    solveState(s);
+    if (splitPasses < options_.maxSplitPasses) {
+      ++splitPasses;
+      if (splitArcs(s) > 0) continue;
+      splitPasses = options_.maxSplitPasses;  // none found: no need to look again
+    }
+    if (reweights >= options_.reweightPasses) break;
+    ++reweights;
+    reweight(s);
+  }
+  if (options_.ambiguityResolution)
+    for (int round = 0; round < options_.maxArRounds; ++round) {
+      const auto t0 = Clock::now();
+      const std::size_t fixedNow = resolveAmbiguities(s);
+      report_.ar_s += secondsSince(t0);
+      ++report_.arRounds;
+      if (fixedNow == 0) break;
+      solveState(s);
+    }
+  return output(s);
+}
+
+}  // namespace gss::graph

@@ -1,0 +1,49 @@
+#include "gss/rtk/sd_measurement.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "gss/gnss/constants.h"
+
+namespace gss::rtk {
+
+double roverModel_m(const SatelliteRecord& s, double range_m) {
+  return range_m - gnss::kSpeedOfLight_mps * s.satClock_s + s.tropo_m;
+}
+
+double slotIonosphere_m(const SatelliteRecord& s, int f) {
+  return s.ionoL1_m * (gnss::kFreqL1_Hz / s.freq_Hz[f]) * (gnss::kFreqL1_Hz / s.freq_Hz[f]);
+}
+
+SdResidual sdResidual(const SatelliteRecord& s, int f, double model_m) {
+  const SlotObservation& o = s.slot[f];
+  const double iono = slotIonosphere_m(s, f);
+  SdResidual r;
+  r.phase_m = s.wavelength_m[f] * o.roverPhase_cyc - model_m + iono - o.basePhaseResidual_m;
+  r.code_m = o.roverCode_m - model_m - iono - o.baseCodeResidual_m;
+  return r;
+}
+
+double sdInitialBias_cyc(const SatelliteRecord& s, int f) {
+  const SlotObservation& o = s.slot[f];
+  const double lambda = s.wavelength_m[f];
+  const double iono = slotIonosphere_m(s, f);
+  return (lambda * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m + o.baseCodeResidual_m) / lambda;
+}
+
+double roverRangeRate_mps(const SatelliteRecord& s, const Eigen::Vector3d& rx, const Eigen::Vector3d& los) {
+  // -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate.
+  const Eigen::Vector3d& vs = s.satVel_mps;
+  const double sagnacRate = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps * (vs.x() * rx.y() - vs.y() * rx.x());
+  return -s.wavelength_m[0] * double(s.slot[0].roverDoppler_Hz) - los.dot(vs) +
+         gnss::kSpeedOfLight_mps * s.satClockDrift_sps - sagnacRate;
+}
+
+double sdPhaseVariance_m2(const RtkOptions& opt, gnss::GnssSystem sys, double el_rad) {
+  const double fact = sys == gnss::GnssSystem::GLONASS ? opt.glonassErrorFactor : 1.0;
+  const double s = std::max(std::sin(el_rad), 0.05);
+  // Single difference of two receivers: twice the zero-difference variance.
+  return 2.0 * fact * fact * (opt.phaseErrorA_m * opt.phaseErrorA_m + opt.phaseErrorB_m * opt.phaseErrorB_m / (s * s));
+}
+
+}  // namespace gss::rtk

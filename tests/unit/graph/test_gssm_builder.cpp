@@ -1,0 +1,204 @@
+// GSSM builder and solver on synthetic sessions (tests/unit/rtk/synthetic_session.h): gauge (one
+// pivot per connected component, H positive definite), float solution, AR in the graph recovering
+// the true DD integers, epoch labels, and the post-fit test; the code group edge's Jacobian.
+#include <gss/graph/gssm_builder.h>
+#include <gss/graph/gssm_solver.h>
+#include <gss/graph/normal_equations.h>
+#include <gss/graph/sparse_cholesky.h>
+#include <gss/rtk/rtk_processor.h>
+#include <gss/rtk/slip_detector.h>
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "../rtk/synthetic_session.h"
+
+using namespace gss;
+using gss::rtk::test::SyntheticSession;
+
+namespace {
+
+rtk::RtkOptions filterOptions() {
+  rtk::RtkOptions o;
+  o.positionModel = rtk::PositionModel::Static;  // the synthetic rover does not move
+  o.arMode = rtk::ArMode::Continuous;
+  o.slipDoppler_cyc = 0;
+  return o;
+}
+
+struct Prepared {
+  SyntheticSession s = SyntheticSession::standard();
+  std::vector<rtk::ArcInfo> arcs;
+  rtk::FilterTrajectory forward;
+};
+
+/** G24 (index 5) is lost for epochs [40, 50): its second arc starts at 50. With `holeForAll` every
+ *  satellite is lost for [70, 80) (a gap longer than maxOutage: new arcs, a second gauge component). */
+void prepare(Prepared& p, int epochs, bool holeForAll, double codeNoise_m = 0.3, double phaseNoise_m = 0.002,
+             const rtk::RtkOptions& o = filterOptions()) {
+  p.s.codeNoise_m = codeNoise_m;
+  p.s.phaseNoise_m = phaseNoise_m;
+  p.s.build(epochs, [&](int e, int i) { return !(i == 5 && e >= 40 && e < 50) && !(holeForAll && e >= 70 && e < 80); });
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+}
+
+/** Checks every held-vs-anchor integer against the truth; returns how many fixed arcs were checked. */
+int checkFixedIntegers(const Prepared& p, const graph::GssmState& st) {
+  int n = 0;
+  for (std::size_t a = 1; a < st.numArcs(); ++a) {
+    if (st.role[a] != graph::ArcRole::Fixed) continue;
+    const rtk::ArcInfo& arc = p.arcs[a - 1];
+    const rtk::ArcInfo& anchor = p.arcs[st.anchor[a] - 1];
+    const double dd = st.ambiguity_cyc[a] - st.ambiguity_cyc[st.anchor[a]];
+    EXPECT_NEAR(dd, std::round(dd), 1e-9);
+    EXPECT_EQ(std::lround(dd), -p.s.ddInteger(anchor.sat.prn, arc.sat.prn, arc.slot))
+        << arc.sat.toString() << " vs anchor " << anchor.sat.toString() << " slot " << int(arc.slot);
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST(GssmBuilder, OnePivotPerComponentAndPositiveDefiniteNormalMatrix) {
+  Prepared p;
+  prepare(p, 100, true);
+  const graph::GssmOptions go;
+  graph::GssmBuilder b(filterOptions(), go, p.s.store);
+  graph::GssmState st = b.initialState(p.forward, p.arcs);
+  EXPECT_EQ(st.positions_m.size(), 90u);  // 10 epochs without satellites
+  const std::size_t components = b.updateGauge(st);
+  // Two slots x two time blocks (the 10 s hole for all satellites cuts every arc).
+  EXPECT_EQ(components, 4u);
+  std::map<uint32_t, int> pivotsPerAnchor;
+  for (std::size_t a = 1; a < st.numArcs(); ++a) {
+    if (st.role[a] == graph::ArcRole::Unused) continue;
+    ASSERT_NE(st.anchor[a], 0u);
+    EXPECT_EQ(st.role[st.anchor[a]], graph::ArcRole::Pivot);
+    // Same slot and time block as the anchor; the pivot is the longest arc of its component.
+    EXPECT_EQ(p.arcs[a - 1].slot, p.arcs[st.anchor[a] - 1].slot);
+    EXPECT_LE(st.arcEpochs[a], st.arcEpochs[st.anchor[a]]);
+    if (st.role[a] == graph::ArcRole::Pivot) ++pivotsPerAnchor[uint32_t(a)];
+  }
+  EXPECT_EQ(pivotsPerAnchor.size(), components);
+  graph::GssmGraph g;
+  b.build(st, g);
+  EXPECT_EQ(g.positions.size(), 90u);
+  // Per position: one phase and one code group per slot.
+  EXPECT_EQ(g.groups.size(), 90u * 4u);
+  graph::NormalEquations ne(g.graph);
+  ne.assemble();
+  graph::SparseCholesky chol;
+  chol.analyze(ne.hessian());
+  EXPECT_TRUE(chol.factorize(ne.hessian()));
+  // Without the pivots, the SD ambiguities of a component are not observable: H is singular.
+  for (std::size_t a = 1; a < st.numArcs(); ++a)
+    if (st.role[a] == graph::ArcRole::Pivot) st.role[a] = graph::ArcRole::Free;
+  graph::GssmOptions noPrior;
+  noPrior.positionPriorSigma_m = 0;
+  graph::GssmBuilder b2(filterOptions(), noPrior, p.s.store);
+  graph::GssmGraph g2;
+  b2.build(st, g2);
+  graph::NormalEquations ne2(g2.graph);
+  ne2.assemble();
+  graph::SparseCholesky chol2;
+  chol2.analyze(ne2.hessian());
+  EXPECT_FALSE(chol2.factorize(ne2.hessian()));
+}
+
+TEST(GssmSolver, FloatSolutionRecoversTruthOnNoiseFreeData) {
+  Prepared p;
+  prepare(p, 100, false, 0.0, 0.0);
+  graph::GssmOptions go;
+  go.ambiguityResolution = false;
+  go.positionPriorSigma_m = 0;  // the prior would sit on the shifted start
+  graph::GssmSolver solver(filterOptions(), go, p.s.store);
+  // Start far from the truth: the graph, not the filter, must find it.
+  rtk::FilterTrajectory start = p.forward;
+  for (rtk::TrajectoryEpoch& te : start.epochs) {
+    te.status = rtk::EpochStatus::Float;
+    te.floatPos_m[0] += 2.0;
+    te.floatPos_m[2] -= 1.5;
+  }
+  for (rtk::BiasRecord& b : start.biases) b.value_cyc += 3.7;
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(start, p.arcs);
+  ASSERT_EQ(sol.size(), 100u);
+  for (const rtk::CombinedEpoch& c : sol) {
+    EXPECT_LT((c.position_m - p.s.rover).norm(), 1e-4);
+    EXPECT_EQ(c.status, rtk::EpochStatus::Float);
+    EXPECT_GT(c.covariance_m2.trace(), 0.0);
+  }
+}
+
+TEST(GssmSolver, ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed) {
+  Prepared p;
+  prepare(p, 150, true);
+  const graph::GssmOptions go;
+  graph::GssmSolver solver(filterOptions(), go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 140u);
+  const graph::GssmState& st = solver.state();
+  const int checked = checkFixedIntegers(p, st);
+  std::size_t used = 0;
+  for (std::size_t a = 1; a < st.numArcs(); ++a) used += st.role[a] != graph::ArcRole::Unused;
+  // Partial AR may leave a few short arcs float; most non-pivot arcs must fix, every one correctly.
+  EXPECT_GE(double(checked), 0.75 * double(used - solver.report().components));
+  int fixed = 0;
+  for (const rtk::CombinedEpoch& c : sol) {
+    if (c.status != rtk::EpochStatus::Fixed) continue;
+    ++fixed;
+    EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+    EXPECT_GE(c.ratio, go.ratioThreshold);
+    EXPECT_LT(std::sqrt(c.covariance_m2.trace()), go.maxFixedPositionSigma_m);
+  }
+  EXPECT_EQ(fixed, 140);
+  EXPECT_EQ(solver.report().fixedEpochs, 140u);
+}
+
+TEST(GssmSolver, NoFixWhenAmbiguitiesAreNotDetermined) {
+  // Code noise of 30 m and a 6-epoch session: the float ambiguities are metres wide; the graph must
+  // not call anything fixed (a wrong fix would be worse than a float).
+  Prepared p;
+  rtk::RtkOptions o = filterOptions();
+  o.arMode = rtk::ArMode::Off;
+  prepare(p, 6, false, 30.0, 0.002, o);
+  const graph::GssmOptions go;
+  graph::GssmSolver solver(o, go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 6u);
+  for (const rtk::CombinedEpoch& c : sol) EXPECT_EQ(c.status, rtk::EpochStatus::Float);
+  EXPECT_EQ(checkFixedIntegers(p, solver.state()), 0);
+}
+
+TEST(GssmSolver, PostfitTestRemovesOutliers) {
+  Prepared p;
+  p.s.codeNoise_m = 0.3;
+  p.s.phaseNoise_m = 0.002;
+  p.s.build(60, [](int, int) { return true; });
+  // A 29 m code outlier on G19 L1 at epoch 30 (inside the filter's 30 m gate: the graph's own test
+  // must find it) and a 0.3 m phase error on G07 L2 at epoch 20.
+  for (std::size_t e : {std::size_t(20), std::size_t(30)})
+    for (rtk::SatelliteRecord* s = p.s.store.begin(e); s != p.s.store.end(e); ++s) {
+      if (e == 30 && s->sat.prn == 19) s->slot[0].roverCode_m += 29.0;
+      if (e == 20 && s->sat.prn == 7) s->slot[1].roverPhase_cyc += 0.3 / s->wavelength_m[1];
+    }
+  rtk::RtkOptions o = filterOptions();
+  o.slipGeometryFree_m = 0;  // keep the phase error inside its arc
+  o.slipMelbourneWubbena_cyc = 0;
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  graph::GssmOptions go;
+  go.codePhaseRatio = 100;  // code sigma 0.6-2 m: the outlier is > 10 sigma
+  graph::GssmSolver solver(o, go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  EXPECT_GE(solver.report().excludedCode, 1u);
+  EXPECT_GE(solver.report().excludedPhase, 1u);
+  EXPECT_EQ(solver.state().excluded[solver.state().excludedIndex(p.s.store.epochs[30].firstSat + 4, 0)] & 2, 2);
+  for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+  EXPECT_GT(checkFixedIntegers(p, solver.state()), 0);
+}
