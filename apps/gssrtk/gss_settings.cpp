@@ -4,37 +4,19 @@
 #include <map>
 #include <string>
 
-#include "cli_args.h"
+#include "settings_table.h"
 
 namespace gss::app {
 
 namespace {
 
 using Opt = graph::GssmOptions;
-using Setter = std::function<void(Opt&, const std::string& value, std::string& problem)>;
+using Table = SettingsTable<Opt>;
+constexpr auto number = Table::number;
+constexpr auto flag = Table::flag;
 
-Setter number(double lo, double hi, std::function<void(Opt&, double)> apply) {
-  return [=](Opt& o, const std::string& v, std::string& problem) {
-    try {
-      const double x = parseNumber(v, "");
-      if (x < lo || x > hi) throw UsageError("");
-      apply(o, x);
-    } catch (const UsageError&) {
-      problem = "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    }
-  };
-}
-
-Setter flag(std::function<void(Opt&, bool)> apply) {
-  return [=](Opt& o, const std::string& v, std::string& problem) {
-    if (v == "1" || v == "on" || v == "true" || v == "yes") apply(o, true);
-    else if (v == "0" || v == "off" || v == "false" || v == "no") apply(o, false);
-    else problem = "expected on/off";
-  };
-}
-
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> s = {
+const Table::Table& setters() {
+  static const Table::Table s = {
       {"code_ratio", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatio = d; })},
       {"code_huber_k", number(0, 1e3, [](Opt& o, double d) { o.codeHuberK = d; })},
       {"phase_huber_k", number(0, 1e3, [](Opt& o, double d) { o.phaseHuberK = d; })},
@@ -43,6 +25,7 @@ const std::map<std::string, Setter>& setters() {
       {"jerk_v", number(0, 1e4, [](Opt& o, double d) { o.jerkSqrtPsdV = d; })},
       {"max_doppler_interval", number(0, 1e6, [](Opt& o, double d) { o.maxDopplerInterval_s = d; })},
       {"doppler_sigma", number(0, 100, [](Opt& o, double d) { o.dopplerSigma_mps = d; })},
+      {"doppler_curvature", flag([](Opt& o, bool b) { o.dopplerCurvature = b; })},
       {"doppler_huber_k", number(0, 1e3, [](Opt& o, double d) { o.dopplerHuberK = d; })},
       {"max_motion_gap", number(0, 1e6, [](Opt& o, double d) { o.maxMotionGap_s = d; })},
       {"prior_sigma", number(0, 1e7, [](Opt& o, double d) { o.positionPriorSigma_m = d; })},
@@ -72,10 +55,20 @@ const std::map<std::string, Setter>& setters() {
       {"max_ambiguity_set", number(2, 1000, [](Opt& o, double d) { o.maxAmbiguitySet = int(d); })},
       {"ar_sets",
        [](Opt& o, const std::string& v, std::string& problem) {
-         if (v == "epochs") o.epochSets = true;
-         else if (v == "chunks") o.epochSets = false;
-         else problem = "expected epochs or chunks";
+         if (v == "epochs") o.arSets = graph::GssmOptions::ArSets::Epochs;
+         else if (v == "chunks") o.arSets = graph::GssmOptions::ArSets::Chunks;
+         else if (v == "windows") o.arSets = graph::GssmOptions::ArSets::Windows;
+         else problem = "expected epochs, chunks or windows";
        }},
+      {"ar_window", number(2, 1e7, [](Opt& o, double d) { o.arWindow_epochs = int(d); })},
+      {"ar_partial",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         if (v == "decorrelated") o.arPartial = graph::GssmOptions::ArPartial::Decorrelated;
+         else if (v == "drop") o.arPartial = graph::GssmOptions::ArPartial::DropArcs;
+         else problem = "expected decorrelated or drop";
+       }},
+      {"max_conditional_sigma", number(0, 1, [](Opt& o, double d) { o.maxConditionalSigma_cyc = d; })},
+      {"ar_covariance_scale", number(1, 1e6, [](Opt& o, double d) { o.arCovarianceScale = d; })},
       {"ar_drop",
        [](Opt& o, const std::string& v, std::string& problem) {
          if (v == "variance") o.dropByVariance = true;
@@ -95,25 +88,15 @@ const std::map<std::string, Setter>& setters() {
 
 graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
   graph::GssmOptions o;
-  for (const auto& [key, entry] : cfg.entries()) {
-    if (key.rfind("gss.", 0) != 0) continue;
-    if (setters().find(key.substr(4)) == setters().end()) cfg.fail(key, "unknown [gss] key (see config/default.ini)");
-  }
-  for (const auto& [name, setter] : setters()) {
-    const IniConfig::Entry* e = cfg.find("gss." + name);
-    if (!e) continue;
-    std::string problem;
-    setter(o, e->value, problem);
-    if (!problem.empty()) cfg.fail("gss." + name, problem);
-  }
+  Table::read(cfg, "gss", setters(), o, "config/default.ini");
   return o;
 }
 
 const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
-         "    code_ratio code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
+         "    code_ratio code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
          "    reweight_passes reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
-         "    max_candidate_sigma max_ambiguity_set ar_sets ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n";
+         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n";
 }
 
 }  // namespace gss::app

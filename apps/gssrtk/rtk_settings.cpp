@@ -4,39 +4,21 @@
 #include <map>
 #include <string>
 
-#include "cli_args.h"
 #include "gss/gnss/constants.h"
+#include "settings_table.h"
 
 namespace gss::app {
 
 namespace {
 
 using Opt = rtk::RtkOptions;
-using Setter = std::function<void(Opt&, const std::string& value, std::string& problem)>;
+using Table = SettingsTable<Opt>;
+constexpr auto number = Table::number;
+constexpr auto flag = Table::flag;
 
-Setter number(double lo, double hi, std::function<void(Opt&, double)> apply) {
-  return [=](Opt& o, const std::string& v, std::string& problem) {
-    try {
-      const double x = parseNumber(v, "");
-      if (x < lo || x > hi) throw UsageError("");
-      apply(o, x);
-    } catch (const UsageError&) {
-      problem = "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    }
-  };
-}
-
-Setter flag(std::function<void(Opt&, bool)> apply) {
-  return [=](Opt& o, const std::string& v, std::string& problem) {
-    if (v == "1" || v == "on" || v == "true" || v == "yes") apply(o, true);
-    else if (v == "0" || v == "off" || v == "false" || v == "no") apply(o, false);
-    else problem = "expected on/off";
-  };
-}
-
-const std::map<std::string, Setter>& setters() {
+const Table::Table& setters() {
   constexpr double d2r = gnss::kDegToRad;
-  static const std::map<std::string, Setter> s = {
+  static const Table::Table s = {
       {"systems",
        [](Opt& o, const std::string& v, std::string& problem) {
          gnss::SystemMask m = 0;
@@ -117,17 +99,7 @@ const std::map<std::string, Setter>& setters() {
 
 rtk::RtkOptions rtkOptionsFromConfig(IniConfig& cfg) {
   rtk::RtkOptions o;
-  for (const auto& [key, entry] : cfg.entries()) {
-    if (key.rfind("rtk.", 0) != 0) continue;
-    if (setters().find(key.substr(4)) == setters().end()) cfg.fail(key, "unknown [rtk] key (see config/default.ini)");
-  }
-  for (const auto& [name, setter] : setters()) {
-    const IniConfig::Entry* e = cfg.find("rtk." + name);
-    if (!e) continue;
-    std::string problem;
-    setter(o, e->value, problem);
-    if (!problem.empty()) cfg.fail("rtk." + name, problem);
-  }
+  Table::read(cfg, "rtk", setters(), o, "config/default.ini");
   return o;
 }
 

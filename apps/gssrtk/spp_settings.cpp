@@ -4,44 +4,19 @@
 #include <functional>
 #include <map>
 
-#include "cli_args.h"
 #include "gss/gnss/constants.h"
+#include "settings_table.h"
 
 namespace gss::app {
 
 namespace {
 
-using Setter = std::function<void(gnss::SppOptions&, const std::string& value, std::string& problem)>;
+using Table = SettingsTable<gnss::SppOptions>;
+constexpr auto number = Table::number;
+constexpr auto flag = Table::flag;
 
-bool toNumber(const std::string& v, double& out) {
-  try {
-    out = parseNumber(v, "");
-    return true;
-  } catch (const UsageError&) {
-    return false;
-  }
-}
-
-Setter number(double lo, double hi, std::function<void(gnss::SppOptions&, double)> apply) {
-  return [=](gnss::SppOptions& o, const std::string& v, std::string& problem) {
-    double x = 0;
-    if (!toNumber(v, x) || x < lo || x > hi)
-      problem = "expected a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    else
-      apply(o, x);
-  };
-}
-
-Setter flag(std::function<void(gnss::SppOptions&, bool)> apply) {
-  return [=](gnss::SppOptions& o, const std::string& v, std::string& problem) {
-    if (v == "1" || v == "on" || v == "true" || v == "yes") apply(o, true);
-    else if (v == "0" || v == "off" || v == "false" || v == "no") apply(o, false);
-    else problem = "expected on/off";
-  };
-}
-
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> s = {
+const Table::Table& setters() {
+  static const Table::Table s = {
       {"elmask", number(0, 89.999, [](gnss::SppOptions& o, double d) { o.elevationMask_rad = d * gnss::kDegToRad; })},
       {"systems",
        [](gnss::SppOptions& o, const std::string& v, std::string& problem) {
@@ -78,18 +53,7 @@ const std::map<std::string, Setter>& setters() {
 
 gnss::SppOptions sppOptionsFromConfig(IniConfig& cfg) {
   gnss::SppOptions o;
-  for (const auto& [key, entry] : cfg.entries()) {
-    if (key.rfind("spp.", 0) != 0) continue;
-    const auto it = setters().find(key.substr(4));
-    if (it == setters().end()) cfg.fail(key, "unknown [spp] key (see gssrtk solve --help)");
-  }
-  for (const auto& [name, setter] : setters()) {
-    const IniConfig::Entry* e = cfg.find("spp." + name);
-    if (!e) continue;
-    std::string problem;
-    setter(o, e->value, problem);
-    if (!problem.empty()) cfg.fail("spp." + name, problem);
-  }
+  Table::read(cfg, "spp", setters(), o, "gssrtk solve --help");
   return o;
 }
 

@@ -1,13 +1,13 @@
 // `gssrtk solve --mode gss` (the global factor graph) end to end, against our fbkf on the same files:
 //  - a clean shared dataset (Nagoya 1 m static): every epoch fixed as fbkf, and the fixed epochs
 //    within 2 mm (3-D) of fbkf's fixed epochs, no wrong fix against the surveyed truth;
-//  - the simulated urban-canyon preset (seed 1) against its truth: a smaller 3-D RMS than fbkf's and
-//    no more wrong fixes (> 10 cm) than fbkf;
+//  - the simulated urban-canyon preset (seed 1) against its truth: 3-D RMS below 0.65x fbkf's and
+//    no wrong fix (> 10 cm);
+//  - the degraded Spirent drive (seed 1, shared data): 3-D RMS below 0.4x fbkf's, fewer wrong fixes;
 //  - config/default.ini documents every [gss] key with its default: loading it changes nothing;
 //  - gss-window is still answered as not implemented (exit 2).
 #include <gtest/gtest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace fs = std::filesystem;
 
@@ -32,12 +33,9 @@ struct Epoch {
 };
 using Track = std::map<long long, Epoch>;  // key: week * 604800000 + tow in ms
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
+using gss::test::shellQuote;
 
-int run(const std::string& command) {
-  const int status = std::system((command + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& command) { return gss::test::runCommand(command).exitCode; }
 
 std::string workDir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("gss_gssmode_it_" + std::to_string(::getpid())) / name;
@@ -61,13 +59,6 @@ Track readPos(const std::string& path) {
   return t;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 /** The number after `"key":` following the first occurrence of `after` (a crude but sufficient
  *  reader of `gssrtk eval --json`). */
 double jsonNumber(const std::string& json, const std::string& after, const std::string& key) {
@@ -84,10 +75,10 @@ struct Eval {
 };
 Eval evaluate(const std::string& sol, const std::string& truth, const std::string& dir, const std::string& tag) {
   const std::string out = dir + "/" + tag + ".json";
-  const int status = std::system((quote(gss::test::gssrtkExe()) + " eval --json --sol " + quote(sol) + " --truth " +
-                                   quote(truth) + " > " + quote(out) + " 2>/dev/null").c_str());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  const std::string j = slurp(out);
+  EXPECT_EQ(run("(" + shellQuote(gss::test::gssrtkExe()) + " eval --json --sol " + shellQuote(sol) + " --truth " +
+                shellQuote(truth) + " > " + shellQuote(out) + " 2>/dev/null)"),
+            0);
+  const std::string j = gss::test::readFile(out);
   Eval e;
   e.fixPct = jsonNumber(j, "", "fix_rate_pct");
   e.wrong = jsonNumber(j, "", "wrong_fixes");
@@ -115,11 +106,11 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   GSS_REQUIRE_DATASET(bxyz, "static-1m-nagoya-2024/base.xyz");
   GSS_REQUIRE_DATASET(truth, "static-1m-nagoya-2024/truth.xyz");
   const std::string dir = workDir("nagoya");
-  const std::string common = quote(gss::test::gssrtkExe()) + " solve --rover " + quote(rover) + " --base " + quote(base) +
-                             " --nav " + quote(nav) + " --base-pos " + baseXyz(bxyz) +
+  const std::string common = shellQuote(gss::test::gssrtkExe()) + " solve --rover " + shellQuote(rover) + " --base " + shellQuote(base) +
+                             " --nav " + shellQuote(nav) + " --base-pos " + baseXyz(bxyz) +
                              " --systems G,E,J --elmask 15 --ratio 3 --freqs 2";
-  ASSERT_EQ(run(common + " --mode fbkf --out " + quote(dir + "/fbkf.pos")), 0);
-  ASSERT_EQ(run(common + " --mode gss --out " + quote(dir + "/gss.pos")), 0);
+  ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
+  ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
   const Track f = readPos(dir + "/fbkf.pos"), g = readPos(dir + "/gss.pos");
   ASSERT_GT(g.size(), 250u);
   EXPECT_EQ(g.size(), f.size());
@@ -145,31 +136,64 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   EXPECT_LT(ev.rms3d_m, 0.01);
 
   // Loading config/default.ini (every [gss] key at its default) changes nothing.
-  ASSERT_EQ(run(common + " --mode gss --config " + quote(gss::test::sourceDir() + "/config/default.ini") + " --out " +
-                quote(dir + "/gss_ini.pos")),
+  ASSERT_EQ(run(common + " --mode gss --config " + shellQuote(gss::test::sourceDir() + "/config/default.ini") + " --out " +
+                shellQuote(dir + "/gss_ini.pos")),
             0);
-  EXPECT_EQ(slurp(dir + "/gss_ini.pos"), slurp(dir + "/gss.pos"));
+  EXPECT_EQ(gss::test::readFile(dir + "/gss_ini.pos"), gss::test::readFile(dir + "/gss.pos"));
   // An unknown [gss] key is a usage error; gss-window is not implemented yet.
-  EXPECT_EQ(run(common + " --mode gss --set gss.no_such_key=1 --out " + quote(dir + "/x.pos")), 2);
-  EXPECT_EQ(run(common + " --mode gss-window --out " + quote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss --set gss.no_such_key=1 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss-window --out " + shellQuote(dir + "/x.pos")), 2);
 }
 
 TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
   const std::string dir = workDir("urban");
-  const std::string exe = quote(gss::test::gssrtkExe());
-  ASSERT_EQ(run(exe + " simulate --scenario " + quote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
-                " --seed 1 --quiet --out-dir " + quote(dir)),
+  const std::string exe = shellQuote(gss::test::gssrtkExe());
+  ASSERT_EQ(run(exe + " simulate --scenario " + shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
+                " --seed 1 --quiet --out-dir " + shellQuote(dir)),
             0);
-  const std::string common = exe + " solve --rover " + quote(dir + "/rover.obs") + " --base " + quote(dir + "/base.obs") +
-                             " --nav " + quote(dir + "/nav.rnx") + " --base-pos " + baseXyz(dir + "/base.xyz") +
+  const std::string common = exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") +
+                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + baseXyz(dir + "/base.xyz") +
                              " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
-  ASSERT_EQ(run(common + " --mode fbkf --out " + quote(dir + "/fbkf.pos")), 0);
-  ASSERT_EQ(run(common + " --mode gss --out " + quote(dir + "/gss.pos")), 0);
+  ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
+  ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
   const Eval f = evaluate(dir + "/fbkf.pos", dir + "/truth.csv", dir, "fbkf");
   const Eval g = evaluate(dir + "/gss.pos", dir + "/truth.csv", dir, "gss");
   std::printf("urban canyon seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
-  EXPECT_LT(g.rms3d_m, 0.8 * f.rms3d_m);
-  EXPECT_LE(g.wrong, f.wrong);
-  EXPECT_GT(g.fixPct, 0.8 * f.fixPct);
+  // Measured: fbkf 52.6 % / 4 wrong / 0.735 m, gss 48.8 % / 0 / 0.367 m (batch-window decorrelated AR,
+  // Huber on phase, white jerk 0.5 / 0.05).
+  EXPECT_LT(g.rms3d_m, 0.65 * f.rms3d_m);
+  EXPECT_EQ(g.wrong, 0.0) << "a fixed epoch more than 10 cm off";
+  EXPECT_GT(g.fixPct, 0.85 * f.fixPct);
+}
+
+TEST(GssMode, DegradedSpirentDriveFloatPeriodsFarBetterThanFbkf) {
+  // The Spirent drive made urban-canyon by `gssrtk degrade` (seed 1; the harness's spirent-degraded
+  // case). Measured: fbkf 50.8 % / 5 wrong / 4.13 m, gss 41.8 % / 1 / 0.45 m (before this session's
+  // AR and weighting: 44.8 % / 3 / 1.48 m).
+  const std::string sp = "sim-spirent-stuttgart-2023/";
+  GSS_REQUIRE_DATASET(rover, sp + "Rover-dynamic_MO_Spirent.obs");
+  GSS_REQUIRE_DATASET(base, sp + "Base-static_MO_Spirent.obs");
+  GSS_REQUIRE_DATASET(gpsNav, sp + "RINEX_GN_Spirent.23N");
+  GSS_REQUIRE_DATASET(galNav, sp + "RINEX_EN_Spirent.23L");
+  GSS_REQUIRE_DATASET(bxyz, sp + "base.xyz");
+  GSS_REQUIRE_DATASET(truth, sp + "truth-dynamic.csv");
+  const std::string dir = workDir("spirent");
+  const std::string exe = shellQuote(gss::test::gssrtkExe());
+  const std::string navs = " --nav " + shellQuote(gpsNav) + " --nav " + shellQuote(galNav);
+  ASSERT_EQ(run(exe + " degrade " + shellQuote(rover) + " --truth " + shellQuote(truth) + navs + " --seed 1 --scenario " +
+                shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") + " --quiet --out-dir " + shellQuote(dir)),
+            0);
+  const std::string common = exe + " solve --rover " + shellQuote(dir + "/Rover-dynamic_MO_Spirent.obs") + " --base " +
+                             shellQuote(base) + navs + " --base-pos " + baseXyz(bxyz) +
+                             " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
+  ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
+  ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
+  const Eval f = evaluate(dir + "/fbkf.pos", truth, dir, "fbkf");
+  const Eval g = evaluate(dir + "/gss.pos", truth, dir, "gss");
+  std::printf("degraded Spirent seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
+              f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
+  EXPECT_LT(g.rms3d_m, 0.4 * f.rms3d_m);  // the bound
+  EXPECT_LT(g.wrong, f.wrong);
+  EXPECT_GT(g.fixPct, 0.7 * f.fixPct);
 }

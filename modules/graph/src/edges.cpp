@@ -66,16 +66,17 @@ DoubleDifferenceRange::DoubleDifferenceRange(const SatelliteGeometry& i, const S
                   (geometricRange_m(j.atRover_m, base_m) - geometricRange_m(j.atBase_m, base_m))) {}
 
 double DoubleDifferenceRange::rangeChange_m(const Eigen::Vector3d& sat_m, double satToBase_m,
-                                            const Eigen::Vector3d& x_m) const {
-  const Eigen::Vector3d dx = x_m - base_m_;
+                                            const Eigen::Vector3d& x_m, const Eigen::Vector3d& base_m) {
+  const Eigen::Vector3d dx = x_m - base_m;
   const double satToX_m = (sat_m - x_m).norm();
   // |s-x|^2 - |s-b|^2 = -(x-b).(2s - x - b)
-  const double geometric = -dx.dot(2.0 * sat_m - x_m - base_m_) / (satToX_m + satToBase_m);
+  const double geometric = -dx.dot(2.0 * sat_m - x_m - base_m) / (satToX_m + satToBase_m);
   return geometric + kSagnacFactor * (sat_m.x() * dx.y() - sat_m.y() * dx.x());
 }
 
 double DoubleDifferenceRange::value_m(const Eigen::Vector3d& x_m) const {
-  return rangeChange_m(satI_m_, satIToBase_m_, x_m) - rangeChange_m(satJ_m_, satJToBase_m_, x_m) + constant_m_;
+  return rangeChange_m(satI_m_, satIToBase_m_, x_m, base_m_) - rangeChange_m(satJ_m_, satJToBase_m_, x_m, base_m_) +
+         constant_m_;
 }
 
 Eigen::RowVector3d DoubleDifferenceRange::gradient(const Eigen::Vector3d& x_m) const {
@@ -142,39 +143,57 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, Ambiguit
                                                      const Eigen::MatrixXd& covariance_m2, RobustKernel kernel)
     : Edge(groupVertices(x, nRef, nOthers), static_cast<int>(nOthers.size()), NoiseModel::fromCovariance(covariance_m2),
            kernel),
-      ranges_(std::move(ranges)),
-      wavelength_m_(wavelength_m),
-      dd_m_(std::move(dd_m)),
-      corrections_m_(std::move(corrections_m)) {
-  const size_t m = nOthers.size();
-  if (ranges_.size() != m || static_cast<size_t>(dd_m_.size()) != m || static_cast<size_t>(corrections_m_.size()) != m)
+      wavelength_m_(wavelength_m) {
+  if (ranges.size() != nOthers.size())
     throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+  setMembers(ranges, dd_m, corrections_m);
 }
 
 DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, std::vector<DoubleDifferenceRange> ranges,
                                                      Eigen::VectorXd dd_m, Eigen::VectorXd corrections_m,
                                                      const Eigen::MatrixXd& covariance_m2, RobustKernel kernel)
     : Edge({x}, static_cast<int>(ranges.size()), NoiseModel::fromCovariance(covariance_m2), kernel),
-      ranges_(std::move(ranges)),
-      wavelength_m_(0.0),
-      dd_m_(std::move(dd_m)),
-      corrections_m_(std::move(corrections_m)) {
-  const size_t m = ranges_.size();
-  if (m == 0 || static_cast<size_t>(dd_m_.size()) != m || static_cast<size_t>(corrections_m_.size()) != m)
+      wavelength_m_(0.0) {
+  if (ranges.empty()) throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+  setMembers(ranges, dd_m, corrections_m);
+}
+
+void DoubleDifferenceGroupEdge::setMembers(const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
+                                           const Eigen::VectorXd& corrections_m) {
+  const size_t m = ranges.size();
+  if (static_cast<size_t>(dd_m.size()) != m || static_cast<size_t>(corrections_m.size()) != m)
     throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+  refSat_m_ = ranges.front().satI_m_;
+  base_m_ = ranges.front().base_m_;
+  refSatToBase_m_ = ranges.front().satIToBase_m_;
+  members_.reserve(m);
+  for (size_t k = 0; k < m; ++k) {
+    const DoubleDifferenceRange& r = ranges[k];
+    if (r.satI_m_ != refSat_m_ || r.base_m_ != base_m_)
+      throw std::invalid_argument("DoubleDifferenceGroupEdge: the ranges do not share the reference and the base");
+    const Eigen::Index i = static_cast<Eigen::Index>(k);
+    members_.push_back({r.satJ_m_, r.satJToBase_m_, r.constant_m_, corrections_m(i), dd_m(i)});
+  }
 }
 
 void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
   const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
   const int m = residualDimension();
-  for (int k = 0; k < m; ++k) r(k) = ranges_[k].value_m(x) + corrections_m_(k) - dd_m_(k);
+  // DDrho_k = [rho(s_ref, x) - rho(s_ref, b)] - [rho(s_k, x) - rho(s_k, b)] + constant_k
+  const double refChange = DoubleDifferenceRange::rangeChange_m(refSat_m_, refSatToBase_m_, x, base_m_);
+  for (int k = 0; k < m; ++k) {
+    const Member& d = members_[static_cast<size_t>(k)];
+    r(k) = refChange - DoubleDifferenceRange::rangeChange_m(d.sat_m, d.satToBase_m, x, base_m_) + d.constant_m +
+           d.correction_m - d.dd_m;
+  }
   if (hasAmbiguities()) {
     const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
     for (int k = 0; k < m; ++k)
       r(k) += wavelength_m_ * (nRef - static_cast<const AmbiguityVertex*>(vertices()[2 + k])->cycles());
   }
   if (!J) return;
-  for (int k = 0; k < m; ++k) (*J)[0].row(k) = ranges_[k].gradient(x);
+  const Eigen::RowVector3d refGradient = geometricRangeGradient(refSat_m_, x);
+  for (int k = 0; k < m; ++k) (*J)[0].row(k) = refGradient - geometricRangeGradient(members_[static_cast<size_t>(k)].sat_m, x);
   if (!hasAmbiguities()) return;
   for (int k = 0; k < m; ++k) {
     (*J)[2 + k].setZero();

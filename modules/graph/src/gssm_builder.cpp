@@ -239,7 +239,7 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
           grp.numMembers = uint16_t(members.size());
           if (phase)
             grp.edge = g.graph.addEdge<DoubleDifferenceGroupEdge>(g.positions[p], g.ambiguities[members.front().arcId],
-                                                                  others, std::move(ranges), ref.wavelength_m[f], dd,
+                                                                  others, std::move(ranges), ref.wavelength_m(f), dd,
                                                                   Eigen::VectorXd::Zero(m), cov, kernel);
           else
             grp.edge = g.graph.addEdge<DoubleDifferenceGroupEdge>(g.positions[p], std::move(ranges), dd,
@@ -272,6 +272,20 @@ void GssmBuilder::addMotionEdges(const GssmState& st, GssmGraph& g) const {
   }
 }
 
+bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,
+                              double& rate_mps) const {
+  // Only a neighbour exactly dt away (no gap) and a satellite with Doppler there.
+  if (p >= st.storeEpochs.size() || std::fabs(std::fabs(st.times[p] - st.times[neighbour]) - dt) > 1e-3) return false;
+  const std::size_t e = st.storeEpochs[p];
+  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s)
+    if (s->sat == sat) {
+      if (s->slot[0].roverDoppler_Hz == 0) return false;
+      rate_mps = rtk::roverRangeRate_mps(*s, st.positions_m[p], (s->satPos_m - st.positions_m[p]).normalized());
+      return true;
+    }
+  return false;
+}
+
 void GssmBuilder::addDopplerEdges(const GssmState& st, GssmGraph& g) const {
   const double sigma = options_.dopplerSigma_mps > 0 ? options_.dopplerSigma_mps : rtkOptions_.dopplerSigma_mps;
   if (options_.maxDopplerInterval_s <= 0 || sigma <= 0) return;
@@ -297,8 +311,14 @@ void GssmBuilder::addDopplerEdges(const GssmState& st, GssmGraph& g) const {
       const Eigen::Vector3d l0 = (s0->satPos_m - x0).normalized(), l1 = (s1->satPos_m - x1).normalized();
       Member m;
       m.los = (l0 + l1).normalized();
-      // The mean of the two epochs' range rates: the interval's mean velocity.
-      m.rate_mps = 0.5 * (rtk::roverRangeRate_mps(*s0, x0, l0) + rtk::roverRangeRate_mps(*s1, x1, l1));
+      // The mean of the two epochs' range rates: the interval's mean velocity (trapezoid rule) ...
+      const double r0 = rtk::roverRangeRate_mps(*s0, x0, l0), r1 = rtk::roverRangeRate_mps(*s1, x1, l1);
+      m.rate_mps = 0.5 * (r0 + r1);
+      // ... less its error dt^2/12 rdot'' (a turning car: cm/s), rdot'' at the midpoint from the
+      // neighbours' rates, (r_-1 - r_0 - r_1 + r_2) / (2 dt^2) (exact for a quadratic rate).
+      double rm = 0, r2 = 0;
+      if (options_.dopplerCurvature && rangeRateAt(st, p - 2, s1->sat, dt, p - 1, rm) && rangeRateAt(st, p + 1, s1->sat, dt, p, r2))
+        m.rate_mps -= (rm - r0 - r1 + r2) / 24.0;
       const double sn = std::max(std::sin(double(s1->el_rad)), 0.05);
       m.sigma_mps = sigma * std::sqrt(0.5 * (1.0 + 1.0 / (sn * sn)) * 0.5 * st.dopplerFactor[p]);  // filter's model, mean of two
       m.storeSat = uint32_t(k1);

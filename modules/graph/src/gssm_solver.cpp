@@ -31,7 +31,12 @@ class GssmSolver::Solution {
 };
 
 GssmSolver::GssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store)
-    : rtkOptions_(rtkOptions), options_(options), store_(store), builder_(rtkOptions, options, store) {}
+    : rtkOptions_(rtkOptions),
+      options_(options),
+      store_(store),
+      builder_(rtkOptions, options, store),
+      partialResolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale,
+                                         options.minAmbiguities, options.maxConditionalSigma_cyc, 0.25}) {}
 
 void GssmSolver::solveState(Solution& s) {
   s.reset();
@@ -194,7 +199,7 @@ std::size_t GssmSolver::splitArcs(const Solution& s) {
               slot = f;
             }
       if (any) {
-        const uint32_t fresh = state_.addArc(state_.ambiguity_cyc[arc] + bestStep / any->wavelength_m[slot]);
+        const uint32_t fresh = state_.addArc(state_.ambiguity_cyc[arc] + bestStep / any->wavelength_m(slot));
         for (std::size_t p = from; p < state_.storeEpochs.size(); ++p) {
           bool seen = false;
           for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr) {
@@ -219,12 +224,13 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   const GssmGraph& g = *s.graph;
   const Marginals marginals = s.optimizer->marginals();
   // Candidates: free arcs, in order of their first epoch in the graph.
-  std::vector<uint32_t> firstPosition(state_.numArcs(), UINT32_MAX);
+  std::vector<uint32_t> firstPosition(state_.numArcs(), UINT32_MAX), lastPosition(state_.numArcs(), 0);
   for (const GssmGroup& grp : g.groups)
     if (grp.phase)
       for (std::size_t i = 0; i < grp.numMembers; ++i) {
-        uint32_t& f = firstPosition[g.members[grp.firstMember + i].arcId];
-        f = std::min(f, grp.position);
+        const uint32_t a = g.members[grp.firstMember + i].arcId;
+        firstPosition[a] = std::min(firstPosition[a], grp.position);
+        lastPosition[a] = std::max(lastPosition[a], grp.position);
       }
   std::vector<uint32_t> free;
   std::vector<const Vertex*> freeVertices;
@@ -239,7 +245,8 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   std::vector<double> var(state_.numArcs(), 0.0);
   for (std::size_t i = 0; i < free.size(); ++i) {
     var[free[i]] = diag[i](0, 0);
-    if (diag[i](0, 0) < options_.maxCandidateSigma_cyc * options_.maxCandidateSigma_cyc) cands.push_back(free[i]);
+    if (diag[i](0, 0) < options_.maxCandidateSigma_cyc * options_.maxCandidateSigma_cyc)
+      cands.push_back(free[i]);
   }
   std::sort(cands.begin(), cands.end(), [&](uint32_t a, uint32_t b) { return firstPosition[a] < firstPosition[b]; });
 
@@ -247,7 +254,19 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   // covariance; epochs whose set repeats are skipped), or time-ordered chunks of candidates.
   std::vector<std::vector<uint32_t>> sets;
   const std::size_t maxSet = std::size_t(std::max(options_.minAmbiguities, options_.maxAmbiguitySet));
-  if (options_.epochSets) {
+  if (options_.arSets == GssmOptions::ArSets::Windows) {
+    // Time-overlapping arcs: the candidates seen in [w, w + W), windows advancing by W / 2.
+    const uint32_t W = uint32_t(std::max(2, options_.arWindow_epochs)), n = uint32_t(state_.positions_m.size());
+    std::vector<uint32_t> cur, last;
+    for (uint32_t w = 0; w < n; w += std::max(1u, W / 2)) {
+      cur.clear();
+      for (uint32_t a : cands)
+        if (firstPosition[a] < w + W && lastPosition[a] >= w) cur.push_back(a);
+      if (cur != last && !cur.empty()) sets.push_back(cur);
+      last.swap(cur);
+      if (w + W >= n) break;
+    }
+  } else if (options_.arSets == GssmOptions::ArSets::Epochs) {
     std::vector<char> isCand(state_.numArcs(), 0);
     for (uint32_t a : cands) isCand[a] = 1;
     std::vector<uint32_t> cur, last;
@@ -285,6 +304,10 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
     std::vector<const Vertex*> vs;
     for (uint32_t a : set) vs.push_back(g.ambiguities[a]);
     const Eigen::MatrixXd Qall = marginals.jointCovariance(vs);
+    if (options_.arPartial == GssmOptions::ArPartial::Decorrelated) {
+      fixedNow += fixDecorrelated(set, Qall);
+      continue;
+    }
     std::vector<int> idx(set.size());
     std::iota(idx.begin(), idx.end(), 0);
     // Partial AR: drop the worst-determined arc until the set validates.
@@ -341,6 +364,25 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   return fixedNow;
 }
 
+std::size_t GssmSolver::fixDecorrelated(const std::vector<uint32_t>& set, const Eigen::MatrixXd& Q) {
+  const int k = int(set.size());
+  Eigen::VectorXd a(k);
+  for (int i = 0; i < k; ++i) {
+    const uint32_t arc = set[std::size_t(i)];
+    a(i) = state_.ambiguity_cyc[arc] - state_.ambiguity_cyc[state_.anchor[arc]];  // relative to the pivot
+  }
+  ++report_.lambdaCalls;
+  const PartialFix fix = partialResolver_.resolve(a, Q);
+  if (!fix.ok) return 0;
+  for (std::size_t r = 0; r < fix.resolved.size(); ++r) {
+    const uint32_t arc = set[std::size_t(fix.resolved[r])];
+    state_.ambiguity_cyc[arc] = state_.ambiguity_cyc[state_.anchor[arc]] + fix.integers[r];
+    state_.role[arc] = ArcRole::Fixed;
+    state_.fixRatio[arc] = float(std::min(fix.ratio, 999.9));
+  }
+  return fix.resolved.size();
+}
+
 std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   const GssmGraph& g = *s.graph;
   const std::size_t n = state_.positions_m.size();
@@ -351,6 +393,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   report_.marginals_s += secondsSince(t0);
   std::vector<int> fixedDds(n, 0), phaseDds(n, 0);
   std::vector<float> ratio(n, 1e9f);
+  std::vector<std::vector<gnss::SatId>> fixedSats(n);  // non-reference satellites of fixed DDs
   std::vector<std::vector<gnss::SatId>> sats(n);
   for (const GssmGroup& grp : g.groups) {
     if (!grp.phase) continue;
@@ -364,6 +407,9 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
       ++phaseDds[grp.position];
       if (!held(state_.role[m.arcId]) || !held(state_.role[ref.arcId])) continue;
       ++fixedDds[grp.position];
+      // Geometry counts per satellite: an L1 and an L2 DD of one satellite are one direction.
+      std::vector<gnss::SatId>& fs = fixedSats[grp.position];
+      if (std::find(fs.begin(), fs.end(), sat) == fs.end()) fs.push_back(sat);
       for (uint32_t a : {m.arcId, ref.arcId})
         if (state_.role[a] == ArcRole::Fixed) ratio[grp.position] = std::min(ratio[grp.position], state_.fixRatio[a]);
     }
@@ -376,7 +422,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
     c.position_m = state_.positions_m[p];
     c.covariance_m2 = cov[p];
     c.numSats = int(sats[p].size());
-    const bool fixed = fixedDds[p] >= options_.minFixedDds && ratio[p] < 1e9f &&
+    const bool fixed = int(fixedSats[p].size()) >= options_.minFixedDds && ratio[p] < 1e9f &&
                        fixedDds[p] >= options_.minFixedDdFraction * phaseDds[p] &&
                        std::sqrt(std::max(0.0, cov[p].trace())) < options_.maxFixedPositionSigma_m;
     c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;

@@ -19,7 +19,8 @@ NoiseModel NoiseModel::diagonal(const Eigen::VectorXd& sigmas) {
   NoiseModel n;
   n.kind_ = Kind::Diagonal;
   n.dimension_ = static_cast<int>(sigmas.size());
-  n.inverseSigmas_ = sigmas.cwiseInverse();
+  n.packed_.resize(static_cast<size_t>(sigmas.size()));
+  for (int i = 0; i < n.dimension_; ++i) n.packed_[static_cast<size_t>(i)] = 1.0 / sigmas(i);
   return n;
 }
 
@@ -27,7 +28,10 @@ NoiseModel NoiseModel::fromSqrtInformation(const Eigen::MatrixXd& upperR) {
   NoiseModel n;
   n.kind_ = Kind::Full;
   n.dimension_ = static_cast<int>(upperR.rows());
-  n.upperR_ = upperR.triangularView<Eigen::Upper>();
+  const int m = n.dimension_;
+  n.packed_.reserve(static_cast<size_t>(m * (m + 1) / 2));
+  for (int i = 0; i < m; ++i)
+    for (int k = i; k < m; ++k) n.packed_.push_back(upperR(i, k));
   return n;
 }
 
@@ -44,12 +48,17 @@ NoiseModel NoiseModel::fromCovariance(const Eigen::MatrixXd& covariance) {
 }
 
 Eigen::MatrixXd NoiseModel::sqrtInformation() const {
-  switch (kind_) {
-    case Kind::Isotropic: return inverseSigma_ * Eigen::MatrixXd::Identity(dimension_, dimension_);
-    case Kind::Diagonal: return inverseSigmas_.asDiagonal();
-    case Kind::Full: break;
+  Eigen::MatrixXd r = Eigen::MatrixXd::Zero(dimension_, dimension_);
+  for (int i = 0; i < dimension_; ++i) {
+    switch (kind_) {
+      case Kind::Isotropic: r(i, i) = inverseSigma_; break;
+      case Kind::Diagonal: r(i, i) = packed_[static_cast<size_t>(i)]; break;
+      case Kind::Full:
+        for (int k = i; k < dimension_; ++k) r(i, k) = upper(i, k);
+        break;
+    }
   }
-  return upperR_;
+  return r;
 }
 
 Eigen::MatrixXd NoiseModel::information() const {
@@ -57,30 +66,33 @@ Eigen::MatrixXd NoiseModel::information() const {
   return r.transpose() * r;
 }
 
-void NoiseModel::whiten(Eigen::MatrixXd& m) const {
-  switch (kind_) {
-    case Kind::Isotropic: m *= inverseSigma_; return;
-    case Kind::Diagonal: m = inverseSigmas_.asDiagonal() * m; return;
-    case Kind::Full: break;
-  }
-  // Row i of R m uses rows k >= i only (R upper): top to bottom is safe in place.
-  for (int i = 0; i < dimension_; ++i) {
-    m.row(i) *= upperR_(i, i);
-    for (int k = i + 1; k < dimension_; ++k) m.row(i) += upperR_(i, k) * m.row(k);
+void NoiseModel::whitenBlock(double* data, int cols, int ld) const {
+  for (int c = 0; c < cols; ++c) {
+    double* col = data + static_cast<std::ptrdiff_t>(c) * ld;
+    switch (kind_) {
+      case Kind::Isotropic:
+        for (int i = 0; i < dimension_; ++i) col[i] *= inverseSigma_;
+        break;
+      case Kind::Diagonal:
+        for (int i = 0; i < dimension_; ++i) col[i] = packed_[static_cast<size_t>(i)] * col[i];
+        break;
+      case Kind::Full:
+        // Row i of R m uses rows k >= i only (R upper): top to bottom is safe in place.
+        for (int i = 0; i < dimension_; ++i) {
+          const double* row = packed_.data() + (i * dimension_ - i * (i - 1) / 2);
+          double s = col[i] * row[0];
+          for (int k = i + 1; k < dimension_; ++k) s += row[k - i] * col[k];
+          col[i] = s;
+        }
+        break;
+    }
   }
 }
 
-void NoiseModel::whiten(Eigen::VectorXd& v) const {
-  switch (kind_) {
-    case Kind::Isotropic: v *= inverseSigma_; return;
-    case Kind::Diagonal: v.array() *= inverseSigmas_.array(); return;
-    case Kind::Full: break;
-  }
-  for (int i = 0; i < dimension_; ++i) {
-    double s = upperR_(i, i) * v(i);
-    for (int k = i + 1; k < dimension_; ++k) s += upperR_(i, k) * v(k);
-    v(i) = s;
-  }
-}
+void NoiseModel::whiten(Eigen::MatrixXd& m) const { whitenBlock(m.data(), static_cast<int>(m.cols()), static_cast<int>(m.rows())); }
+
+void NoiseModel::whiten(Eigen::VectorXd& v) const { whitenBlock(v.data(), 1, static_cast<int>(v.size())); }
+
+void NoiseModel::whiten(Eigen::Map<Eigen::VectorXd> v) const { whitenBlock(v.data(), 1, static_cast<int>(v.size())); }
 
 }  // namespace gss::graph

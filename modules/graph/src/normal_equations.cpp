@@ -106,15 +106,16 @@ double NormalEquations::assemble() {
   gradient_.setZero();
   double cost = 0.0;
   for (const auto& e : graph_.edges()) {
-    e->linearize();
-    cost += 0.5 * e->kernel().rho(e->residual_.squaredNorm());
-    addEdge(*e);
+    Linearization& lin = workspace_.forEdge(*e);
+    e->linearize(lin);
+    cost += 0.5 * e->kernel().rho(lin.residual.squaredNorm());
+    addEdge(*e, lin);
   }
   return cost;
 }
 
 // H_ab += w J_a^T J_b (upper blocks only), g_a += w J_a^T r, into the precomputed slots.
-void NormalEquations::addEdge(const Edge& e) {
+void NormalEquations::addEdge(const Edge& e, const Linearization& lin) {
   const auto& ev = e.vertices();
   const double w = e.weight_;
   const int* outer = hessian_.outerIndexPtr();
@@ -122,10 +123,10 @@ void NormalEquations::addEdge(const Edge& e) {
   const int nv = static_cast<int>(ev.size());
   for (int j = 0; j < nv; ++j) {
     if (ev[j]->fixed()) continue;
-    const Eigen::MatrixXd& jj = e.jacobians_[j];
+    const Eigen::MatrixXd& jj = lin.jacobians[static_cast<size_t>(j)];
     const int oj = ev[j]->stateOffset();
     const int dj = ev[j]->dimension();
-    gradient_.segment(oj, dj).noalias() += w * (jj.transpose() * e.residual_);
+    gradient_.segment(oj, dj).noalias() += w * (jj.transpose() * lin.residual);
     for (int i = 0; i <= j; ++i) {
       if (ev[i]->fixed()) continue;
       const int slot = e.hessianSlots_[static_cast<size_t>(pairIndex(i, j))];
@@ -137,8 +138,8 @@ void NormalEquations::addEdge(const Edge& e) {
         continue;
       }
       const bool iLower = ev[i]->id() < ev[j]->id();
-      const Eigen::MatrixXd& jLo = iLower ? e.jacobians_[i] : jj;
-      const Eigen::MatrixXd& jHi = iLower ? jj : e.jacobians_[i];
+      const Eigen::MatrixXd& jLo = iLower ? lin.jacobians[static_cast<size_t>(i)] : jj;
+      const Eigen::MatrixXd& jHi = iLower ? jj : lin.jacobians[static_cast<size_t>(i)];
       const Vertex* hi = iLower ? ev[j] : ev[i];
       const int dLo = static_cast<int>(jLo.cols());
       for (int k = 0; k < hi->dimension(); ++k) {

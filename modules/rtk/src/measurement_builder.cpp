@@ -1,7 +1,12 @@
 #include "gss/rtk/measurement_builder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <new>
+#include <type_traits>
+
+#include <sys/mman.h>
 
 #include "gss/gnss/constants.h"
 #include "gss/gnss/geodesy.h"
@@ -22,6 +27,65 @@ char bandOfSlot(GnssSystem sys, int slot) {
     case GnssSystem::GLONASS: return glo[slot];
     default: return 0;
   }
+}
+
+namespace {
+
+/** Frequencies and wavelengths of every system's slots and of the GLONASS channels -7..+6,
+ *  computed once with the same expressions the store was built with. */
+class SlotFrequencyTable {
+ public:
+  static constexpr int kMinChannel = -7, kChannels = 14;
+  SlotFrequencyTable() {
+    for (int s = 0; s < gnss::kNumSystems; ++s)
+      for (int f = 0; f < kMaxFreqSlots; ++f) set(freq_[s][f], wavelength_[s][f], GnssSystem(s), f, 0);
+    for (int k = 0; k < kChannels; ++k)
+      for (int f = 0; f < kMaxFreqSlots; ++f) set(gloFreq_[k][f], gloWavelength_[k][f], GnssSystem::GLONASS, f, k + kMinChannel);
+  }
+  double frequency_Hz(GnssSystem sys, int slot, int channel) const {
+    if (slot < 0 || slot >= kMaxFreqSlots) return 0.0;
+    if (sys == GnssSystem::GLONASS) return glonassIndex(channel) >= 0 ? gloFreq_[glonassIndex(channel)][slot] : computed(sys, slot, channel);
+    return freq_[int(sys)][slot];
+  }
+  double wavelength_m(GnssSystem sys, int slot, int channel) const {
+    if (slot < 0 || slot >= kMaxFreqSlots) return 0.0;
+    if (sys == GnssSystem::GLONASS) {
+      if (glonassIndex(channel) >= 0) return gloWavelength_[glonassIndex(channel)][slot];
+      const double f = computed(sys, slot, channel);
+      return f > 0 ? gnss::kSpeedOfLight_mps / f : 0.0;
+    }
+    return wavelength_[int(sys)][slot];
+  }
+
+ private:
+  static int glonassIndex(int channel) {
+    return channel >= kMinChannel && channel < kMinChannel + kChannels ? channel - kMinChannel : -1;
+  }
+  static double computed(GnssSystem sys, int slot, int channel) {
+    const char band = bandOfSlot(sys, slot);
+    return band ? gnss::carrierFrequency_Hz(sys, band, channel) : 0.0;
+  }
+  static void set(double& freq, double& wavelength, GnssSystem sys, int slot, int channel) {
+    freq = computed(sys, slot, channel);
+    wavelength = freq > 0 ? gnss::kSpeedOfLight_mps / freq : 0.0;
+  }
+  double freq_[gnss::kNumSystems][kMaxFreqSlots], wavelength_[gnss::kNumSystems][kMaxFreqSlots];
+  double gloFreq_[kChannels][kMaxFreqSlots], gloWavelength_[kChannels][kMaxFreqSlots];
+};
+
+const SlotFrequencyTable& slotFrequencies() {
+  static const SlotFrequencyTable table;
+  return table;
+}
+
+}  // namespace
+
+double slotFrequency_Hz(GnssSystem sys, int slot, int glonassChannel) {
+  return slotFrequencies().frequency_Hz(sys, slot, glonassChannel);
+}
+
+double slotWavelength_m(GnssSystem sys, int slot, int glonassChannel) {
+  return slotFrequencies().wavelength_m(sys, slot, glonassChannel);
 }
 
 const char* attributePreference(GnssSystem sys, char band) {
@@ -150,7 +214,7 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
     rec.sppPosition_m = sppGuess_m_.isZero() ? basePos_m_ : sppGuess_m_;
   }
   const gnss::Geodetic geo = gnss::ecefToGeodetic(rec.sppPosition_m);
-  rec.firstSat = uint32_t(out.sats.size());
+  rec.firstSat = uint32_t(pending_.size());
   for (const auto& s : rover.satellites) {
     if (!usableSatellite(opt_, s.sat)) continue;
     const BaseSat& b = baseSats_[std::size_t(s.sat.denseIndex())];
@@ -178,8 +242,6 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
       if (!o || !gnss::hasValue(b.codeResidual_m[f])) continue;
       const double freq = gnss::carrierFrequency_Hz(s.sat.sys, band, r.glonassChannel);
       if (freq <= 0) continue;
-      r.freq_Hz[f] = freq;
-      r.wavelength_m[f] = gnss::kSpeedOfLight_mps / freq;
       SlotObservation& so = r.slot[f];
       so.roverCode_m = o->pseudorange_m;
       so.baseCodeResidual_m = b.codeResidual_m[f];
@@ -191,9 +253,9 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
       so.lli = uint8_t((o->lli & gnss::kLliSlip) | b.lli[f]);
       any = true;
     }
-    if (any) out.sats.push_back(r);
+    if (any) pending_.push_back(r);
   }
-  rec.numSats = uint16_t(out.sats.size() - rec.firstSat);
+  rec.numSats = uint16_t(pending_.size() - rec.firstSat);
   out.epochs.push_back(rec);
   ++stats_.pairedEpochs;
 }
@@ -202,6 +264,7 @@ void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base
                                const std::function<void(std::size_t)>& progress) {
   out.epochs.clear();
   out.sats.clear();
+  pending_.clear();
   out.basePosition_m = basePos_m_;
   out.numFrequencies = opt_.numFrequencies;
   constexpr double kTimeTolerance_s = 0.005;  // tags this close count as simultaneous
@@ -238,6 +301,37 @@ void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base
     }
     addRoverEpoch(roverEp, rover.header(), baseCur, out);
   }
+  pending_.moveInto(out.sats);
+}
+
+void MeasurementBuilder::RecordChunks::clear() {
+  static_assert(std::is_trivially_destructible_v<SatelliteRecord>, "chunks are unmapped without destructors");
+  for (SatelliteRecord* c : chunks_) munmap(c, kChunkBytes);
+  chunks_.clear();
+  size_ = 0;
+}
+
+void MeasurementBuilder::RecordChunks::push_back(const SatelliteRecord& r) {
+  const std::size_t inLast = size_ - (chunks_.empty() ? 0 : (chunks_.size() - 1) * kChunkRecords);
+  if (chunks_.empty() || inLast == kChunkRecords) {
+    void* p = mmap(nullptr, kChunkBytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    chunks_.push_back(static_cast<SatelliteRecord*>(p));
+  }
+  new (chunks_.back() + (size_ - (chunks_.size() - 1) * kChunkRecords)) SatelliteRecord(r);
+  ++size_;
+}
+
+void MeasurementBuilder::RecordChunks::moveInto(std::vector<SatelliteRecord>& out) {
+  out.reserve(out.size() + size_);
+  for (std::size_t k = 0; k < chunks_.size(); ++k) {
+    const std::size_t n = std::min(kChunkRecords, size_ - k * kChunkRecords);
+    out.insert(out.end(), chunks_[k], chunks_[k] + n);
+    munmap(chunks_[k], kChunkBytes);
+    chunks_[k] = nullptr;
+  }
+  chunks_.clear();
+  size_ = 0;
 }
 
 }  // namespace gss::rtk

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <Eigen/Cholesky>
 
@@ -206,7 +207,7 @@ void RtkFilter::buildObservations(std::size_t e) {
       d.el_rad = s->el_rad;
       d.slot = f;
       d.state = state;
-      d.lambda_m = s->wavelength_m[f];
+      d.lambda_m = s->wavelength_m(f);
       const SdResidual y = sdResidual(*s, f, model);  // shared with the graph builder
       d.phase_m = y.phase_m;
       d.code_m = y.code_m;
@@ -613,13 +614,46 @@ void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
   for (int i = nBase_; i < n_; ++i)
     out.biases.push_back({slotOfState_[std::size_t(i - nBase_)].arcId, x_[i], float(std::sqrt(std::max(0.0, P_(i, i))))});
   te.numBias = uint16_t(out.biases.size() - te.firstBias);
-  if (!recordDetails_) {
+  if (detail_ == TrajectoryDetail::Summary) {
     out.dds.resize(te.firstDd);
     out.fixes.resize(te.firstFix);
     out.biases.resize(te.firstBias);
     te.numDd = te.numFix = te.numBias = 0;
+  } else if (detail_ == TrajectoryDetail::Graph) {
+    keepGraphDetails(te, out);
   }
   out.epochs.push_back(te);
+}
+
+void RtkFilter::keepGraphDetails(TrajectoryEpoch& te, FilterTrajectory& out) {
+  // Rejected phase/code DDs stay (they mark the SDs the graph starts without), compacted in place.
+  uint32_t kept = te.firstDd;
+  for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd; ++k)
+    if (out.dds[k].rejected && !out.dds[k].doppler) out.dds[kept++] = out.dds[k];
+  out.dds.resize(kept);
+  te.numDd = uint16_t(kept - te.firstDd);
+  out.fixes.resize(te.firstFix);
+  te.numFix = 0;
+  // This epoch's bias states replace their arcs' records when more converged (strictly smaller
+  // sigma: the first of equals stays, as a scan of per-epoch records would pick); an arc seen for
+  // the first time moves its record down behind the existing ones, so one record per arc remains.
+  constexpr uint32_t kNone = UINT32_MAX;
+  const std::size_t epochEnd = out.biases.size();
+  std::size_t end = te.firstBias;
+  for (std::size_t k = te.firstBias; k < epochEnd; ++k) {
+    const BiasRecord b = out.biases[k];
+    if (b.arcId >= arcBias_.size()) arcBias_.resize(std::max<std::size_t>(b.arcId + 1, 2 * arcBias_.size()), kNone);
+    uint32_t& record = arcBias_[b.arcId];
+    if (record == kNone) {
+      out.biases[end] = b;
+      record = uint32_t(end++);
+    } else if (b.std_cyc < out.biases[record].std_cyc) {
+      out.biases[record] = b;
+    }
+  }
+  out.biases.resize(end);
+  te.firstBias = 0;
+  te.numBias = 0;
 }
 
 }  // namespace gss::rtk

@@ -3,13 +3,13 @@
 namespace gss::rtk {
 
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
-                         PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress) {
+                         PassDirection dir, FilterStats* stats, TrajectoryDetail detail, const PassProgress& progress) {
   FilterTrajectory t;
   t.backward = dir == PassDirection::Backward;
   t.arcs = arcs;
   t.epochs.reserve(store.size());
   RtkFilter filter(opt, store);
-  filter.setRecordDetails(details);
+  filter.setDetail(detail);
   const std::size_t n = store.size();
   for (std::size_t k = 0; k < n; ++k) {
     filter.process(t.backward ? n - 1 - k : k, t);
@@ -18,6 +18,11 @@ FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, c
   if (progress) progress(n);
   if (stats) *stats = filter.stats();
   return t;
+}
+
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress) {
+  return runPass(opt, store, arcs, dir, stats, details ? TrajectoryDetail::Graph : TrajectoryDetail::Summary, progress);
 }
 
 }  // namespace gss::rtk

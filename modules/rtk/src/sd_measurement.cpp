@@ -12,21 +12,21 @@ double roverModel_m(const SatelliteRecord& s, double range_m) {
 }
 
 double slotIonosphere_m(const SatelliteRecord& s, int f) {
-  return s.ionoL1_m * (gnss::kFreqL1_Hz / s.freq_Hz[f]) * (gnss::kFreqL1_Hz / s.freq_Hz[f]);
+  return s.ionoL1_m * (gnss::kFreqL1_Hz / s.freq_Hz(f)) * (gnss::kFreqL1_Hz / s.freq_Hz(f));
 }
 
 SdResidual sdResidual(const SatelliteRecord& s, int f, double model_m) {
   const SlotObservation& o = s.slot[f];
   const double iono = slotIonosphere_m(s, f);
   SdResidual r;
-  r.phase_m = s.wavelength_m[f] * o.roverPhase_cyc - model_m + iono - o.basePhaseResidual_m;
+  r.phase_m = s.wavelength_m(f) * o.roverPhase_cyc - model_m + iono - o.basePhaseResidual_m;
   r.code_m = o.roverCode_m - model_m - iono - o.baseCodeResidual_m;
   return r;
 }
 
 double sdInitialBias_cyc(const SatelliteRecord& s, int f) {
   const SlotObservation& o = s.slot[f];
-  const double lambda = s.wavelength_m[f];
+  const double lambda = s.wavelength_m(f);
   const double iono = slotIonosphere_m(s, f);
   return (lambda * o.roverPhase_cyc - o.roverCode_m + 2.0 * iono - o.basePhaseResidual_m + o.baseCodeResidual_m) / lambda;
 }
@@ -35,7 +35,7 @@ double roverRangeRate_mps(const SatelliteRecord& s, const Eigen::Vector3d& rx, c
   // -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate.
   const Eigen::Vector3d& vs = s.satVel_mps;
   const double sagnacRate = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps * (vs.x() * rx.y() - vs.y() * rx.x());
-  return -s.wavelength_m[0] * double(s.slot[0].roverDoppler_Hz) - los.dot(vs) +
+  return -s.wavelength_m(0) * double(s.slot[0].roverDoppler_Hz) - los.dot(vs) +
          gnss::kSpeedOfLight_mps * s.satClockDrift_sps - sagnacRate;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "gss/gnss/constants.h"
 
@@ -19,7 +20,7 @@ namespace {
  *  same geometry for both carriers, so it cancels). */
 double sdGeometryFree_m(const SatelliteRecord& s, int f) {
   const SlotObservation &a = s.slot[0], &b = s.slot[f];
-  return (a.roverPhase_cyc * s.wavelength_m[0] - b.roverPhase_cyc * s.wavelength_m[f]) -
+  return (a.roverPhase_cyc * s.wavelength_m(0) - b.roverPhase_cyc * s.wavelength_m(f)) -
          (a.basePhaseResidual_m - b.basePhaseResidual_m);
 }
 
@@ -28,16 +29,16 @@ double sdGeometryFree_m(const SatelliteRecord& s, int f) {
 double sdMelbourneWubbena_cyc(const SatelliteRecord& s, int f) {
   const SlotObservation &a = s.slot[0], &b = s.slot[f];
   const double rover = melbourneWubbena_cyc(a.roverPhase_cyc, b.roverPhase_cyc, a.roverCode_m, b.roverCode_m,
-                                            s.freq_Hz[0], s.freq_Hz[f]);
-  const double base = melbourneWubbena_cyc(a.basePhaseResidual_m / s.wavelength_m[0],
-                                           b.basePhaseResidual_m / s.wavelength_m[f], a.baseCodeResidual_m,
-                                           b.baseCodeResidual_m, s.freq_Hz[0], s.freq_Hz[f]);
+                                            s.freq_Hz(0), s.freq_Hz(f));
+  const double base = melbourneWubbena_cyc(a.basePhaseResidual_m / s.wavelength_m(0),
+                                           b.basePhaseResidual_m / s.wavelength_m(f), a.baseCodeResidual_m,
+                                           b.baseCodeResidual_m, s.freq_Hz(0), s.freq_Hz(f));
   return rover - base;
 }
 
 bool usablePair(const SatelliteRecord& s, int f) {
   return s.slot[0].hasPhase() && s.slot[f].hasPhase() && s.slot[0].hasCode() && s.slot[f].hasCode() &&
-         s.freq_Hz[0] != s.freq_Hz[f];
+         s.freq_Hz(0) != s.freq_Hz(f);
 }
 
 }  // namespace
@@ -148,6 +149,8 @@ std::vector<ArcInfo> SlipDetector::run(MeasurementStore& store) {
           a.startCause = c ? c : uint8_t(kArcFirst);
           a.firstEpoch = uint32_t(e);
           arcs.push_back(a);
+          if (arcs.size() > SlotObservation::kMaxArcId)
+            throw std::length_error("SlipDetector: more than 2^24 - 1 ambiguity arcs in one session");
           t.arcId = uint32_t(arcs.size());
         }
         o.arcStartCause = c;

@@ -128,3 +128,95 @@ TEST(GraphEdges, WhiteJerkAndConstantVelocity) {
   }
   EXPECT_LT((cv.noise().information() * cov - Eigen::MatrixXd::Identity(6, 6)).norm(), 1e-9);
 }
+
+// ---- lean edge storage: packed whitening, group members, shared linearisation scratch ----------
+
+TEST(GraphEdges, PackedWhiteningEqualsTheDenseSquareRootInformation) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> nd;
+  const int m = 7;
+  Eigen::MatrixXd a(m, m);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j) a(i, j) = nd(rng);
+  const Eigen::MatrixXd cov = a * a.transpose() + 0.5 * Eigen::MatrixXd::Identity(m, m);
+  const Eigen::VectorXd sigmas = (Eigen::VectorXd(m) << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished();
+  for (const NoiseModel& n : {NoiseModel::fromCovariance(cov), NoiseModel::diagonal(sigmas), NoiseModel::isotropic(m, 0.25)}) {
+    const Eigen::MatrixXd r = n.sqrtInformation();
+    EXPECT_EQ(r.rows(), m);
+    EXPECT_LT(r.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 1e-300);  // upper triangular
+    Eigen::MatrixXd j(m, 4);
+    for (int i = 0; i < m; ++i)
+      for (int c = 0; c < 4; ++c) j(i, c) = nd(rng);
+    Eigen::VectorXd v = j.col(2);
+    const Eigen::MatrixXd expectJ = r * j;
+    const Eigen::VectorXd expectV = r * v;
+    n.whiten(j);
+    n.whiten(v);
+    EXPECT_LT((j - expectJ).norm(), 1e-12 * expectJ.norm());
+    EXPECT_LT((v - expectV).norm(), 1e-12 * expectV.norm());
+    double buffer[m];
+    Eigen::Map<Eigen::VectorXd> mapped(buffer, m);
+    mapped = j.col(2) * 0.0 + expectJ.col(1);
+    Eigen::VectorXd copy = mapped;
+    n.whiten(mapped);
+    n.whiten(copy);
+    EXPECT_EQ(Eigen::VectorXd(mapped), copy);
+  }
+  // R^T R = Sigma^-1 from the packed values.
+  EXPECT_LT((NoiseModel::fromCovariance(cov).information() * cov - Eigen::MatrixXd::Identity(m, m)).norm(), 1e-9);
+}
+
+TEST(GraphEdges, GroupEdgeEqualsItsSingleDifferencesAndNeedsOneReference) {
+  const Scene s;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  auto* nRef = g.addVertex<AmbiguityVertex>(10.0);
+  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0), g.addVertex<AmbiguityVertex>(44.0)};
+  const SatelliteGeometry ref = s.sat(-12e6, 21e6, 9e6);
+  const std::vector<DoubleDifferenceRange> ranges{{ref, s.sat(-20e6, 5e6, 16e6), s.base_m},
+                                                  {ref, s.sat(-2e6, 15e6, 21e6), s.base_m}};
+  const Eigen::Vector2d dd(3.0, -4.0), corr(0.25, -0.5);
+  const Eigen::MatrixXd cov = doubleDifferenceCovariance(Eigen::Vector3d(0.003, 0.004, 0.005));
+  DoubleDifferencePhaseGroupEdge e(x, nRef, others, ranges, 0.19, dd, corr, cov);
+  Eigen::VectorXd r(2);
+  e.evaluateError(r, nullptr);
+  for (int k = 0; k < 2; ++k) {
+    const double pair = ranges[static_cast<size_t>(k)].value_m(s.rover_m) + corr(k) - dd(k) +
+                        0.19 * (nRef->cycles() - others[static_cast<size_t>(k)]->cycles());
+    EXPECT_EQ(r(k), pair) << k;  // the shared reference term changes no bit
+  }
+  std::vector<DoubleDifferenceRange> mixed{ranges[0], {s.sat(-1e6, 2e7, 1e6), s.sat(-2e6, 15e6, 21e6), s.base_m}};
+  EXPECT_THROW(DoubleDifferencePhaseGroupEdge(x, nRef, others, mixed, 0.19, dd, corr, cov), std::invalid_argument);
+  std::vector<DoubleDifferenceRange> otherBase{ranges[0], {ref, s.sat(-2e6, 15e6, 21e6), s.base_m + Eigen::Vector3d(1, 0, 0)}};
+  EXPECT_THROW(DoubleDifferenceCodeGroupEdge(x, otherBase, dd, corr, cov), std::invalid_argument);
+}
+
+TEST(GraphEdges, LinearizationWorkspaceSharesOneScratchPerShape) {
+  const Scene s;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  auto* y = g.addVertex<PositionVertex>(s.rover_m + Eigen::Vector3d(1, 2, 3));
+  auto* n = g.addVertex<AmbiguityVertex>(1.0);
+  auto* p1 = g.addEdge<PositionPriorEdge>(x, Eigen::Vector3d(s.rover_m + Eigen::Vector3d(0.1, 0, 0)), NoiseModel::isotropic(3, 0.1));
+  auto* p2 = g.addEdge<PositionPriorEdge>(y, s.rover_m, NoiseModel::diagonal(Eigen::Vector3d(0.1, 0.2, 0.3)));
+  auto* d = g.addEdge<PositionDifferenceEdge>(x, y, Eigen::Vector3d(1, 2, 2.5), NoiseModel::isotropic(3, 0.01));
+  auto* a = g.addEdge<AmbiguityPriorEdge>(n, 1.5, 0.1);
+  LinearizationWorkspace ws;
+  Linearization* l1 = &ws.forEdge(*p1);
+  EXPECT_EQ(&ws.forEdge(*p2), l1);  // same shape (3 rows, one 3-D vertex)
+  EXPECT_NE(&ws.forEdge(*d), l1);
+  EXPECT_NE(&ws.forEdge(*a), l1);
+  EXPECT_EQ(&ws.forEdge(*p1), l1);
+  EXPECT_EQ(ws.shapes(), 3u);
+  // Into the shared scratch or the edge's own storage: the same numbers.
+  for (Edge* e : {static_cast<Edge*>(p1), static_cast<Edge*>(p2), static_cast<Edge*>(d), static_cast<Edge*>(a)}) {
+    Linearization& lin = ws.forEdge(*e);
+    for (auto& j : lin.jacobians) j.setConstant(7.0);  // stale values of another edge must not leak
+    e->linearize(lin);
+    e->linearize();
+    EXPECT_EQ(lin.residual, e->whitenedResidual());
+    for (int v = 0; v < static_cast<int>(e->vertices().size()); ++v)
+      EXPECT_EQ(lin.jacobians[static_cast<size_t>(v)], e->whitenedJacobian(v));
+    EXPECT_DOUBLE_EQ(lin.residual.squaredNorm(), e->squaredWhitenedNorm());
+  }
+}

@@ -137,7 +137,11 @@ TEST(GssmSolver, FloatSolutionRecoversTruthOnNoiseFreeData) {
 TEST(GssmSolver, ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed) {
   Prepared p;
   prepare(p, 150, true);
-  const graph::GssmOptions go;
+  graph::GssmOptions go;
+  // The synthetic noise is white and exactly as modelled: the covariance is taken as given (the
+  // default inflation of 9, against canyon errors correlated over an arc, keeps this 140 s session
+  // float, which GssmSolver.CovarianceInflationKeepsAMarginalSessionFloat checks).
+  go.arCovarianceScale = 1.0;
   graph::GssmSolver solver(filterOptions(), go, p.s.store);
   const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
   ASSERT_EQ(sol.size(), 140u);
@@ -157,6 +161,19 @@ TEST(GssmSolver, ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed) {
   }
   EXPECT_EQ(fixed, 140);
   EXPECT_EQ(solver.report().fixedEpochs, 140u);
+}
+
+TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
+  // The same session with the default covariance inflation: nothing is fixed, and so nothing wrongly.
+  Prepared p;
+  prepare(p, 150, true);
+  const graph::GssmOptions go;
+  ASSERT_GT(go.arCovarianceScale, 1.0);
+  graph::GssmSolver solver(filterOptions(), go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 140u);
+  EXPECT_EQ(solver.report().fixedEpochs, 0u);
+  EXPECT_EQ(solver.report().arcsFixed, 0u);
 }
 
 TEST(GssmSolver, NoFixWhenAmbiguitiesAreNotDetermined) {
@@ -184,7 +201,7 @@ TEST(GssmSolver, PostfitTestRemovesOutliers) {
   for (std::size_t e : {std::size_t(20), std::size_t(30)})
     for (rtk::SatelliteRecord* s = p.s.store.begin(e); s != p.s.store.end(e); ++s) {
       if (e == 30 && s->sat.prn == 19) s->slot[0].roverCode_m += 29.0;
-      if (e == 20 && s->sat.prn == 7) s->slot[1].roverPhase_cyc += 0.3 / s->wavelength_m[1];
+      if (e == 20 && s->sat.prn == 7) s->slot[1].roverPhase_cyc += 0.3 / s->wavelength_m(1);
     }
   rtk::RtkOptions o = filterOptions();
   o.slipGeometryFree_m = 0;  // keep the phase error inside its arc

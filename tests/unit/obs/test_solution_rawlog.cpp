@@ -107,25 +107,26 @@ TEST(SolutionRawlog, CObservationGpsWithGgaAndCovarianceReadBackByMrpt) {
     EXPECT_TRUE(gps->has_satellite_timestamp);
     EXPECT_NEAR(mrpt::Clock::toDouble(gps->timestamp), kUnixT0_s + i, 1e-6);
     ASSERT_TRUE(gps->hasMsgClass<mrpt::obs::gnss::Message_NMEA_GGA>());
+    // MRPT's message structs are packed: compare copies (unary +), never references to their members.
     const auto& gga = gps->getMsgByClass<mrpt::obs::gnss::Message_NMEA_GGA>().fields;
     const gnss::Geodetic g = gnss::ecefToGeodetic(record(100.0 * i, io::SolutionQuality::Fix, 0).position_m);
-    EXPECT_NEAR(gga.latitude_degrees, g.lat_rad * gnss::kRadToDeg, 1e-12);
-    EXPECT_NEAR(gga.longitude_degrees, 137.0, 1e-12);
-    EXPECT_NEAR(gga.altitude_meters, g.height_m, 1e-9);
-    EXPECT_EQ(gga.geoidal_distance, 0.0);
+    EXPECT_NEAR(+gga.latitude_degrees, g.lat_rad * gnss::kRadToDeg, 1e-12);
+    EXPECT_NEAR(+gga.longitude_degrees, 137.0, 1e-12);
+    EXPECT_NEAR(+gga.altitude_meters, g.height_m, 1e-9);
+    EXPECT_EQ(+gga.geoidal_distance, 0.0);
     EXPECT_EQ(int(gga.fix_quality), expectedQuality[i]);
-    EXPECT_EQ(gga.satellitesUsed, 21u);
-    EXPECT_EQ(gga.UTCTime.hour, 8);
-    EXPECT_EQ(gga.UTCTime.minute, 19);
-    EXPECT_NEAR(gga.UTCTime.sec, 42.0 + i, 1e-9);
+    EXPECT_EQ(+gga.satellitesUsed, 21u);
+    EXPECT_EQ(+gga.UTCTime.hour, 8);
+    EXPECT_EQ(+gga.UTCTime.minute, 19);
+    EXPECT_NEAR(+gga.UTCTime.sec, 42.0 + i, 1e-9);
     ASSERT_TRUE(gps->hasMsgClass<mrpt::obs::gnss::Message_TOPCON_PZS>());
     const auto& pzs = gps->getMsgByClass<mrpt::obs::gnss::Message_TOPCON_PZS>();
     const io::PosRecord r = record(100.0 * i, io::SolutionQuality::Fix, 0);
     ASSERT_TRUE(pzs.hasCartesianPosVel);
-    EXPECT_NEAR(pzs.cartesian_x, r.position_m.x(), 1e-6);
-    EXPECT_NEAR(pzs.cartesian_y, r.position_m.y(), 1e-6);
-    EXPECT_NEAR(pzs.cartesian_z, r.position_m.z(), 1e-6);
-    EXPECT_NEAR(pzs.height_meters, g.height_m, 1e-9);
+    EXPECT_NEAR(+pzs.cartesian_x, r.position_m.x(), 1e-6);
+    EXPECT_NEAR(+pzs.cartesian_y, r.position_m.y(), 1e-6);
+    EXPECT_NEAR(+pzs.cartesian_z, r.position_m.z(), 1e-6);
+    EXPECT_NEAR(+pzs.height_meters, g.height_m, 1e-9);
     ASSERT_TRUE(pzs.hasPosCov);
     // The ECEF covariance rotated back to east/north/up gives the ENU covariance that was written.
     Eigen::Matrix3d C;
@@ -136,7 +137,7 @@ TEST(SolutionRawlog, CObservationGpsWithGgaAndCovarianceReadBackByMrpt) {
     const double expected[3][3] = {{1e-4, 1e-4, 0}, {1e-4, 4e-4, 0}, {0, 0, 9e-4}};  // east, north, up
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) EXPECT_NEAR(Cenu(a, b), expected[a][b], 1e-10) << a << b;
-    EXPECT_EQ(pzs.pos_covariance(3, 3), 0.0f);
+    EXPECT_EQ(float(pzs.pos_covariance(3, 3)), 0.0f);
   }
 }
 

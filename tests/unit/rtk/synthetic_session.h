@@ -65,8 +65,6 @@ struct SyntheticSession {
         const long nr[2] = {s.n1r, s.n2r}, nb[2] = {s.n1b, s.n2b};
         for (int k = 0; k < 2; ++k) {
           const double lambda = gnss::kSpeedOfLight_mps / f[k];
-          r.freq_Hz[k] = f[k];
-          r.wavelength_m[k] = lambda;
           SlotObservation& o = r.slot[k];
           o.roverPhase_cyc = (rr + clkR + phaseNoise_m * nd(rng)) / lambda + double(nr[k]);
           o.roverCode_m = rr + clkR + codeNoise_m * nd(rng);

@@ -179,7 +179,7 @@ void addStaticRoverDoppler(SyntheticSession& s, double rxDrift_mps) {
     const double sagnac = gnss::kOmegaEarthGps_radps / gnss::kSpeedOfLight_mps *
                           (r.satVel_mps.x() * s.rover.y() - r.satVel_mps.y() * s.rover.x());
     const double rangeRate = e.dot(r.satVel_mps) + rxDrift_mps - gnss::kSpeedOfLight_mps * r.satClockDrift_sps + sagnac;
-    r.slot[0].roverDoppler_Hz = float(-rangeRate / r.wavelength_m[0]);
+    r.slot[0].roverDoppler_Hz = float(-rangeRate / r.wavelength_m(0));
   }
 }
 

@@ -92,7 +92,7 @@ TEST(SlipDetector, CommonModeStepIsNotASlip) {
   // An 8 cm wind-up-like step on L1 of every satellite at once: above the 5 cm GF threshold, so
   // only the per-epoch median removal keeps it from counting as a slip.
   for (std::size_t e = 8; e < s.store.size(); ++e)
-    for (int i = 0; i < int(s.sats.size()); ++i) rec(s, int(e), i).slot[0].roverPhase_cyc += 0.08 / rec(s, int(e), i).wavelength_m[0];
+    for (int i = 0; i < int(s.sats.size()); ++i) rec(s, int(e), i).slot[0].roverPhase_cyc += 0.08 / rec(s, int(e), i).wavelength_m(0);
   SlipDetector d(options());
   const auto arcs = d.run(s.store);
   EXPECT_EQ(arcs.size(), s.sats.size() * 2);

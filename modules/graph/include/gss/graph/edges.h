@@ -72,9 +72,12 @@ class DoubleDifferenceRange {
   /** d DDrho / dx = -(e_i - e_j)^T (+ Sagnac terms); e = unit LOS receiver -> satellite. */
   Eigen::RowVector3d gradient(const Eigen::Vector3d& x_m) const;
 
- private:
   /** rho(s, x) - rho(s, b) with the precise difference formula (Sagnac included). */
-  double rangeChange_m(const Eigen::Vector3d& sat_m, double satToBase_m, const Eigen::Vector3d& x_m) const;
+  static double rangeChange_m(const Eigen::Vector3d& sat_m, double satToBase_m, const Eigen::Vector3d& x_m,
+                              const Eigen::Vector3d& base_m);
+
+ private:
+  friend class DoubleDifferenceGroupEdge;
   Eigen::Vector3d satI_m_, satJ_m_, base_m_;
   double satIToBase_m_, satJToBase_m_;  // |s^r - b|
   double constant_m_;  // [rho(s_i^r, b) - rho(s_i^b, b)] - [rho(s_j^r, b) - rho(s_j^b, b)]
@@ -118,7 +121,10 @@ Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m);
 /** All DDs of one epoch/system/frequency against one reference satellite, with their full
  *  covariance (whitened by its Cholesky factor); one implementation for phase and code.
  *  Phase (vertices x, N_ref, N_1..N_m):  r_k = lambda (N_ref - N_k) + DDrho_k(x) + corr_k - DD_k;
- *  code  (vertex x only):                r_k = DDrho_k(x) + corr_k - DD_k,  k = 1..m [m]. */
+ *  code  (vertex x only):                r_k = DDrho_k(x) + corr_k - DD_k,  k = 1..m [m].
+ *  The ranges must share the reference satellite and the base (std::invalid_argument otherwise):
+ *  they are kept once, with 7 doubles per member, and the reference's range change is evaluated
+ *  once per evaluation instead of m times. */
 class DoubleDifferenceGroupEdge : public Edge {
  public:
   /** Phase group (nRef non-null, one ambiguity per member). */
@@ -135,9 +141,17 @@ class DoubleDifferenceGroupEdge : public Edge {
   bool hasAmbiguities() const { return vertices().size() > 1; }
 
  private:
-  std::vector<DoubleDifferenceRange> ranges_;
+  /** DD k: the other satellite of the range, its constants, correction and measurement. */
+  struct Member {
+    Eigen::Vector3d sat_m;
+    double satToBase_m, constant_m, correction_m, dd_m;
+  };
+  void setMembers(const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
+                  const Eigen::VectorXd& corrections_m);
+  Eigen::Vector3d refSat_m_, base_m_;
+  double refSatToBase_m_ = 0.0;
   double wavelength_m_;
-  Eigen::VectorXd dd_m_, corrections_m_;
+  std::vector<Member> members_;
 };
 
 /** The phase form of DoubleDifferenceGroupEdge (name kept for its callers). */

@@ -123,6 +123,10 @@ class GssmBuilder {
  private:
   bool usable(gnss::GnssSystem sys) const;
   void addDopplerEdges(const GssmState& state, GssmGraph& out) const;
+  /** Range rate of `sat` at position p (its rover Doppler), if p exists, lies dt from `neighbour`
+   *  and has that satellite's Doppler. */
+  bool rangeRateAt(const GssmState& state, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,
+                   double& rate_mps) const;
   void addMotionEdges(const GssmState& state, GssmGraph& out) const;
 
   rtk::RtkOptions rtkOptions_;

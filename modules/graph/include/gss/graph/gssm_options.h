@@ -4,6 +4,8 @@
  *  of the configuration (every key documented in config/default.ini). One plain struct handed to
  *  the builder and solver by their owner. The measurement model (elevation weighting, systems,
  *  frequencies, AR elevation mask) is the filter's RtkOptions, so filter and graph agree. */
+#include <cstdint>
+
 #include "gss/graph/sparse_cholesky.h"
 
 namespace gss::graph {
@@ -18,7 +20,7 @@ struct GssmOptions {
   double codeHuberK = 2.0;
   /** Huber threshold of a phase group, as for code (<= 0: no kernel; phase outliers are removed by
    *  the post-fit test instead). */
-  double phaseHuberK = 0.0;
+  double phaseHuberK = 2.0;
 
   /** SDs whose DD the forward filter's innovation gate rejected (against its prediction: NLOS
    *  phase, code outliers) start excluded from the graph. */
@@ -27,13 +29,16 @@ struct GssmOptions {
   // ---- motion and priors
   /** White-jerk sqrt-PSDs in local ENU [m/s^3 / sqrt(Hz)], horizontal and vertical (lesson 2: a real
    *  car 0.3-1 / 0.03-0.1); <= 0 disables the motion edges. */
-  double jerkSqrtPsdH = 1.0, jerkSqrtPsdV = 0.1;
+  double jerkSqrtPsdH = 0.5, jerkSqrtPsdV = 0.05;
   /** Doppler displacement edges between consecutive positions at most this far apart [s] (the
    *  chord approximates the mean velocity); <= 0: none. */
   double maxDopplerInterval_s = 2.0;
   /** Zenith sigma of the rover Doppler as a range rate [m/s] (sigma^2 = s^2 (1 + 1/sin^2 el) / 2 as
    *  the filter's); 0: the filter's doppler_sigma. */
   double dopplerSigma_mps = 0.02;
+  /** Doppler edges: subtract the trapezoid rule's error dt^2/12 rdot'' from the mean of the end
+   *  range rates (rdot'' from the neighbouring epochs' Dopplers). */
+  bool dopplerCurvature = true;
   /** Huber threshold of a Doppler group, as for code (<= 0: no kernel). */
   double dopplerHuberK = 2.0;
   /** A gap longer than this between consecutive solutions breaks the motion chain [s]. */
@@ -75,9 +80,24 @@ struct GssmOptions {
   double minSuccessRate = 0.999;
   /** Candidates need a float marginal sigma below this [cycles]. */
   double maxCandidateSigma_cyc = 10.0;
-  /** LAMBDA sets: per epoch, the candidate arcs it observes (as the filter, with the batch
-   *  covariance), else time-ordered chunks of candidates. */
-  bool epochSets = true;
+  /** LAMBDA sets: Epochs = per epoch, the candidate arcs it observes (as the filter, with the batch
+   *  covariance); Chunks = time-ordered chunks of candidates; Windows = the candidates whose arcs
+   *  overlap a window of arWindow_epochs positions (windows advance by half their length): the
+   *  batch correlates arcs across time, so a canyon epoch's 5-7 satellites need not validate alone. */
+  enum class ArSets : uint8_t { Epochs, Chunks, Windows };
+  ArSets arSets = ArSets::Windows;
+  int arWindow_epochs = 30;
+  /** Partial AR: Decorrelated = fix the largest trailing subset of the LAMBDA-decorrelated
+   *  combinations that validates (gssm_partial_ar.h) and resolve the arcs it determines; DropArcs =
+   *  drop whole arcs (dropByVariance) until the set validates. */
+  enum class ArPartial : uint8_t { Decorrelated, DropArcs };
+  ArPartial arPartial = ArPartial::Decorrelated;
+  /** Decorrelated: an arc is resolved when its sigma conditioned on the fixed combinations is below this [cycles]. */
+  double maxConditionalSigma_cyc = 0.05;
+  /** Decorrelated: the batch covariance is multiplied by this for the success rate and the
+   *  conditional sigmas (the ratio is scale-free): canyon errors are correlated over the arcs,
+   *  which the batch takes as white, so its covariance is optimistic. */
+  double arCovarianceScale = 9.0;
   /** Candidates per LAMBDA set (the best-determined ones; chunks keep 24 h files affordable). */
   int maxAmbiguitySet = 40;
   /** Partial AR drops the largest-variance arc first (else the largest contributor to the best
@@ -87,12 +107,14 @@ struct GssmOptions {
   int minAmbiguities = 4;
   /** AR -> fix -> re-solve rounds (stop earlier when nothing new fixes). */
   int maxArRounds = 4;
-  /** Q=1: an epoch needs this many phase DDs between fixed arcs (the pivot counts as fixed) ... */
+  /** Q=1: an epoch needs phase DDs between fixed arcs (the pivot counts as fixed) to this many
+   *  satellites (an L1 and an L2 DD of one satellite are one direction: 4 DDs of 2 satellites left
+   *  13 cm errors labelled fixed) ... */
   int minFixedDds = 4;
   /** ... and at least this fraction of its phase DDs between fixed arcs ... */
   double minFixedDdFraction = 0.7;
   /** ... and a 3-D marginal position sigma below this [m]. */
-  double maxFixedPositionSigma_m = 0.05;
+  double maxFixedPositionSigma_m = 0.03;
 };
 
 }  // namespace gss::graph

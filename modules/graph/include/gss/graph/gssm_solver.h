@@ -12,6 +12,7 @@
 
 #include "gss/graph/gssm_builder.h"
 #include "gss/graph/gssm_options.h"
+#include "gss/graph/gssm_partial_ar.h"
 #include "gss/rtk/fbkf_combiner.h"
 #include "gss/rtk/filter_trajectory.h"
 #include "gss/rtk/lambda.h"
@@ -49,6 +50,9 @@ class GssmSolver {
   std::size_t splitArcs(const Solution& s);
   /** One AR round on the solved graph; returns the number of arcs fixed. */
   std::size_t resolveAmbiguities(Solution& s);
+  /** Decorrelated partial AR of one set (joint covariance Q, relative to the anchors): fixes the
+   *  arcs the validated combinations determine; returns how many. */
+  std::size_t fixDecorrelated(const std::vector<uint32_t>& set, const Eigen::MatrixXd& Q);
   std::vector<rtk::CombinedEpoch> output(Solution& s);
 
   rtk::RtkOptions rtkOptions_;
@@ -58,6 +62,7 @@ class GssmSolver {
   GssmState state_;
   GssmReport report_;
   rtk::LambdaSolver lambda_;
+  PartialAmbiguityResolver partialResolver_;
 };
 
 }  // namespace gss::graph

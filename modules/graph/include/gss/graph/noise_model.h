@@ -2,8 +2,10 @@
 /** @file noise_model.h
  *  Gaussian noise model of an edge as a square-root information matrix R (R^T R = Sigma^-1):
  *  the optimiser works with whitened residuals r_w = R r and Jacobians J_w = R J, so that the
- *  edge's cost is 1/2 |r_w|^2 = 1/2 r^T Sigma^-1 r. */
+ *  edge's cost is 1/2 |r_w|^2 = 1/2 r^T Sigma^-1 r. A full R is stored packed (its upper triangle
+ *  row by row, m (m + 1) / 2 values), a diagonal one as its m inverse sigmas. */
 #include <Eigen/Core>
+#include <vector>
 
 namespace gss::graph {
 
@@ -30,13 +32,18 @@ class NoiseModel {
   /** In place: rows of m <- R * m (m has dimension() rows). No allocation. */
   void whiten(Eigen::MatrixXd& m) const;
   void whiten(Eigen::VectorXd& v) const;
+  void whiten(Eigen::Map<Eigen::VectorXd> v) const;
 
  private:
+  /** R(i, k), k >= i, in the packed rows: row i starts at i m - i (i - 1) / 2. */
+  double upper(int i, int k) const { return packed_[static_cast<size_t>(i * dimension_ - i * (i - 1) / 2 + (k - i))]; }
+  /** Columns of a dimension() x cols column-major block with leading dimension ld. */
+  void whitenBlock(double* data, int cols, int ld) const;
+
   Kind kind_ = Kind::Isotropic;
   int dimension_ = 0;
-  double inverseSigma_ = 1.0;      // Isotropic
-  Eigen::VectorXd inverseSigmas_;  // Diagonal
-  Eigen::MatrixXd upperR_;         // Full (upper triangular)
+  double inverseSigma_ = 1.0;   // Isotropic
+  std::vector<double> packed_;  // Diagonal: inverse sigmas; Full: upper triangle of R, packed by rows
 };
 
 }  // namespace gss::graph

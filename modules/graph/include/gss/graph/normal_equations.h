@@ -4,7 +4,9 @@
  *  (g2o style): H = sum_e w_e J_e^T J_e, g = sum_e w_e J_e^T r_e with whitened J_e, r_e and IRLS
  *  weight w_e. Only the upper triangle of H is stored (compressed column). The sparsity pattern
  *  is built once; every edge receives the value-array offsets of its blocks, so re-assembly only
- *  refills values (never J^T J with a sparse product, measured 10-100x slower). */
+ *  refills values (never J^T J with a sparse product, measured 10-100x slower). Edges are
+ *  linearised one at a time into a shared LinearizationWorkspace and added at once, so no edge
+ *  keeps Jacobians between assemblies. */
 #include <gss/graph/graph.h>
 
 #include <Eigen/Core>
@@ -35,9 +37,10 @@ class NormalEquations {
  private:
   void buildPattern();
   void assignSlots();
-  void addEdge(const Edge& e);
+  void addEdge(const Edge& e, const Linearization& lin);
 
   Graph& graph_;
+  LinearizationWorkspace workspace_;
   std::vector<Vertex*> freeVertices_;
   SparseMatrix hessian_;
   Eigen::VectorXd gradient_;

@@ -3,8 +3,9 @@
  *  What one filter pass hands on (to the FBKF combination and the graph stage), compact enough for
  *  24 h at 1 Hz: per epoch the float and fixed positions with their 3x3 covariances (6 floats
  *  each), the ratio and counts; sparse flat lists of the double differences used (with pre- and
- *  post-fit residuals), of the validated integer DD ambiguities, and of the SD bias states; and the
- *  arc table of the session. No full covariance is stored. */
+ *  post-fit residuals), of the validated integer DD ambiguities, and of the SD bias states, as
+ *  much of them as the TrajectoryDetail asks for; and the arc table of the session. No full
+ *  covariance is stored. */
 #include <cstdint>
 #include <vector>
 
@@ -17,6 +18,13 @@
 namespace gss::rtk {
 
 enum class EpochStatus : uint8_t { None = 0, Float = 2, Fixed = 1 };  ///< values as the .pos Q column
+
+/** What a filter pass keeps besides the per-epoch summary (positions, covariances, ratio, counts).
+ *  Graph is what the GSSM builder reads, and stays small for 24 h at 1 Hz: per epoch only the DDs
+ *  the innovation gate rejected (phase and code, not Doppler), no fixes, and instead of per-epoch
+ *  bias states one record per arc, its most converged state (smallest sigma, first on ties); the
+ *  epochs' bias ranges are then empty. Full keeps every DD, fix and bias of every epoch. */
+enum class TrajectoryDetail : uint8_t { Summary, Graph, Full };
 
 /** One double difference used in an update (sat minus ref, one slot, phase or code). */
 struct DdRecord {
@@ -77,7 +85,7 @@ class FilterTrajectory {
   std::vector<TrajectoryEpoch> epochs;  ///< in processing order
   std::vector<DdRecord> dds;
   std::vector<FixedAmbiguity> fixes;
-  std::vector<BiasRecord> biases;
+  std::vector<BiasRecord> biases;       ///< per epoch (Full) or one per arc (Graph)
   std::vector<ArcInfo> arcs;            ///< the session's arcs (index = arc id - 1)
 
   void reserve(std::size_t numEpochs, std::size_t ddPerEpoch = 60);

@@ -44,6 +44,30 @@ class MeasurementBuilder {
     double phaseResidual_m[kMaxFreqSlots], codeResidual_m[kMaxFreqSlots];
     uint8_t lli[kMaxFreqSlots];
   };
+  /** Satellite records appended in fixed-size chunks mapped straight from the OS, then copied
+   *  into one exact-size vector chunk by chunk, each chunk unmapped once copied. A growing
+   *  std::vector copies itself at every doubling (old and new buffer resident together), and
+   *  heap-allocated chunks need not return to the OS when freed; this peaks at the store plus one
+   *  chunk. */
+  class RecordChunks {
+   public:
+    RecordChunks() = default;
+    ~RecordChunks() { clear(); }
+    RecordChunks(const RecordChunks&) = delete;
+    RecordChunks& operator=(const RecordChunks&) = delete;
+    void clear();
+    void push_back(const SatelliteRecord& r);
+    std::size_t size() const { return size_; }
+    /** Appends everything to `out` (reserved once to the exact size) and unmaps the chunks. */
+    void moveInto(std::vector<SatelliteRecord>& out);
+
+   private:
+    static constexpr std::size_t kChunkBytes = std::size_t(2) << 20;
+    static constexpr std::size_t kChunkRecords = kChunkBytes / sizeof(SatelliteRecord);
+    std::vector<SatelliteRecord*> chunks_;
+    std::size_t size_ = 0;  ///< records in all chunks; the last one holds size_ - (n - 1) kChunkRecords
+  };
+
   void prepareBase(const gnss::ObservationEpoch& base, const gnss::RinexObsHeader& header);
   void addRoverEpoch(const gnss::ObservationEpoch& rover, const gnss::RinexObsHeader& header,
                      const gnss::ObservationEpoch& base, MeasurementStore& out);
@@ -58,6 +82,7 @@ class MeasurementBuilder {
   gnss::SppSolver spp_;
   Eigen::Vector3d sppGuess_m_ = Eigen::Vector3d::Zero();
   std::vector<BaseSat> baseSats_;
+  RecordChunks pending_;  ///< the store's satellite records while reading
   BuildStats stats_;
   gnss::WarningCounter warnings_;
 };

@@ -3,8 +3,10 @@
  *  Rover-base observations of a whole session paired by satellite and frequency slot, with the
  *  satellite states at each receiver's transmission time and the base's zero-difference residuals
  *  (the base position is known), flat in two vectors so forward and backward passes read the same
- *  prepared data without re-reading files. About 0.2 kB per satellite and epoch (RTKLIB keeps
- *  rover and base obsd_t records of similar size each). */
+ *  prepared data without re-reading files. 216 bytes per satellite and epoch (RTKLIB keeps a rover
+ *  and a base obsd_t of about 100 bytes each per satellite and epoch, plus its own state): nothing
+ *  derivable is stored (wavelengths and frequencies come from system, slot and GLONASS channel),
+ *  and the arc bookkeeping of a slot packs into one 32-bit word. */
 #include <cstdint>
 #include <vector>
 
@@ -27,19 +29,29 @@ enum SlipCause : uint8_t {
   kArcDoppler = 32,     ///< phase step disagrees with the integrated Doppler
 };
 
-/** One frequency slot of one satellite at one epoch. */
+/** One frequency slot of one satellite at one epoch (40 bytes). Phase and code stay double: phase
+ *  in cycles needs 1e-3 of 1e8, the base residuals carry the base clock (up to 3e5 m) to mm. */
 struct SlotObservation {
+  static constexpr uint32_t kMaxArcId = (1u << 24) - 1;  ///< arc ids are 24-bit
+
+  SlotObservation() : arcId(0), arcStartCause(0), lli(0) {}
   double roverPhase_cyc = gnss::kNoValue;
   double roverCode_m = gnss::kNoValue;
   double basePhaseResidual_m = gnss::kNoValue;  ///< lambda*Phi_b - model_b (geometry, sat clock, trop, -iono)
   double baseCodeResidual_m = gnss::kNoValue;   ///< P_b - model_b (+iono)
   float roverDoppler_Hz = 0;                    ///< 0 when absent
-  uint8_t lli = 0;                              ///< rover | base LLI bit 0
-  uint8_t arcStartCause = 0;                    ///< SlipCause bits when this epoch starts a new arc
-  uint32_t arcId = 0;                           ///< filled by the slip detector (0 = no usable phase)
+  uint32_t arcId : 24;                          ///< filled by the slip detector (0 = no usable phase)
+  uint32_t arcStartCause : 7;                   ///< SlipCause bits when this epoch starts a new arc
+  uint32_t lli : 1;                             ///< rover | base LLI bit 0
   bool hasPhase() const { return gnss::hasValue(roverPhase_cyc) && gnss::hasValue(basePhaseResidual_m); }
   bool hasCode() const { return gnss::hasValue(roverCode_m) && gnss::hasValue(baseCodeResidual_m); }
 };
+
+/** Carrier frequency of frequency slot `slot` of a system (GLONASS: of its FDMA channel), 0 if the
+ *  slot has no band; the same value as gnss::carrierFrequency_Hz(sys, bandOfSlot(sys, slot), k). */
+double slotFrequency_Hz(gnss::GnssSystem sys, int slot, int glonassChannel);
+/** c / slotFrequency_Hz (0 if no band). */
+double slotWavelength_m(gnss::GnssSystem sys, int slot, int glonassChannel);
 
 /** One satellite seen by both receivers at one epoch. */
 struct SatelliteRecord {
@@ -52,9 +64,11 @@ struct SatelliteRecord {
   double satClockDrift_sps = 0;                            ///< at the rover's transmission time
   double tropo_m = 0;                                      ///< rover slant troposphere (Saastamoinen) at SPP position
   double ionoL1_m = 0;                                     ///< rover broadcast iono on 1575.42 MHz, scaled by (f1/f)^2
-  double wavelength_m[kMaxFreqSlots] = {0, 0, 0};
-  double freq_Hz[kMaxFreqSlots] = {0, 0, 0};
   SlotObservation slot[kMaxFreqSlots];
+
+  /** Carrier frequency and wavelength of slot f (derived, not stored). */
+  double freq_Hz(int f) const { return slotFrequency_Hz(sat.sys, f, glonassChannel); }
+  double wavelength_m(int f) const { return slotWavelength_m(sat.sys, f, glonassChannel); }
 };
 
 /** One rover epoch with its matched base epoch. */

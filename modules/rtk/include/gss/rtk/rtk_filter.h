@@ -36,9 +36,11 @@ class RtkFilter {
    *  and appends its result to `out`. */
   void process(std::size_t e, FilterTrajectory& out);
   const FilterStats& stats() const { return stats_; }
-  /** false: keep only the per-epoch summary (positions, covariances, ratio) in the trajectory and
-   *  drop the DD, fix and bias lists after each epoch (when only a .pos file is wanted). */
-  void setRecordDetails(bool on) { recordDetails_ = on; }
+  /** What the trajectory keeps besides the per-epoch summary (see TrajectoryDetail); Summary when
+   *  only a .pos file is wanted. */
+  void setDetail(TrajectoryDetail d) { detail_ = d; }
+  /** true: Full, false: Summary. */
+  void setRecordDetails(bool on) { detail_ = on ? TrajectoryDetail::Full : TrajectoryDetail::Summary; }
   int stateSize() const { return n_; }
   /** Read access for tests. */
   Eigen::Ref<const Eigen::VectorXd> state() const { return x_.head(n_); }
@@ -126,7 +128,9 @@ class RtkFilter {
   std::vector<int> stateOfKey_;        // denseIndex * kMaxFreqSlots + slot -> state index or -1
   std::vector<BiasSlot> slotOfState_;  // state index - nBase_ -> bias info
   bool initialised_ = false;
-  bool recordDetails_ = true;
+  TrajectoryDetail detail_ = TrajectoryDetail::Full;
+  std::vector<uint32_t> arcBias_;  ///< Graph detail: arc id -> its record in out.biases (UINT32_MAX: none)
+  void keepGraphDetails(TrajectoryEpoch& te, FilterTrajectory& out);
   int64_t step_ = 0;
   gnss::GpsTime lastTime_;
   int consecutiveFixes_ = 0;

@@ -18,10 +18,13 @@ enum class PassDirection : uint8_t { Forward, Backward };
 /** Called with the number of epochs processed so far (progress display). */
 using PassProgress = std::function<void(std::size_t)>;
 
-/** Runs one pass over the whole store (arcs must already be assigned by SlipDetector). With
- *  `details` false the trajectory keeps only the per-epoch summary (see RtkFilter::setRecordDetails). */
+/** Runs one pass over the whole store (arcs must already be assigned by SlipDetector), keeping
+ *  `detail` besides the per-epoch summary (see TrajectoryDetail). */
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
-                         PassDirection dir, FilterStats* stats = nullptr, bool details = true,
+                         PassDirection dir, FilterStats* stats = nullptr, TrajectoryDetail detail = TrajectoryDetail::Full,
                          const PassProgress& progress = {});
+/** `details` true: what the graph stage reads (TrajectoryDetail::Graph); false: the summary only. */
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress = {});
 
 }  // namespace gss::rtk
