@@ -2,12 +2,14 @@
 // overrides as config keys and runs gss::sim (simulation or degradation). No physics here.
 #include "cmd_simulate.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
 #include "cli_args.h"
 #include "cmd_degrade.h"
+#include "progress_meter.h"
 #include "gss/gnss/error.h"
 #include "gss/gnss/ephemeris_store.h"
 #include "gss/gnss/rinex_nav.h"
@@ -117,10 +119,11 @@ int runDegrade(const SimulateArgs& a, const sim::ScenarioConfig& cfg) {
 }
 
 int runSimulation(const SimulateArgs& a, const sim::ScenarioConfig& cfg) {
-  sim::ProgressFn progress;
-  if (!a.quiet) progress = [](double f) { std::fprintf(stderr, "\rsimulating... %3.0f%%", 100 * f); };
-  const sim::ScenarioSummary s = sim::runScenario(cfg, a.outDir, progress);
-  if (!a.quiet) std::fprintf(stderr, "\n");
+  // The scenario reports a fraction done: shown in per mille steps (epochs/s is not known here).
+  ProgressMeter meter("gssrtk simulate", 1000, "steps", a.quiet);
+  const sim::ScenarioSummary s =
+      sim::runScenario(cfg, a.outDir, [&](double f) { meter.update(std::size_t(std::lround(1000.0 * f))); });
+  meter.finish();
   reportUnused(cfg);
   if (!a.quiet) {
     std::printf("%s", s.text().c_str());

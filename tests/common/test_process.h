@@ -18,10 +18,13 @@ struct CommandResult {
   std::string output;  ///< stdout and stderr interleaved
 };
 
-/** Runs `command` through the shell, capturing stdout + stderr. */
-inline CommandResult runCommand(const std::string& command) {
+/** What runCommand() captures; stderr is discarded with StdoutOnly. */
+enum class Capture { StdoutAndStderr, StdoutOnly };
+
+/** Runs `command` through the shell, capturing stdout + stderr (or stdout only). */
+inline CommandResult runCommand(const std::string& command, Capture capture = Capture::StdoutAndStderr) {
   CommandResult r;
-  FILE* p = ::popen((command + " 2>&1").c_str(), "r");
+  FILE* p = ::popen((command + (capture == Capture::StdoutOnly ? " 2>/dev/null" : " 2>&1")).c_str(), "r");
   if (!p) return r;
   char buf[4096];
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
@@ -47,6 +50,15 @@ inline std::string readFile(const std::string& path) {
 inline void writeFile(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
+}
+
+/** A fresh (emptied) directory temp/<prefix>_<pid>/<name>, left in place for inspection. */
+inline std::string freshDir(const std::string& prefix, const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / (prefix + "_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d.string();
 }
 
 /** A fresh directory under the temp folder, removed when the object goes out of scope. */

@@ -34,6 +34,13 @@ TEST(ConfigPresets, LoadCleanlyAndTakeEffect) {
     EXPECT_EQ(r.output.find("not used"), std::string::npos) << f << "\n" << r.output;
     EXPECT_EQ(r.output.find("unknown"), std::string::npos) << f << "\n" << r.output;
   }
+  // The [spp] section states the SPP defaults too.
+  const std::string spp = gss::test::gssrtkExe() + " solve --mode spp --rover " + shellQuote(rover) + " --nav " + shellQuote(nav);
+  ASSERT_EQ(runCommand(spp + " --out " + shellQuote(dir.file("spp_plain.pos"))).exitCode, 0);
+  const auto sppIni = runCommand(spp + " --config " + shellQuote(files[0]) + " --out " + shellQuote(dir.file("spp_ini.pos")));
+  ASSERT_EQ(sppIni.exitCode, 0) << sppIni.output;
+  EXPECT_EQ(sppIni.output.find("not used"), std::string::npos) << sppIni.output;
+  EXPECT_EQ(gss::test::readFile(dir.file("spp_plain.pos")).substr(600), gss::test::readFile(dir.file("spp_ini.pos")).substr(600));
   // default.ini states the defaults; low-cost changes the phase weights, so its sigmas differ.
   EXPECT_EQ(gss::test::readFile(dir.file("plain.pos")).substr(400), gss::test::readFile(dir.file("default.pos")).substr(400));
   EXPECT_NE(gss::test::readFile(dir.file("plain.pos")).substr(400), gss::test::readFile(dir.file("low-cost.pos")).substr(400));

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace {
 
@@ -24,37 +25,13 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kModes = {"spp", "forward", "backward", "fbkf"};
 
-struct Result {
-  int exitCode = -1;
-  std::string output;
-};
+using Result = gss::test::CommandResult;
 
-Result run(const std::string& args) {
-  Result r;
-  const std::string cmd = gss::test::gssrtkExe() + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result run(const std::string& args) { return gss::test::runCommand(gss::test::gssrtkExe() + " " + args); }
 
-std::string workDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gss_demo_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string workDir(const std::string& name) { return gss::test::freshDir("gss_demo", name); }
 
-std::string readAll(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+std::string readAll(const std::string& path) { return gss::test::readFile(path); }
 
 /** Table rows ("| name | ...") of a solver in `text`. */
 std::vector<std::string> rowsOf(const std::string& text, const std::string& solver) {

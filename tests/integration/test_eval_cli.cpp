@@ -20,44 +20,24 @@
 #include <unistd.h>
 
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int exitCode = -1;
-  std::string out;  // stdout only
-};
+using Result = gss::test::CommandResult;
 
+/** The CLI with `args`; stdout only (the tables and JSON), stderr discarded. */
 Result run(const std::string& args) {
-  Result r;
-  const std::string cmd = gss::test::gssrtkExe() + " " + args + " 2>/dev/null";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf;
-  std::size_t n = 0;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = ::pclose(p);
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return gss::test::runCommand(gss::test::gssrtkExe() + " " + args, gss::test::Capture::StdoutOnly);
 }
 
-std::string readAll(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+std::string readAll(const std::string& path) { return gss::test::readFile(path); }
 
-void writeFile(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+using gss::test::writeFile;
 
-fs::path workDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gss_eval_cli_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path workDir(const std::string& name) { return gss::test::freshDir("gss_eval_cli", name); }
 
 /** The number after the keys `path` found one after the other in a JSON text (NaN if missing). */
 double jsonNumber(const std::string& json, const std::vector<std::string>& path) {
@@ -129,9 +109,9 @@ void expectSampleStats(const std::string& json) {
 
 TEST_F(EvalCli, JsonStatisticsAgainstStaticPointAreTheHandComputedOnes) {
   const Result r = run("eval --sol " + sol_ + " --truth " + point_ + " --json");
-  ASSERT_EQ(r.exitCode, 0) << r.out;
-  EXPECT_NE(r.out.find("\"truth_kind\": \"static\""), std::string::npos) << r.out;
-  expectSampleStats(r.out);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("\"truth_kind\": \"static\""), std::string::npos) << r.output;
+  expectSampleStats(r.output);
 }
 
 TEST_F(EvalCli, TimeSeriesTruthGivesTheSameStatistics) {
@@ -141,9 +121,9 @@ TEST_F(EvalCli, TimeSeriesTruthGivesTheSameStatistics) {
   const std::string truth = (dir_ / "truth.csv").string();
   writeFile(truth, csv);
   const Result r = run("eval --sol " + sol_ + " --truth " + truth + " --json");
-  ASSERT_EQ(r.exitCode, 0) << r.out;
-  EXPECT_NE(r.out.find("\"truth_kind\": \"series\""), std::string::npos);
-  expectSampleStats(r.out);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("\"truth_kind\": \"series\""), std::string::npos);
+  expectSampleStats(r.output);
 }
 
 TEST_F(EvalCli, MaxGapDecidesWhetherTruthIsBridged) {
@@ -154,11 +134,11 @@ TEST_F(EvalCli, MaxGapDecidesWhetherTruthIsBridged) {
   writeFile(truth, csv);
   const Result strict = run("eval --sol " + sol_ + " --truth " + truth + " --json");
   ASSERT_EQ(strict.exitCode, 0);
-  EXPECT_EQ(jsonNumber(strict.out, {"reference_epochs"}), 3);  // 0, 1, 4
-  EXPECT_EQ(jsonNumber(strict.out, {"float", "epochs"}), 0);
+  EXPECT_EQ(jsonNumber(strict.output, {"reference_epochs"}), 3);  // 0, 1, 4
+  EXPECT_EQ(jsonNumber(strict.output, {"float", "epochs"}), 0);
   const Result bridged = run("eval --sol " + sol_ + " --truth " + truth + " --max-gap 3.5 --json");
   ASSERT_EQ(bridged.exitCode, 0);
-  expectSampleStats(bridged.out);
+  expectSampleStats(bridged.output);
 }
 
 TEST_F(EvalCli, PerEpochCsvHoldsTheEnuErrors) {
@@ -177,11 +157,11 @@ TEST_F(EvalCli, PerEpochCsvHoldsTheEnuErrors) {
 TEST_F(EvalCli, TableIsHumanReadable) {
   const Result r = run("eval --sol " + sol_ + " --truth " + point_);
   ASSERT_EQ(r.exitCode, 0);
-  EXPECT_NE(r.out.find("availability 80.0 %"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("fix rate 60.0 %"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("wrong fixes 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("| float | 1 | 0.500 |"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  EXPECT_NE(r.output.find("availability 80.0 %"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fix rate 60.0 %"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("wrong fixes 1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("| float | 1 | 0.500 |"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("nan"), std::string::npos);
 }
 
 TEST_F(EvalCli, PosTruthUsesItsFixedEpochs) {
@@ -192,9 +172,9 @@ TEST_F(EvalCli, PosTruthUsesItsFixedEpochs) {
   text += posRow(kTow0_s + 4.5, 5.0, 5.0, 5.0, 2);
   writeFile(ref, text);
   const Result r = run("eval --sol " + sol_ + " --truth " + ref + " --json");
-  ASSERT_EQ(r.exitCode, 0) << r.out;
-  EXPECT_NE(r.out.find("\"truth_kind\": \"pos\""), std::string::npos);
-  expectSampleStats(r.out);
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("\"truth_kind\": \"pos\""), std::string::npos);
+  expectSampleStats(r.output);
 }
 
 TEST_F(EvalCli, ExitCodes) {
@@ -211,8 +191,8 @@ TEST_F(EvalCli, ExitCodes) {
   writeFile(far, "2300,5000.0,6378137.0,0,0\n2300,5001.0,6378137.0,0,0\n");
   const Result r = run("eval --sol " + sol_ + " --truth " + far + " --json");
   EXPECT_EQ(r.exitCode, 3);
-  EXPECT_EQ(jsonNumber(r.out, {"evaluated_epochs"}), 0);
-  EXPECT_EQ(r.out.find("nan"), std::string::npos);
+  EXPECT_EQ(jsonNumber(r.output, {"evaluated_epochs"}), 0);
+  EXPECT_EQ(r.output.find("nan"), std::string::npos);
 }
 
 namespace {
@@ -275,7 +255,7 @@ TEST(DegradeCli, ManifestMatchesFaultsCsvAndIsDeterministic) {
 
 TEST(DegradeCli, UsageErrors) {
   EXPECT_EQ(run("degrade --help").exitCode, 0);
-  EXPECT_NE(run("degrade --help").out.find("faults.json"), std::string::npos);
+  EXPECT_NE(run("degrade --help").output.find("faults.json"), std::string::npos);
   EXPECT_EQ(run("degrade --out-dir /tmp/x --truth t.csv --nav n.rnx").exitCode, 2);           // no rover
   EXPECT_EQ(run("degrade r.obs --out-dir /tmp/x --truth t.csv --nav n.rnx --duration 5").exitCode, 2);
   EXPECT_EQ(run("degrade r.obs --out-dir /tmp/x --nav n.rnx").exitCode, 2);                    // no truth

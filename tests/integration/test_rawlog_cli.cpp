@@ -12,26 +12,16 @@
 
 #include "gss/gnss/rinex_obs.h"
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace {
 
 using gss::test::binaryDir;
 using gss::test::gssrtkExe;
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using Result = gss::test::CommandResult;
 
-Result run(const std::string& command) {
-  Result r;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result run(const std::string& command) { return gss::test::runCommand(command); }
 
 std::size_t countEpochs(const std::string& path) {
   gss::gnss::RinexObsReader r(path);
@@ -57,7 +47,7 @@ TEST_F(RawlogCli, RinexToRawlogSeenByRawlogEditAndBackToRinex) {
   GSS_REQUIRE_DATASET(nav, "static-1m-nagoya-2024/base.nav");
   const std::string out = file("nagoya.rawlog");
   auto r = run(gssrtkExe() + " convert --rover " + rover + " --base " + base + " --nav " + nav + " --out " + out);
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exitCode, 0) << r.output;
   ASSERT_TRUE(std::filesystem::exists(out));
   EXPECT_FALSE(std::filesystem::exists(out + ".tmp"));
   const std::size_t roverEpochs = countEpochs(rover), baseEpochs = countEpochs(base);
@@ -65,7 +55,7 @@ TEST_F(RawlogCli, RinexToRawlogSeenByRawlogEditAndBackToRinex) {
   const std::size_t objects = 3 + roverEpochs + baseEpochs;
 
   r = run("rawlog-edit -p " + plugin + " --info -i " + out);
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exitCode, 0) << r.output;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(r.output, m, std::regex("Overall number of objects\\s*:\\s*(\\d+)"))) << r.output;
   EXPECT_EQ(std::stoul(m[1]), objects) << r.output;
@@ -75,7 +65,7 @@ TEST_F(RawlogCli, RinexToRawlogSeenByRawlogEditAndBackToRinex) {
 
   const std::string back = file("back");
   r = run(gssrtkExe() + " convert --rawlog " + out + " --to rinex --out-dir " + back);
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_EQ(countEpochs(back + "/rover.obs"), roverEpochs);
   EXPECT_EQ(countEpochs(back + "/base.obs"), baseEpochs);
 }
@@ -84,9 +74,9 @@ TEST_F(RawlogCli, CompactRinexRoundTrip) {
   GSS_REQUIRE_DATASET(rover, "static-5km-fujisawa-2021/SEPT078M1.21O");
   const std::string crx = file("rover.crx"), obs = file("rover.obs");
   auto r = run(gssrtkExe() + " convert --to crx --in " + rover + " --out " + crx);
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exitCode, 0) << r.output;
   r = run(gssrtkExe() + " convert --to rinex --in " + crx + " --out " + obs);
-  ASSERT_EQ(r.code, 0) << r.output;
+  ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_LT(std::filesystem::file_size(crx), std::filesystem::file_size(rover));
   EXPECT_EQ(countEpochs(obs), countEpochs(rover));
   EXPECT_EQ(countEpochs(crx), countEpochs(rover));
@@ -94,22 +84,22 @@ TEST_F(RawlogCli, CompactRinexRoundTrip) {
 
 TEST_F(RawlogCli, ExitCodes) {
   auto r = run(gssrtkExe() + " convert --rover x.obs");  // no --out
-  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(r.exitCode, 2) << r.output;
   r = run(gssrtkExe() + " convert --bogus 1");
-  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(r.exitCode, 2) << r.output;
   r = run(gssrtkExe() + " convert");
-  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_EQ(r.exitCode, 2) << r.output;
   r = run(gssrtkExe() + " convert --help");
-  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.exitCode, 0) << r.output;
   const std::string missing = file("missing.obs");
   r = run(gssrtkExe() + " convert --rover " + missing + " --out " + file("x.rawlog"));
-  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_EQ(r.exitCode, 3) << r.output;
   EXPECT_NE(r.output.find(missing), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(file("x.rawlog")));
   // A rawlog cut in the middle: exit 3 and the number of objects read.
   GSS_REQUIRE_DATASET(rover, "static-5km-fujisawa-2021/SEPT078M1.21O");
   const std::string good = file("good.rawlog"), cut = file("cut.rawlog");
-  ASSERT_EQ(run(gssrtkExe() + " convert --rover " + rover + " --out " + good).code, 0);
+  ASSERT_EQ(run(gssrtkExe() + " convert --rover " + rover + " --out " + good).exitCode, 0);
   std::string bytes;
   {
     std::ifstream in(good, std::ios::binary);
@@ -117,7 +107,7 @@ TEST_F(RawlogCli, ExitCodes) {
   }
   std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   r = run(gssrtkExe() + " convert --rawlog " + cut + " --to rinex --out-dir " + file("cutdir"));
-  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_EQ(r.exitCode, 3) << r.output;
   EXPECT_NE(r.output.find(cut + ": "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("truncated file"), std::string::npos) << r.output;
   EXPECT_TRUE(std::regex_search(r.output, std::regex("\\d+ (complete )?objects"))) << r.output;
@@ -135,9 +125,9 @@ TEST_F(RawlogCli, RawLogViewerLoadsOurRawlog) {
   GSS_REQUIRE_DATASET(base, "static-1m-nagoya-2024/base.obs");
   GSS_REQUIRE_DATASET(nav, "static-1m-nagoya-2024/base.nav");
   const std::string out = file("view.rawlog"), shot = file("shot.png"), tool = file("x11tool");
-  ASSERT_EQ(run(gssrtkExe() + " convert --rover " + rover + " --base " + base + " --nav " + nav + " --out " + out).code, 0);
+  ASSERT_EQ(run(gssrtkExe() + " convert --rover " + rover + " --base " + base + " --nav " + nav + " --out " + out).exitCode, 0);
   const bool haveTool = run("cc " + gss::test::sourceDir() + "/tests/integration/rawlog_x11_tool.c -o " + tool +
-                            " -lX11 -l:libXtst.so.6").code == 0;
+                            " -lX11 -l:libXtst.so.6").exitCode == 0;
   // A private HOME whose RawLogViewer config turns the start-up tips dialog off.
   std::filesystem::create_directories(dir / "home/.RawLogViewer");
   std::ofstream((dir / "home/.RawLogViewer/config.cfg").string()) << "[tips]\nshow=0\n";
@@ -146,7 +136,7 @@ TEST_F(RawlogCli, RawLogViewerLoadsOurRawlog) {
                              "import -window root " + shot + "; kill -0 $pid && alive=1; kill $pid; wait $pid; test \"$alive\" = 1";
   const auto r = run("HOME=" + (dir / "home").string() + " timeout 120 xvfb-run -a -s '-screen 0 1280x900x24' sh -c '" +
                      script + "'");
-  EXPECT_EQ(r.code, 0) << "RawLogViewer died before the screenshot:\n" << r.output;
+  EXPECT_EQ(r.exitCode, 0) << "RawLogViewer died before the screenshot:\n" << r.output;
   ASSERT_TRUE(std::filesystem::exists(shot)) << r.output;
   EXPECT_GT(std::filesystem::file_size(shot), haveTool ? 100000u : 10000u) << "an empty screen";
   if (const char* keep = std::getenv("GSS_RAWLOGVIEWER_SHOT"))

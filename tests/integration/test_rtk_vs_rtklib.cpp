@@ -21,6 +21,7 @@
 #include "gss/gnss/geodesy.h"
 #include "gss/gnss/time.h"
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace fs = std::filesystem;
 using gss::gnss::GpsTime;
@@ -33,12 +34,9 @@ struct Epoch {
 };
 using Track = std::map<long long, Epoch>;  // key: GPST milliseconds
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
+std::string quote(const std::string& s) { return gss::test::shellQuote(s); }
 
-int runQuiet(const std::string& command) {
-  const int status = std::system((command + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int runQuiet(const std::string& command) { return gss::test::runCommand(command).exitCode; }
 
 std::string workDir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("gss_rtk_it_" + std::to_string(::getpid())) / name;

@@ -19,22 +19,15 @@
 #include "gss/gnss/rinex_obs.h"
 #include "gss/gnss/time.h"
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-int run(const std::string& cmd) {
-  const int status = std::system((cmd + " >/dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& cmd) { return gss::test::runCommand(cmd).exitCode; }
 
-std::string workDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("gss_sim_it_" + std::to_string(::getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string workDir(const std::string& name) { return gss::test::freshDir("gss_sim_it", name); }
 
 /** Truth or solution: GPST ms -> (ECEF, Q). */
 struct Point {

@@ -15,27 +15,17 @@
 #include <vector>
 
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string output;  // stdout + stderr
-};
+using Result = gss::test::CommandResult;
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
+std::string quote(const std::string& s) { return gss::test::shellQuote(s); }
 
-Result run(const std::string& command) {
-  Result r;
-  FILE* p = popen((command + " 2>&1").c_str(), "r");
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result run(const std::string& command) { return gss::test::runCommand(command); }
 
 std::string data(const std::string& rel) { return gss::test::datasetPath(rel); }
 
@@ -96,7 +86,7 @@ class SolveRawlog : public ::testing::Test {
     const Result r = run(quote(gss::test::gssrtkExe()) + " convert --rover " + quote(d.rover) +
                          (withBase ? " --base " + quote(d.base) : "") + (withNav ? navArgs(d.nav) : "") + " --out " +
                          quote(out));
-    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(r.exitCode, 0) << r.output;
     return out;
   }
 
@@ -110,10 +100,10 @@ class SolveRawlog : public ::testing::Test {
     const std::string fromRinex = file(d.name + "-" + mode + "-rinex.pos"), fromRawlog = file(d.name + "-" + mode + "-rawlog.pos");
     Result r = run(quote(gss::test::gssrtkExe()) + common + " --rover " + quote(d.rover) + " --base " + quote(d.base) +
                    navArgs(d.nav) + " --out " + quote(fromRinex));
-    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_EQ(r.exitCode, 0) << r.output;
     r = run(quote(gss::test::gssrtkExe()) + common + " --rawlog " + quote(rawlog) + navArgs(rawlogNav) + " --out " +
             quote(fromRawlog));
-    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_EQ(r.exitCode, 0) << r.output;
 
     const PosFile a = readPos(fromRinex), b = readPos(fromRawlog);
     ASSERT_GT(a.rows.size(), 10u);
@@ -178,7 +168,7 @@ TEST_F(SolveRawlog, ExtraNavFilesAreAddedToTheRawlogs) {
   const std::string rawlog = convert(d, true, false);
   const Result r = run(quote(gss::test::gssrtkExe()) + " solve --mode spp --rawlog " + quote(rawlog) + " --out " +
                        quote(file("nonav.pos")));
-  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_EQ(r.exitCode, 3) << r.output;
   EXPECT_NE(r.output.find(rawlog + ": no usable broadcast ephemeris"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(file("nonav.pos")));
   expectSameSolutions(d, "spp", rawlog, d.nav);
@@ -191,11 +181,11 @@ TEST_F(SolveRawlog, RawlogWithoutBaseStationFailsForRtkButServesSpp) {
   const std::string out = file("nobase.pos");
   Result r = run(quote(gss::test::gssrtkExe()) + " solve --mode fbkf --rawlog " + quote(rawlog) + " --base-pos " +
                  d.basePos + " --out " + quote(out));
-  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_EQ(r.exitCode, 3) << r.output;
   EXPECT_NE(r.output.find("gssrtk solve: " + rawlog + ": no BASE station in this rawlog"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out));
   r = run(quote(gss::test::gssrtkExe()) + " solve --mode spp --rawlog " + quote(rawlog) + " --out " + quote(out));
-  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.exitCode, 0) << r.output;
   EXPECT_GT(readPos(out).rows.size(), 10u);
 }
 
@@ -224,14 +214,14 @@ TEST_F(SolveRawlog, TruncatedOrInvalidRawlogIsAnInputError) {
       std::ofstream(path, std::ios::binary) << content;
       const Result r = run(quote(gss::test::gssrtkExe()) + " solve --mode " + mode + " --rawlog " + quote(path) +
                            " --base-pos " + d.basePos + " --out " + quote(out));
-      EXPECT_EQ(r.code, 3) << r.output;
+      EXPECT_EQ(r.exitCode, 3) << r.output;
       EXPECT_EQ(r.output.rfind("gssrtk solve: " + path + ": ", 0), 0u) << r.output;  // "file: problem" first
       EXPECT_FALSE(fs::exists(out));
     }
   }
   const Result r = run(quote(gss::test::gssrtkExe()) + " solve --rawlog " + quote(file("missing.rawlog")) + " --out " +
                        quote(file("m.pos")));
-  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_EQ(r.exitCode, 3) << r.output;
   EXPECT_NE(r.output.find(file("missing.rawlog") + ": cannot open"), std::string::npos) << r.output;
 }
 
@@ -240,13 +230,13 @@ TEST_F(SolveRawlog, RoverOrBaseWithRawlogIsAUsageError) {
   for (const char* extra : {" --rover r.obs", " --base b.obs"}) {
     SCOPED_TRACE(extra);
     const Result r = run(exe + " solve --rawlog x.rawlog" + extra + " --out " + quote(file("u.pos")));
-    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_NE(r.output.find("--rawlog"), std::string::npos) << r.output;
   }
   // Neither --rover nor --rawlog.
-  EXPECT_EQ(run(exe + " solve --nav n.nav --out " + quote(file("u.pos"))).code, 2);
+  EXPECT_EQ(run(exe + " solve --nav n.nav --out " + quote(file("u.pos"))).exitCode, 2);
   const Result help = run(exe + " solve --help");
-  EXPECT_EQ(help.code, 0);
+  EXPECT_EQ(help.exitCode, 0);
   EXPECT_NE(help.output.find("--rawlog"), std::string::npos);
 }
 
