@@ -5,11 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace gss::test {
 
@@ -38,6 +41,18 @@ inline std::string shellQuote(const std::string& s) {
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
+}
+
+/** The number after "key": in a JSON text, following the keys one after the other (a crude but
+ *  sufficient reader of `gssrtk eval --json`); NaN when a key is missing. */
+inline double jsonNumber(const std::string& json, const std::vector<std::string>& path) {
+  std::size_t at = 0;
+  for (const std::string& k : path) {
+    at = json.find("\"" + k + "\":", at);
+    if (at == std::string::npos) return std::nan("");
+    at += k.size() + 3;
+  }
+  return std::strtod(json.c_str() + at, nullptr);
 }
 
 inline std::string readFile(const std::string& path) {

@@ -24,6 +24,8 @@
 
 namespace {
 
+using gss::test::jsonNumber;
+
 namespace fs = std::filesystem;
 
 using Result = gss::test::CommandResult;
@@ -40,15 +42,6 @@ using gss::test::writeFile;
 fs::path workDir(const std::string& name) { return gss::test::freshDir("gss_eval_cli", name); }
 
 /** The number after the keys `path` found one after the other in a JSON text (NaN if missing). */
-double jsonNumber(const std::string& json, const std::vector<std::string>& path) {
-  std::size_t at = 0;
-  for (const std::string& k : path) {
-    at = json.find("\"" + k + "\":", at);
-    if (at == std::string::npos) return std::nan("");
-    at += k.size() + 3;
-  }
-  return std::strtod(json.c_str() + at, nullptr);
-}
 
 constexpr double kA_m = 6378137.0;  // truth on the equator at lon 0, height 0
 constexpr int kWeek = 2300;

@@ -21,8 +21,11 @@
 #include "gss/gnss/constants.h"
 #include "gss/gnss/geodesy.h"
 #include "test_paths.h"
+#include "test_process.h"
 
 namespace {
+
+using gss::test::jsonNumber;
 
 namespace fs = std::filesystem;
 
@@ -94,16 +97,6 @@ std::vector<Eigen::Vector3d> kmlPoints(const std::string& path) {
   return pts;
 }
 
-/** The number after "key": in a JSON text, following the keys one after the other. */
-double jsonNumber(const std::string& json, const std::vector<std::string>& path) {
-  std::size_t at = 0;
-  for (const std::string& k : path) {
-    at = json.find("\"" + k + "\":", at);
-    if (at == std::string::npos) return std::nan("");
-    at += k.size() + 3;
-  }
-  return std::strtod(json.c_str() + at, nullptr);
-}
 
 struct Nagoya {
   std::string rover, base, nav, truth, basePos;
