@@ -115,6 +115,13 @@ const std::map<std::string, Handler>& valueOptions() {
            throw UsageError("--armode: expected off, continuous, instantaneous or fix-and-hold");
          a.armode = v;
        }},
+      {"--window",
+       [](SolveArgs& a, const std::string& v) {
+         const double n = parseNumber(v, "--window");
+         if (n != std::floor(n) || n < 3 || n > 1e6)
+           throw UsageError("--window: expected a whole number of epochs >= 3, got '" + v + "'");
+         a.window = int(n);
+       }},
       {"--ratio",
        [](SolveArgs& a, const std::string& v) {
          const double r = parseNumber(v, "--ratio");
@@ -155,6 +162,7 @@ void checkRequired(const SolveArgs& a) {
   const auto& modes = knownSolveModes();
   if (std::find(modes.begin(), modes.end(), a.mode) == modes.end())
     throw UsageError("unknown --mode '" + a.mode + "' (spp, forward, backward, fbkf, gss, gss-window)");
+  if (a.window && a.mode != "gss-window") throw UsageError("--window is an option of --mode gss-window");
 }
 
 }  // namespace

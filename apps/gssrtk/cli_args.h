@@ -65,6 +65,7 @@ struct SolveArgs {
   std::optional<std::string> systems;             ///< "G,R,E,C,J"
   std::optional<int> freqs;
   std::optional<double> elmask_deg, ratio;
+  std::optional<int> window;  ///< --window N: epochs of the gss-window graph (>= 3)
   std::optional<std::string> armode;  ///< off|continuous|instantaneous|fix-and-hold
   std::vector<OutputSpec> outputs;    ///< every --out in command-line order; `out` is the first one's path
   std::optional<Eigen::Vector3d> origin_m;  ///< --origin LAT,LON,H as ECEF: origin of the ENU outputs
@@ -74,7 +75,7 @@ struct SolveArgs {
 /** Parses the arguments after "solve". Checks presence of the required options unless --help. */
 SolveArgs parseSolveArgs(const std::vector<std::string>& args);
 
-/** The modes `--mode` accepts (spp, forward, backward, fbkf are implemented). */
+/** The modes `--mode` accepts (all implemented). */
 const std::vector<std::string>& knownSolveModes();
 
 /** Strict number parsing: the whole text must be a finite number. */

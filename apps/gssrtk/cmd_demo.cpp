@@ -32,8 +32,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/** The `gssrtk solve` modes the demo runs; the other knownSolveModes() are announced as coming. */
-const std::vector<std::string> kDemoModes = {"spp", "forward", "backward", "fbkf", "gss"};
 constexpr double kDemoDuration_s = 600.0;
 
 struct DemoArgs {
@@ -175,13 +173,6 @@ std::string tableRow(const SolverRun& r) {
   return buf;
 }
 
-std::string comingModesLine() {
-  std::string coming;
-  for (const std::string& m : knownSolveModes())
-    if (std::find(kDemoModes.begin(), kDemoModes.end(), m) == kDemoModes.end()) coming += (coming.empty() ? "" : ", ") + m;
-  return coming.empty() ? std::string() : "Coming: --mode " + coming + " (factor-graph smoother).";
-}
-
 std::string scenarioLine(const sim::ScenarioSummary& s, const std::string& seed, double duration_s, double rate_Hz) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -252,7 +243,7 @@ int runDemoSteps(const DemoArgs& a) {
   const io::TruthTrajectory truth = io::TruthTrajectory::fromFile(sim.truthCsv);
 
   std::vector<SolverRun> runs;
-  for (const std::string& mode : kDemoModes) {
+  for (const std::string& mode : knownSolveModes()) {  // every `gssrtk solve` mode
     std::printf("gssrtk demo: gssrtk solve --mode %s ...\n", mode.c_str());
     std::fflush(stdout);
     runs.push_back(runGssrtkMode(mode, sim, dir));
@@ -275,8 +266,6 @@ int runDemoSteps(const DemoArgs& a) {
   md += "\nepochs: reference epochs with a solution / reference epochs; fix %: Q=1 / reference epochs; "
         "wrong fixes: fixed epochs more than 10 cm off.\n";
   if (!rtklib) md += a.noRtklib ? "rnx2rtkp: skipped (--no-rnx2rtkp).\n" : "rnx2rtkp: not installed (apt-get install rtklib).\n";
-  const std::string coming = comingModesLine();
-  if (!coming.empty()) md += coming + "\n";
   md += plotRuns(runs, truth, dir);
   const fs::path summary = dir / "demo-summary.md";
   writeSummary(summary, md);

@@ -145,7 +145,7 @@ void printSolveHelp() {
   std::printf(
       "usage: gssrtk solve --rover FILE [--base FILE] --nav FILE [--nav FILE ...] --out FILE\n"
       "       gssrtk solve --rawlog FILE.rawlog [--nav FILE ...] --out FILE\n"
-      "                    [--mode spp|forward|backward|fbkf|gss|gss-window]\n"
+      "                    [--mode spp|forward|backward|fbkf|gss|gss-window] [--window N]\n"
       "                    [--base-pos X,Y,Z | --base-llh LAT,LON,H] [--config FILE.ini|FILE.conf]\n"
       "                    [--set section.key=value]... [--systems G,R,E,C,J] [--freqs 1|2|3]\n"
       "                    [--elmask DEG] [--ratio R] [--armode off|continuous|instantaneous|fix-and-hold]\n"
@@ -166,7 +166,11 @@ void printSolveHelp() {
       "  --mode gss       the forward filter, then one factor graph of the whole file: per-epoch\n"
       "                   positions, one constant ambiguity per arc, motion and Doppler factors,\n"
       "                   integer ambiguity resolution inside the graph ([gss] keys; doc/design.md)\n"
-      "  --mode gss-window  fixed-lag sliding window of the graph: not yet implemented\n"
+      "  --mode gss-window  the same graph over a fixed-lag sliding window of N epochs (--window N,\n"
+      "                   default [gss] window_epochs = 10): each epoch is output when it leaves the\n"
+      "                   window, older ones are marginalised into a prior; the window's state\n"
+      "                   does not grow with the file (the prepared observations do, as in fbkf)\n"
+      "  --window N       epochs of the gss-window graph (whole number >= 3)\n"
       "  --out FILE       an output; repeat for several, all written from the same solutions and\n"
       "                   committed together (none is left if one fails). Format from the name:\n"
       "                   .pos RTKLIB ECEF, .llh.pos/.llh RTKLIB lat/lon/height, .csv, .tum (evo),\n"
@@ -239,10 +243,6 @@ int runSolve(const std::vector<std::string>& args) {
     IniConfig cfg;
     if (isRtklibConfName(a.config)) applyRtklibConf(a, cfg);
     else if (!a.config.empty()) cfg.loadFile(a.config);
-    if (a.mode != "spp" && a.mode != "forward" && a.mode != "backward" && a.mode != "fbkf" && a.mode != "gss") {
-      std::fprintf(stderr, "gssrtk solve: mode %s is not yet implemented\n", a.mode.c_str());
-      return kExitUsage;
-    }
     for (const std::string& s : a.sets) cfg.set(s);
     if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));

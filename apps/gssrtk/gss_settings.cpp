@@ -1,5 +1,7 @@
 #include "gss_settings.h"
 
+#include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <string>
@@ -80,6 +82,13 @@ const Table::Table& setters() {
       {"min_fixed_dds", number(1, 100, [](Opt& o, double d) { o.minFixedDds = int(d); })},
       {"min_fixed_fraction", number(0, 1, [](Opt& o, double d) { o.minFixedDdFraction = d; })},
       {"max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.maxFixedPositionSigma_m = d; })},
+      {"window_epochs",
+       [](Opt& o, const std::string& v, std::string& problem) {
+         char* end = nullptr;
+         const double d = std::strtod(v.c_str(), &end);
+         if (end == v.c_str() || *end != '\0' || d != std::floor(d) || d < 3 || d > 1e6) problem = "expected a whole number of epochs >= 3";
+         else o.windowEpochs = int(d);
+       }},
   };
   return s;
 }
@@ -93,10 +102,11 @@ graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
 }
 
 const char* gssSettingsHelp() {
-  return "  [gss] keys (--mode gss; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
+  return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
          "    code_ratio code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
          "    reweight_passes reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
-         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n";
+         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n"
+         "    window_epochs (--mode gss-window)\n";
 }
 
 }  // namespace gss::app

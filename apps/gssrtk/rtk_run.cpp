@@ -10,6 +10,7 @@
 #include "gss/gnss/rinex_nav.h"
 #include "gss/gnss/rinex_obs.h"
 #include "gss/graph/gssm_solver.h"
+#include "gss/graph/gssm_window.h"
 #include "gss/io/pos_writer.h"
 #include "gss/rtk/fbkf_combiner.h"
 #include "gss/rtk/measurement_builder.h"
@@ -133,13 +134,40 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
   return sol;
 }
 
+/** `--mode gss-window`: the fixed-lag sliding-window graph on the forward pass (run with details). */
+std::vector<rtk::CombinedEpoch> runGssWindow(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
+                                             const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
+  rtk::FilterStats sf;
+  const rtk::FilterTrajectory tf = [&] {
+    ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
+    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
+  }();
+  const double filter_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  printPass(a, "forward", tf, sf);
+  t0 = Clock::now();
+  const int window = a.window ? *a.window : gopt.windowEpochs;
+  graph::WindowReport r;
+  std::vector<rtk::CombinedEpoch> sol = graph::SlidingWindowSolver::solve(opt, gopt, store, tf, arcs, window, &r);
+  const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  info(a,
+       "gssrtk solve: gss-window: window %d epochs; filter %.3f s, window %.3f s (build %.3f, solve %.3f, AR %.3f, "
+       "output %.3f, marginalise %.3f); %zu slides, %zu solves / %zu LM iterations; at most %zu unknowns, prior of %zu, "
+       "%zu active arcs; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed\n",
+       window, filter_s, graph_s, r.build_s, r.solve_s, r.ar_s, r.output_s, r.marginalise_s, r.marginalisations,
+       r.solves, r.iterations, r.maxUnknowns, r.maxPriorDimension, r.maxActiveArcs, r.arcsFixed, r.lambdaCalls,
+       r.handovers, r.latticeMerges, r.fixedEpochs);
+  return sol;
+}
+
 }  // namespace
 
 int runRtk(const SolveArgs& a, IniConfig& cfg) {
   const auto t0 = std::chrono::steady_clock::now();
   if (a.base.empty() && a.rawlog.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
-  const bool gss = a.mode == "gss";
-  const graph::GssmOptions gopt = gss ? gssOptionsFromConfig(cfg) : graph::GssmOptions{};  // before the unused-key notes
+  const bool gss = a.mode == "gss", gssWindow = a.mode == "gss-window";
+  const graph::GssmOptions gopt = gss || gssWindow ? gssOptionsFromConfig(cfg) : graph::GssmOptions{};  // before the unused-key notes
   const rtk::RtkOptions opt = resolveOptions(a, cfg);
   const SolveInputs in = openSolveInputs(a, true);
   const gnss::EphemerisStore eph(in.nav);
@@ -182,7 +210,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     printPass(a, "backward", tb, sb);
   }
   const std::vector<rtk::CombinedEpoch> sol =
-      gss ? runGssm(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
+      gss ? runGssm(a, opt, gopt, store, arcs) : gssWindow ? runGssWindow(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
   std::size_t fixed = 0, floats = 0, disagree = 0;
   for (const auto& c : sol) {
     fixed += c.status == rtk::EpochStatus::Fixed;

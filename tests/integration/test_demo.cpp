@@ -23,7 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kModes = {"spp", "forward", "backward", "fbkf"};
+const std::vector<std::string> kModes = {"spp", "forward", "backward", "fbkf", "gss", "gss-window"};
 
 using Result = gss::test::CommandResult;
 
@@ -107,7 +107,7 @@ TEST(Demo, RunsEndToEndAndPrintsOneRowPerMode) {
   }
   EXPECT_FALSE(containsNan(r.output)) << r.output;
   EXPECT_FALSE(containsNan(summary));
-  EXPECT_NE(r.output.find("Coming: --mode gss"), std::string::npos);
+  EXPECT_EQ(r.output.find("Coming:"), std::string::npos) << "every solve mode runs in the demo";
 }
 
 TEST(Demo, SameSeedSameTableAndOptions) {

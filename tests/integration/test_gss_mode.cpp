@@ -5,7 +5,8 @@
 //    no wrong fix (> 10 cm);
 //  - the degraded Spirent drive (seed 1, shared data): 3-D RMS below 0.4x fbkf's, fewer wrong fixes;
 //  - config/default.ini documents every [gss] key with its default: loading it changes nothing;
-//  - gss-window is still answered as not implemented (exit 2).
+//  - bad gss-window window lengths (--window, [gss] window_epochs) are usage errors (exit 2); the
+//    window mode itself is tested in test_gss_window_mode.cpp.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -140,9 +141,11 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
                 shellQuote(dir + "/gss_ini.pos")),
             0);
   EXPECT_EQ(gss::test::readFile(dir + "/gss_ini.pos"), gss::test::readFile(dir + "/gss.pos"));
-  // An unknown [gss] key is a usage error; gss-window is not implemented yet.
+  // An unknown [gss] key is a usage error, and so is a window shorter than 3 epochs.
   EXPECT_EQ(run(common + " --mode gss --set gss.no_such_key=1 --out " + shellQuote(dir + "/x.pos")), 2);
-  EXPECT_EQ(run(common + " --mode gss-window --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss-window --window 2 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss-window --set gss.window_epochs=2.5 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_FALSE(fs::exists(dir + "/x.pos"));
 }
 
 TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {

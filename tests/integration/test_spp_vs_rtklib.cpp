@@ -386,9 +386,18 @@ TEST(SppCli, UsageErrorsAreExit2) {
   EXPECT_EQ(run(exe + " solve --rover a.obs --nav b.nav --out c.pos --base-pos 1,2", dir).exitCode, 2);
   EXPECT_EQ(run(exe + " frobnicate", dir).exitCode, 2);
   EXPECT_EQ(run(exe, dir).exitCode, 2);
-  const RunResult notYet = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window", dir);
-  EXPECT_EQ(notYet.exitCode, 2);
-  EXPECT_NE(notYet.stderrText.find("mode gss-window is not yet implemented"), std::string::npos) << notYet.stderrText;
+  // gss-window: a window shorter than 3 epochs or not a whole number, --window with another mode.
+  for (const char* bad : {"2", "0", "-4", "10.5", "abc"}) {
+    const RunResult r = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window --window " + bad, dir);
+    EXPECT_EQ(r.exitCode, 2) << bad;
+    EXPECT_NE(r.stderrText.find("--window"), std::string::npos) << r.stderrText;
+  }
+  const RunResult otherMode = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode fbkf --window 10", dir);
+  EXPECT_EQ(otherMode.exitCode, 2);
+  EXPECT_NE(otherMode.stderrText.find("--window is an option of --mode gss-window"), std::string::npos) << otherMode.stderrText;
+  const RunResult noBase = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window --window 10", dir);
+  EXPECT_EQ(noBase.exitCode, 2);
+  EXPECT_NE(noBase.stderrText.find("--mode gss-window needs --base"), std::string::npos) << noBase.stderrText;
   EXPECT_EQ(run(exe + " convert x", dir).exitCode, 2);
   EXPECT_EQ(run(exe + " --help", dir).exitCode, 0);
   EXPECT_EQ(run(exe + " solve --help", dir).exitCode, 0);

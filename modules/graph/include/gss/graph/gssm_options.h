@@ -115,6 +115,11 @@ struct GssmOptions {
   double minFixedDdFraction = 0.7;
   /** ... and a 3-D marginal position sigma below this [m]. */
   double maxFixedPositionSigma_m = 0.03;
+
+  // ---- sliding window (`--mode gss-window`, gssm_window.h)
+  /** Positions in the fixed-lag window (>= 3): an epoch is output with this many - 1 epochs of
+   *  future information; older ones are marginalised into a prior (the reference implementation's 10). */
+  int windowEpochs = 10;
 };
 
 }  // namespace gss::graph

@@ -1,0 +1,172 @@
+#pragma once
+/** @file gssm_window.h
+ *  The fixed-lag sliding-window GSSM (`--mode gss-window`): the graph of the global model
+ *  (GssmBuilder's DD phase/code groups, Doppler and white-jerk edges, weak position prior) over the
+ *  last N positions only, with everything older folded into one dense MarginalPriorEdge.
+ *
+ *  Each slide: the newest epoch enters; the window graph (N positions, the arcs seen in it or in the
+ *  prior) is built and solved (LM), integer AR runs on the window's marginal covariance of its free
+ *  arcs (PartialAmbiguityResolver; validated arcs are held; fewer than minAmbiguities free arcs may
+ *  join as many validated ones); the oldest position is output with its marginal covariance (N - 1
+ *  epochs of future information, the whole past through the prior) and the Q=1 rule of the global
+ *  graph; the window's variance factors and post-fit exclusions are updated from the residuals for
+ *  the next slide (a running IRLS); then the oldest position is marginalised together with the arcs
+ *  whose last epoch it was: every edge touching them and the previous prior are linearised at the
+ *  solution and Schur-complemented onto the vertices that stay (marginal_prior_edge.h). The
+ *  session's first codeRatioInitEpochs epochs weight code with the filter's initial ratio.
+ *
+ *  Gauge: SD ambiguities of one (system, slot) are seen only as differences. Arcs linked by DD
+ *  groups share a "lattice": one held arc (the pivot, or fixed arcs held at origin + integer) and
+ *  the origin value the integers refer to. When a lattice loses its last held arc, its prior
+ *  information on the common shift of its arcs is removed (removeCommonShift: the prior was
+ *  relative to the old pivot) and the arc that lives longest becomes the new pivot at its current
+ *  value. When a window component links two lattices, the one with fewer held arcs is re-gauged the
+ *  same way and its held arcs are released.
+ *
+ *  Memory: the window's state is O(N + active arcs): N epochs copied into a small MeasurementStore
+ *  the builder reads, the active arcs, the lattices and a prior of 3 x (motion order) + active arcs
+ *  unknowns; besides, one start value per arc id (8 bytes). The inputs (the session's
+ *  MeasurementStore, the forward pass and the arc table) are the caller's. Not in the window (the
+ *  global graph has them): arc splitting, the Doppler curvature of the window's first pair. */
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "gss/gnss/time.h"
+#include "gss/graph/gssm_builder.h"
+#include "gss/graph/gssm_options.h"
+#include "gss/graph/gssm_partial_ar.h"
+#include "gss/graph/marginal_prior_edge.h"
+#include "gss/rtk/fbkf_combiner.h"
+#include "gss/rtk/filter_trajectory.h"
+#include "gss/rtk/measurement_store.h"
+#include "gss/rtk/slip_detector.h"
+
+namespace gss::graph {
+
+struct WindowReport {
+  std::size_t epochsIn = 0, epochsOut = 0, fixedEpochs = 0, nonFinite = 0;
+  std::size_t solves = 0, iterations = 0, lambdaCalls = 0, arcsFixed = 0;
+  std::size_t marginalisations = 0, handovers = 0, latticeMerges = 0, excludedPhase = 0, excludedCode = 0;
+  std::size_t maxUnknowns = 0, maxPriorDimension = 0, maxActiveArcs = 0;
+  double build_s = 0, solve_s = 0, ar_s = 0, output_s = 0, marginalise_s = 0;
+};
+
+class SlidingWindowSolver {
+ public:
+  using Sink = std::function<void(const rtk::CombinedEpoch&)>;
+
+  /** `windowEpochs` >= 3 (std::invalid_argument otherwise). `initialBias_cyc`: per arc id a start
+   *  value of its SD ambiguity (NaN: none; e.g. the forward pass's most converged bias record),
+   *  may be empty. Every epoch leaving the window goes to `sink`, in time order. */
+  SlidingWindowSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store,
+                      const std::vector<rtk::ArcInfo>& arcs, int windowEpochs, std::vector<double> initialBias_cyc,
+                      Sink sink);
+  ~SlidingWindowSolver();
+
+  /** Epoch `index` of the forward pass (skipped without a solution): its position is the start
+   *  value, the SDs of the DDs its innovation gate rejected start excluded. */
+  void addEpoch(const rtk::FilterTrajectory& forward, std::size_t index);
+  /** Outputs the epochs still in the window. */
+  void finish();
+
+  /** The whole session: every epoch of `forward` (run with details) through the window. */
+  static std::vector<rtk::CombinedEpoch> solve(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
+                                               const rtk::MeasurementStore& store, const rtk::FilterTrajectory& forward,
+                                               const std::vector<rtk::ArcInfo>& arcs, int windowEpochs,
+                                               WindowReport* report = nullptr);
+
+  const WindowReport& report() const { return report_; }
+  std::size_t windowSize() const { return count_; }
+
+ private:
+  /** One position of the window. */
+  struct WindowEpoch {
+    uint64_t sequence = 0;  ///< running number (the prior's key of its position)
+    uint32_t storeEpoch = 0;
+    gnss::GpsTime time;
+    Eigen::Vector3d position_m = Eigen::Vector3d::Zero(), filterPosition_m = Eigen::Vector3d::Zero();
+    std::vector<uint8_t> excluded;  ///< per satellite record of the epoch and slot (GssmState bits)
+    float phaseFactor = 1, codeFactor = 1;  ///< variance factors from the window's residuals
+    /** Code weighted as the filter's first epochs (rtk codePhaseRatio instead of the graph's): a
+     *  window without past position information converges on code as a fresh filter does. */
+    bool initialCode = false;
+  };
+  /** An arc seen in the window or carried by the prior. */
+  struct ActiveArc {
+    uint32_t id = 0;  ///< the session's arc id
+    double value_cyc = 0;
+    ArcRole role = ArcRole::Unused;
+    uint32_t lattice = 0;  ///< 0: none yet
+    uint32_t lastEpoch = 0;
+    float fixRatio = 0;
+    bool inPrior = false, inGroups = false;
+  };
+  struct Lattice {
+    uint32_t id = 0;
+    double origin_cyc = 0;  ///< integers are relative to this value
+  };
+  /** What identifies a prior unknown across graph rebuilds. */
+  struct PriorKey {
+    bool position = false;
+    uint64_t key = 0;  ///< position: sequence; arc: arc id
+  };
+  class Window;  // the built graph and its optimiser
+
+  WindowEpoch& at(std::size_t i) { return ring_[(head_ + i) % ring_.size()]; }
+  ActiveArc* findArc(uint32_t id);
+  Lattice* findLattice(uint32_t id);
+  /** Copies the window's epochs into the local store and the GssmState the builder reads. */
+  void prepareState();
+  /** Lattices of the window's components: a new one (with a pivot) for unlinked arcs, merges when
+   *  a component links two, re-originating one whose held arcs have ended. */
+  void updateGauge();
+  /** Builds and solves the window graph; reads the values back. */
+  void solveWindow(Window& w);
+  /** One AR attempt on the solved window; returns the arcs fixed. */
+  std::size_t resolveAmbiguities(Window& w);
+  /** Variance factors and the post-fit test from the solved window's residuals, for the next
+   *  slide's build, on the epochs at the positions reweightedAt() (reweightPasses per epoch). */
+  void reweight(const Window& w);
+  bool reweightedAt(std::size_t position) const;
+  void emitOldest(Window& w);
+  void marginaliseOldest(Window& w);
+  /** Removes the common shift of `lattice`'s arcs from the prior. */
+  void removeLatticeShift(uint32_t lattice);
+  /** Solve, AR, output and marginalise the oldest epoch, slide. */
+  void slide();
+
+  rtk::RtkOptions rtkOptions_;
+  GssmOptions options_;
+  const rtk::MeasurementStore& store_;
+  const std::vector<rtk::ArcInfo>& arcs_;
+  std::vector<double> initialBias_cyc_;
+  Sink sink_;
+  // window
+  std::vector<WindowEpoch> ring_;
+  std::size_t head_ = 0, count_ = 0;
+  uint64_t nextSequence_ = 0;
+  std::vector<ActiveArc> active_;
+  std::vector<Lattice> lattices_;
+  uint32_t nextLattice_ = 1;
+  // prior: keys, H, b, x0 (no vertices between rebuilds)
+  std::vector<PriorKey> priorKeys_;
+  Eigen::MatrixXd priorH_;
+  Eigen::VectorXd priorB_, priorX0_;
+  // the builder's view of the window
+  rtk::MeasurementStore local_;
+  GssmBuilder builder_;
+  GssmState state_;
+  PartialAmbiguityResolver resolver_;
+  /** For fewer free arcs than minAmbiguities joining at least minAmbiguities fixed ones. */
+  PartialAmbiguityResolver joinResolver_;
+  std::vector<GssmMember> members_;
+  std::vector<double> sumS_, sumM_;  // reweight scratch
+  float initialCodeFactor_ = 1.0f;   ///< (rtk codePhaseRatio / gss codePhaseRatio)^2 when < 1
+  WindowReport report_;
+};
+
+}  // namespace gss::graph

@@ -1,0 +1,94 @@
+// `gssrtk solve --mode gss-window` (the fixed-lag sliding-window graph) end to end on the simulated
+// urban-canyon preset (seed 1, float-heavy) against its truth and the forward filter on the same
+// files:
+//  - window 10: 3-D RMS below the forward filter's, no wrong fix (> 10 cm), a fix rate near the
+//    filter's; the closing summary names the mode and the window;
+//  - window 30 (more future information per output epoch): 3-D RMS below window 10's and half the
+//    forward filter's;
+//  - the [gss] key window_epochs gives the same output as --window, and config/default.ini's
+//    documented default (10) the same as no setting.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "test_paths.h"
+#include "test_process.h"
+
+namespace {
+
+using gss::test::shellQuote;
+
+struct Eval {
+  double fixPct = NAN, wrong = NAN, rms3d_m = NAN;
+};
+
+Eval evaluate(const std::string& sol, const std::string& truth) {
+  const gss::test::CommandResult r =
+      gss::test::runCommand(shellQuote(gss::test::gssrtkExe()) + " eval --json --sol " + shellQuote(sol) + " --truth " +
+                                shellQuote(truth),
+                            gss::test::Capture::StdoutOnly);
+  EXPECT_EQ(r.exitCode, 0) << r.output;
+  Eval e;
+  e.fixPct = gss::test::jsonNumber(r.output, {"fix_rate_pct"});
+  e.wrong = gss::test::jsonNumber(r.output, {"wrong_fixes"});
+  e.rms3d_m = gss::test::jsonNumber(r.output, {"all", "spatial", "rms_m"});
+  return e;
+}
+
+std::string baseXyz(const std::string& file) {
+  std::ifstream f(file);
+  double x = 0, y = 0, z = 0;
+  f >> x >> y >> z;
+  std::ostringstream s;
+  s.precision(12);
+  s << x << "," << y << "," << z;
+  return s.str();
+}
+
+}  // namespace
+
+TEST(GssWindowMode, SimulatedUrbanCanyonBeatsTheForwardFilter) {
+  const std::string dir = gss::test::freshDir("gss_window_it", "urban");
+  const std::string exe = shellQuote(gss::test::gssrtkExe());
+  ASSERT_EQ(gss::test::runCommand(exe + " simulate --scenario " +
+                                  shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
+                                  " --seed 1 --quiet --out-dir " + shellQuote(dir))
+                .exitCode,
+            0);
+  const std::string common = exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") +
+                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + baseXyz(dir + "/base.xyz") +
+                             " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
+  ASSERT_EQ(gss::test::runCommand(common + " --mode forward -q --out " + shellQuote(dir + "/forward.pos")).exitCode, 0);
+  const gss::test::CommandResult w10 = gss::test::runCommand(common + " --mode gss-window --window 10 --out " + shellQuote(dir + "/w10.pos"));
+  ASSERT_EQ(w10.exitCode, 0) << w10.output;
+  EXPECT_NE(w10.output.find("gssrtk solve: gss-window: window 10 epochs"), std::string::npos) << w10.output;
+  EXPECT_NE(w10.output.find("gssrtk solve: gss-window: 892 epochs"), std::string::npos) << w10.output;
+  ASSERT_EQ(gss::test::runCommand(common + " --mode gss-window --window 30 -q --out " + shellQuote(dir + "/w30.pos")).exitCode, 0);
+  const Eval f = evaluate(dir + "/forward.pos", dir + "/truth.csv");
+  const Eval a = evaluate(dir + "/w10.pos", dir + "/truth.csv");
+  const Eval b = evaluate(dir + "/w30.pos", dir + "/truth.csv");
+  std::printf("urban canyon seed 1: forward fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss-window 10: %.1f %% / %.0f / %.3f m; "
+              "30: %.1f %% / %.0f / %.3f m\n",
+              f.fixPct, f.wrong, f.rms3d_m, a.fixPct, a.wrong, a.rms3d_m, b.fixPct, b.wrong, b.rms3d_m);
+  // Measured: forward 50.5 % / 0 / 1.898 m; window 10 49.7 % / 0 / 1.100 m; window 30 52.2 % / 0 / 0.719 m
+  // (gss 48.8 % / 0 / 0.366 m, fbkf 52.6 % / 4 / 0.735 m).
+  EXPECT_LT(a.rms3d_m, 0.8 * f.rms3d_m);
+  EXPECT_EQ(a.wrong, 0.0) << "a fixed epoch more than 10 cm off";
+  EXPECT_GT(a.fixPct, 0.85 * f.fixPct);
+  EXPECT_LT(b.rms3d_m, a.rms3d_m);
+  EXPECT_LT(b.rms3d_m, 0.5 * f.rms3d_m);
+  EXPECT_EQ(b.wrong, 0.0);
+
+  // The [gss] key gives the same as --window; default.ini's documented default the same as none.
+  ASSERT_EQ(gss::test::runCommand(common + " --mode gss-window -q --set gss.window_epochs=30 --out " + shellQuote(dir + "/k30.pos")).exitCode, 0);
+  EXPECT_EQ(gss::test::readFile(dir + "/k30.pos"), gss::test::readFile(dir + "/w30.pos"));
+  ASSERT_EQ(gss::test::runCommand(common + " --mode gss-window -q --config " +
+                                  shellQuote(gss::test::sourceDir() + "/config/default.ini") + " --out " +
+                                  shellQuote(dir + "/ini.pos"))
+                .exitCode,
+            0);
+  EXPECT_EQ(gss::test::readFile(dir + "/ini.pos"), gss::test::readFile(dir + "/w10.pos"));
+}

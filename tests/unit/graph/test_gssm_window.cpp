@@ -1,0 +1,424 @@
+// The sliding-window GSSM: the dense marginal prior edge (numerical Jacobian, cost identity), the
+// Schur-complement marginalisation against the full solve of a linear problem, the gauge hand-over
+// (common-shift removal) against the information on differences, and the window solver on
+// synthetic sessions (tests/unit/rtk/synthetic_session.h): N >= the session equals the global
+// graph's float solution, a short window fixes the true integers with bounded state.
+#include <gss/graph/edges.h>
+#include <gss/graph/graph.h>
+#include <gss/graph/gssm_builder.h>
+#include <gss/graph/marginals.h>
+#include <gss/graph/gssm_window.h>
+#include <gss/graph/marginal_prior_edge.h>
+#include <gss/graph/optimizer.h>
+#include <gss/rtk/rtk_processor.h>
+#include <gss/rtk/slip_detector.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "../rtk/synthetic_session.h"
+#include "numeric_jacobian.h"
+
+using namespace gss;
+using namespace gss::graph;
+using gss::graph::test_support::expectJacobiansMatch;
+using gss::rtk::test::SyntheticSession;
+
+namespace {
+
+Eigen::MatrixXd randomSpd(int n, unsigned seed, int rank = -1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  const int k = rank < 0 ? n + 2 : rank;
+  Eigen::MatrixXd A(k, n);
+  for (int i = 0; i < k; ++i)
+    for (int j = 0; j < n; ++j) A(i, j) = nd(rng);
+  return A.transpose() * A;
+}
+
+Eigen::VectorXd randomVector(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::VectorXd v(n);
+  for (int i = 0; i < n; ++i) v(i) = nd(rng);
+  return v;
+}
+
+/** The prior's cost 1/2 dx^T H dx - b^T dx from its residual: 1/2 |r|^2 - 1/2 |d|^2. */
+double priorCostFromEdge(const MarginalPriorEdge& e, const Eigen::VectorXd& d) {
+  Eigen::VectorXd r(e.residualDimension());
+  e.evaluateError(r, nullptr);
+  return 0.5 * r.squaredNorm() - 0.5 * d.squaredNorm();
+}
+
+}  // namespace
+
+TEST(MarginalPriorEdge, JacobianAndCostMatchTheInformationForm) {
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(Eigen::Vector3d(1.0, -2.0, 0.5));
+  auto* n = g.addVertex<AmbiguityVertex>(3.25);
+  auto* y = g.addVertex<PositionVertex>(Eigen::Vector3d(0.3, 0.2, -0.1));
+  const Eigen::MatrixXd H = randomSpd(7, 3);
+  const Eigen::VectorXd b = randomVector(7, 4), x0 = randomVector(7, 5);
+  MarginalPriorEdge e({x, n, y}, H, b, x0);
+  EXPECT_EQ(e.residualDimension(), 7);
+  expectJacobiansMatch(e, 1e-3, 1e-8);
+  Eigen::VectorXd xv(7);
+  xv << x->value(), n->cycles(), y->value();
+  const Eigen::VectorXd dx = xv - x0;
+  const MarginalPriorEdge::SquareRoot f = MarginalPriorEdge::squareRoot(H, b);
+  EXPECT_NEAR(priorCostFromEdge(e, f.d), 0.5 * dx.dot(H * dx) - b.dot(dx), 1e-9);
+  EXPECT_LT((f.R.transpose() * f.R - H).norm(), 1e-9 * H.norm());
+  EXPECT_LT((f.R.transpose() * f.d - b).norm(), 1e-9);
+}
+
+TEST(MarginalPriorEdge, SemiDefiniteInformationKeepsItsRank) {
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(Eigen::Vector3d(0.1, 0.2, 0.3));
+  auto* n = g.addVertex<AmbiguityVertex>(-1.5);
+  const Eigen::MatrixXd H = randomSpd(4, 7, 2);  // rank 2
+  const Eigen::VectorXd b = H * randomVector(4, 8);  // in the range of H
+  MarginalPriorEdge e({x, n}, H, b, Eigen::VectorXd::Zero(4));
+  EXPECT_EQ(e.residualDimension(), 2);
+  expectJacobiansMatch(e, 1e-3, 1e-8);
+  Eigen::VectorXd xv(4);
+  xv << x->value(), n->cycles();
+  EXPECT_NEAR(priorCostFromEdge(e, MarginalPriorEdge::squareRoot(H, b).d), 0.5 * xv.dot(H * xv) - b.dot(xv), 1e-9);
+}
+
+TEST(MarginalPriorEdge, RejectsBadInput) {
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>();
+  EXPECT_THROW(MarginalPriorEdge({x}, Eigen::MatrixXd::Identity(2, 2), Eigen::VectorXd::Zero(2), Eigen::VectorXd::Zero(2)),
+               std::invalid_argument);
+  EXPECT_THROW(MarginalPriorEdge({x}, Eigen::MatrixXd::Zero(3, 3), Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)),
+               std::invalid_argument);
+  Eigen::MatrixXd nanH = Eigen::MatrixXd::Identity(3, 3);
+  nanH(1, 1) = std::nan("");
+  EXPECT_THROW(MarginalPriorEdge({x}, nanH, Eigen::VectorXd::Zero(3), Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
+
+namespace {
+
+/** A linear chain: positions x_0..x_4 with priors and relative edges, one ambiguity tied to x_0 and
+ *  x_2 by a linear "phase" edge (a difference edge on a 1-D vertex is not available: an ambiguity
+ *  prior plus the chain). Returns the vertices; edges touching x_0 are collected in `touching0`. */
+struct Chain {
+  std::vector<PositionVertex*> x;
+  AmbiguityVertex* n = nullptr;
+};
+
+Chain buildChain(Graph& g, int first, std::vector<Edge*>* touching) {
+  Chain c;
+  const Eigen::Vector3d start[5] = {{1, 2, 3}, {1.5, 2.2, 2.9}, {2.1, 2.1, 3.3}, {2.4, 2.6, 3.1}, {3.0, 2.5, 3.6}};
+  for (int k = 0; k < 5; ++k) c.x.push_back(k >= first ? g.addVertex<PositionVertex>(start[k] + Eigen::Vector3d(0.3, -0.2, 0.4)) : nullptr);
+  c.n = g.addVertex<AmbiguityVertex>(0.7);
+  auto add = [&](Edge* e, bool touches0) {
+    if (touches0 && touching) touching->push_back(e);
+  };
+  Eigen::Matrix3d cov;
+  cov << 0.04, 0.01, 0.0, 0.01, 0.09, 0.02, 0.0, 0.02, 0.16;
+  for (int k = first; k < 5; ++k)
+    add(g.addEdge<PositionPriorEdge>(c.x[std::size_t(k)], start[k], NoiseModel::fromCovariance(cov * (1 + k))), k == 0);
+  for (int k = first + 1; k < 5; ++k)
+    add(g.addEdge<PositionDifferenceEdge>(c.x[std::size_t(k - 1)], c.x[std::size_t(k)], start[k] - start[k - 1] + Eigen::Vector3d(0.01 * k, -0.02, 0.03),
+                                          NoiseModel::isotropic(3, 0.05)),
+        k - 1 == 0);
+  add(g.addEdge<AmbiguityPriorEdge>(c.n, 2.0, 0.5), false);
+  return c;
+}
+
+}  // namespace
+
+TEST(Marginalization, EliminatingAVertexOfALinearProblemKeepsTheSolutionOfTheRest) {
+  // Full solve of x_0..x_4 (+ n).
+  Graph full;
+  Chain cf = buildChain(full, 0, nullptr);
+  OptimizerOptions oo;
+  oo.method = OptimizerOptions::Method::GaussNewton;
+  Optimizer(full, oo).optimize();
+  // Marginalise x_0 at the start values (the problem is linear: exact anywhere).
+  Graph withAll;
+  std::vector<Edge*> touching;
+  Chain ca = buildChain(withAll, 0, &touching);
+  const DensePrior prior = marginalizeVertices(touching, {ca.x[0]});
+  ASSERT_EQ(prior.vertices.size(), 1u);
+  EXPECT_EQ(prior.vertices[0], ca.x[1]);
+  // The rest with the prior instead of x_0 and its edges.
+  Graph rest;
+  Chain cr = buildChain(rest, 1, nullptr);
+  rest.addEdge<MarginalPriorEdge>(std::vector<Vertex*>{cr.x[1]}, prior.information, prior.informationVector,
+                                  prior.linearizationPoint);
+  Optimizer(rest, oo).optimize();
+  for (int k = 1; k < 5; ++k) EXPECT_LT((cr.x[std::size_t(k)]->value() - cf.x[std::size_t(k)]->value()).norm(), 1e-9) << k;
+  EXPECT_NEAR(cr.n->cycles(), cf.n->cycles(), 1e-9);
+  // Marginalising twice (x_1 from the rest with its prior, the window's merge) stays exact.
+  std::vector<Edge*> touching1;
+  for (const std::unique_ptr<Edge>& e : rest.edges())
+    for (const Vertex* v : e->vertices())
+      if (v == cr.x[1]) {
+        touching1.push_back(e.get());
+        break;
+      }
+  const DensePrior prior2 = marginalizeVertices(touching1, {cr.x[1]});
+  Graph rest2;
+  Chain cr2 = buildChain(rest2, 2, nullptr);
+  rest2.addEdge<MarginalPriorEdge>(std::vector<Vertex*>{cr2.x[2]}, prior2.information, prior2.informationVector,
+                                   prior2.linearizationPoint);
+  Optimizer(rest2, oo).optimize();
+  for (int k = 2; k < 5; ++k) EXPECT_LT((cr2.x[std::size_t(k)]->value() - cf.x[std::size_t(k)]->value()).norm(), 1e-9) << k;
+  // The marginal covariance of x_1 equals the full problem's.
+  Optimizer fullOpt(full, oo);
+  Optimizer restOpt(rest, oo);
+  EXPECT_LT((restOpt.marginals().covariance(*cr.x[1]) - fullOpt.marginals().covariance(*cf.x[1])).norm(), 1e-9);
+}
+
+TEST(Marginalization, RejectsAFixedOrUntouchedVertex) {
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>();
+  auto* y = g.addVertex<PositionVertex>();
+  Edge* e = g.addEdge<PositionPriorEdge>(x, Eigen::Vector3d::Zero(), NoiseModel::isotropic(3, 1.0));
+  EXPECT_THROW(marginalizeVertices({e}, {y}), std::invalid_argument);
+  x->setFixed(true);
+  EXPECT_THROW(marginalizeVertices({e}, {x}), std::invalid_argument);
+}
+
+TEST(Marginalization, AnEliminatedDirectionWithoutInformationPassesNoneOn) {
+  // n is seen only by a prior whose information on it is zero: eliminating it leaves x's prior as it is.
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(Eigen::Vector3d(1, 2, 3));
+  auto* n = g.addVertex<AmbiguityVertex>(0.5);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(4, 4);
+  H.topLeftCorner(3, 3) = randomSpd(3, 21);
+  const Eigen::VectorXd b = (Eigen::VectorXd(4) << 0.1, -0.2, 0.3, 0.0).finished();
+  Edge* e = g.addEdge<MarginalPriorEdge>(std::vector<Vertex*>{x, n}, H, b, Eigen::VectorXd::Zero(4));
+  const DensePrior p = marginalizeVertices({e}, {n});
+  ASSERT_EQ(p.vertices.size(), 1u);
+  EXPECT_LT((p.information - H.topLeftCorner(3, 3)).norm(), 1e-9 * H.norm());
+  // At x0 = (1, 2, 3) the gradient is H (x - 0) - b: the information vector at the new point.
+  EXPECT_LT((p.informationVector - (b.head(3) - H.topLeftCorner(3, 3) * x->value())).norm(), 1e-9 * H.norm());
+  EXPECT_TRUE(p.information.allFinite());
+}
+
+TEST(Marginalization, CommonShiftRemovalLeavesTheInformationOnDifferences) {
+  // Arcs N_1, N_2 known relative to a held pivot with information K (their "prior"). Once the pivot
+  // is gone only N_1 - N_2 is information: K' = c v v^T, v = (1, -1), c = 1 / var(N_1 - N_2).
+  // A position (3 unknowns) coupled to the arcs stays as it is along directions without shift.
+  const Eigen::MatrixXd K = randomSpd(5, 11);  // x (3), N_1, N_2
+  const Eigen::VectorXd b = randomVector(5, 12);
+  Eigen::MatrixXd H = K;
+  Eigen::VectorXd bb = b;
+  ASSERT_TRUE(removeCommonShift(H, bb, {3, 4}));
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(5);
+  u(3) = u(4) = 1.0;
+  EXPECT_LT((H * u).norm(), 1e-9 * K.norm());
+  EXPECT_NEAR(u.dot(bb), 0.0, 1e-9);
+  // The marginal of (x, N_1 - N_2) from K equals the one from H (on the range of H).
+  Eigen::MatrixXd T(4, 5);  // (x, d) = T (x, N_1, N_2)
+  T.setZero();
+  T.topLeftCorner(3, 3).setIdentity();
+  T(3, 3) = 1.0;
+  T(3, 4) = -1.0;
+  const Eigen::MatrixXd covK = T * K.inverse() * T.transpose();
+  // H in the coordinates (x, d, s) with N_1 = s + d/2, N_2 = s - d/2 does not depend on s.
+  Eigen::MatrixXd S(5, 4);
+  S.setZero();
+  S.topLeftCorner(3, 3).setIdentity();
+  S(3, 3) = 0.5;
+  S(4, 3) = -0.5;
+  const Eigen::MatrixXd Hd = S.transpose() * H * S;
+  EXPECT_LT((Hd.inverse() - covK).norm(), 1e-8 * covK.norm());
+  // No shift seen: unchanged.
+  Eigen::MatrixXd P = Eigen::MatrixXd::Identity(4, 4);
+  Eigen::VectorXd pb = Eigen::VectorXd::Zero(4);
+  P(3, 3) = 0.0;
+  EXPECT_FALSE(removeCommonShift(P, pb, {3}));
+}
+
+namespace {
+
+rtk::RtkOptions filterOptions() {
+  rtk::RtkOptions o;
+  o.positionModel = rtk::PositionModel::Static;
+  o.arMode = rtk::ArMode::Continuous;
+  o.slipDoppler_cyc = 0;
+  return o;
+}
+
+struct Prepared {
+  SyntheticSession s = SyntheticSession::standard();
+  std::vector<rtk::ArcInfo> arcs;
+  rtk::FilterTrajectory forward;
+};
+
+/** G24 (index 5) lost for [40, 50); with `holeForAll` every satellite for [70, 80) (new arcs). */
+void prepare(Prepared& p, int epochs, bool holeForAll, double codeNoise_m, double phaseNoise_m) {
+  p.s.codeNoise_m = codeNoise_m;
+  p.s.phaseNoise_m = phaseNoise_m;
+  p.s.build(epochs, [&](int e, int i) { return !(i == 5 && e >= 40 && e < 50) && !(holeForAll && e >= 70 && e < 80); });
+  rtk::SlipDetector d(filterOptions());
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+}
+
+GssmOptions floatOptions() {
+  GssmOptions go;
+  go.ambiguityResolution = false;
+  go.reweightPasses = 0;
+  go.maxSplitPasses = 0;
+  go.postfitSigmaFactor = 0;
+  return go;
+}
+
+}  // namespace
+
+TEST(SlidingWindowSolver, WindowAsLongAsTheSessionEqualsTheGlobalFloatSolution) {
+  Prepared p;
+  prepare(p, 100, true, 0.3, 0.003);
+  GssmOptions go = floatOptions();
+  // The window weights code in the session's first epochs with the filter's ratio (a window
+  // without a past converges on code as a fresh filter): with the graph's ratio equal to it, the
+  // two models are the same.
+  go.codePhaseRatio = filterOptions().codePhaseRatio;
+  // The global graph's float solution: the whole session built by GssmBuilder, LM, marginals.
+  GssmBuilder builder(filterOptions(), go, p.s.store);
+  GssmState st = builder.initialState(p.forward, p.arcs);
+  builder.updateGauge(st);
+  GssmGraph global;
+  builder.build(st, global);
+  OptimizerOptions oo;
+  oo.ordering = go.ordering;
+  oo.maxIterations = go.maxIterations;
+  oo.absoluteStepTolerance = 1e-6;
+  Optimizer optimizer(global.graph, oo);
+  optimizer.optimize();
+  const Marginals marginals = optimizer.marginals();
+  const std::vector<const Vertex*> pv(global.positions.begin(), global.positions.end());
+  const std::vector<Eigen::MatrixXd> cov = marginals.blockDiagonal(pv);
+  WindowReport r;
+  const std::vector<rtk::CombinedEpoch> win =
+      SlidingWindowSolver::solve(filterOptions(), go, p.s.store, p.forward, p.arcs, 200, &r);
+  ASSERT_EQ(win.size(), global.positions.size());
+  ASSERT_EQ(win.size(), 90u);
+  for (std::size_t k = 0; k < win.size(); ++k) {
+    EXPECT_EQ(win[k].time - st.times[k], 0.0);
+    EXPECT_LT((win[k].position_m - global.positions[k]->value()).norm(), 1e-5) << k;
+    // Flushing marginalises epoch by epoch: the marginal covariances stay those of the batch.
+    EXPECT_LT((win[k].covariance_m2 - cov[k]).norm(), 1e-6 * cov[k].norm() + 1e-12) << k;
+    EXPECT_EQ(win[k].status, rtk::EpochStatus::Float);
+  }
+  EXPECT_EQ(r.marginalisations, 90u);
+}
+
+TEST(SlidingWindowSolver, FixedLagOutputEqualsTheBatchUpToTheLagAcrossGaugeHandOvers) {
+  // G03/G07/G11 set at 60 s, G14..G28 rise at 30 s: the pivots (arcs of the first three) end while
+  // the lattice goes on, so the gauge is handed over. A fixed-lag smoother's epoch k is the batch
+  // solution of epochs [0, k + N - 1] at k: marginalisation and hand-over must not change it.
+  Prepared p;
+  p.s.codeNoise_m = 0.3;
+  p.s.phaseNoise_m = 0.003;
+  p.s.build(120, [](int e, int i) { return i < 3 ? e < 60 : e >= 30; });
+  rtk::RtkOptions o = filterOptions();
+  o.arMode = rtk::ArMode::Off;
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  GssmOptions go = floatOptions();
+  go.codePhaseRatio = o.codePhaseRatio;  // the same code weight in the first epochs (see above)
+  const int N = 10;
+  WindowReport r;
+  const std::vector<rtk::CombinedEpoch> win = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, N, &r);
+  ASSERT_EQ(win.size(), 120u);
+  EXPECT_GE(r.handovers, 2u);  // L1 and L2
+  GssmBuilder builder(o, go, p.s.store);
+  OptimizerOptions oo;
+  oo.maxIterations = go.maxIterations;
+  oo.absoluteStepTolerance = 1e-7;
+  double worst = 0;
+  for (std::size_t k = 0; k < win.size(); ++k) {
+    rtk::FilterTrajectory upTo = p.forward;
+    upTo.epochs.resize(std::min(upTo.epochs.size(), k + std::size_t(N)));
+    GssmState st = builder.initialState(upTo, p.arcs);
+    builder.updateGauge(st);
+    GssmGraph batch;
+    builder.build(st, batch);
+    Optimizer(batch.graph, oo).optimize();
+    worst = std::max(worst, (win[k].position_m - batch.positions[k]->value()).norm());
+  }
+  // Measured 6.4e-5 m (the prior's fixed linearisation point, LM tolerances); without the common
+  // shift removal at the hand-over 1.4 cm.
+  EXPECT_LT(worst, 3e-4);
+}
+
+TEST(SlidingWindowSolver, ShortWindowFixesTheTrueIntegersWithBoundedState) {
+  // 10 epochs, white noise as modelled (no covariance inflation, as the global solver's AR test).
+  GssmOptions go;
+  go.arCovarianceScale = 1.0;
+  std::size_t unknowns[2] = {0, 0};
+  for (int run = 0; run < 2; ++run) {
+    Prepared p;
+    prepare(p, run == 0 ? 150 : 400, true, 0.3, 0.002);
+    WindowReport r;
+    const std::vector<rtk::CombinedEpoch> sol =
+        SlidingWindowSolver::solve(filterOptions(), go, p.s.store, p.forward, p.arcs, 10, &r);
+    ASSERT_EQ(sol.size(), std::size_t(run == 0 ? 140 : 390));
+    std::size_t fixed = 0;
+    double sumFloat2 = 0;
+    std::size_t floats = 0;
+    for (const rtk::CombinedEpoch& c : sol) {
+      const double err = (c.position_m - p.s.rover).norm();
+      EXPECT_TRUE(std::isfinite(err));
+      if (c.status == rtk::EpochStatus::Fixed) {
+        ++fixed;
+        EXPECT_LT(err, 0.01);  // no wrong fix
+        EXPECT_LT(std::sqrt(c.covariance_m2.trace()), go.maxFixedPositionSigma_m);
+      } else {
+        sumFloat2 += err * err;
+        ++floats;
+      }
+    }
+    // A fixed-lag smoother fixes once the float (its prior: the whole past) has converged: here
+    // after ~48 s, and again ~40 s after the hole of every satellite at [70, 80) (new arcs); the
+    // global graph, which sees the whole session, fixes all 140 (GssmSolver test).
+    EXPECT_GT(double(fixed), (run == 0 ? 0.3 : 0.6) * double(sol.size())) << "run " << run;
+    if (floats) {
+      EXPECT_LT(std::sqrt(sumFloat2 / double(floats)), 0.5);
+    }
+    EXPECT_GT(r.arcsFixed, 0u);
+    EXPECT_LE(r.maxUnknowns, 3u * 10u + r.maxActiveArcs);
+    unknowns[run] = r.maxUnknowns + r.maxPriorDimension + r.maxActiveArcs;
+  }
+  // State of the window: the same for 150 and 400 epochs.
+  EXPECT_EQ(unknowns[0], unknowns[1]);
+}
+
+TEST(SlidingWindowSolver, ShortFloatWindowIsAtLeastAsGoodAsTheForwardFilter) {
+  // Float only (no AR anywhere): the smoother with 9 epochs of lag against the filter.
+  Prepared p;
+  rtk::RtkOptions o = filterOptions();
+  o.arMode = rtk::ArMode::Off;
+  p.s.codeNoise_m = 0.5;
+  p.s.phaseNoise_m = 0.003;
+  p.s.build(120, [](int e, int i) { return !(i == 5 && e >= 40 && e < 50); });
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  const std::vector<rtk::CombinedEpoch> sol = SlidingWindowSolver::solve(o, floatOptions(), p.s.store, p.forward, p.arcs, 10);
+  ASSERT_EQ(sol.size(), p.forward.epochs.size());
+  double win2 = 0, fwd2 = 0;
+  for (std::size_t k = 0; k < sol.size(); ++k) {
+    win2 += (sol[k].position_m - p.s.rover).squaredNorm();
+    fwd2 += (p.forward.epochs[k].floatPosition() - p.s.rover).squaredNorm();
+  }
+  EXPECT_LE(win2, fwd2);
+}
+
+TEST(SlidingWindowSolver, RejectsAWindowShorterThanThree) {
+  Prepared p;
+  prepare(p, 10, false, 0.3, 0.002);
+  EXPECT_THROW(SlidingWindowSolver(filterOptions(), GssmOptions{}, p.s.store, p.arcs, 2, {}, {}), std::invalid_argument);
+}
