@@ -124,12 +124,14 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
   const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const graph::GssmReport& r = solver.report();
   info(a,
-               "gssrtk solve: gss: filter %.3f s, graph %.3f s (build %.3f, solve %.3f, AR %.3f, marginals %.3f); "
+               "gssrtk solve: gss: filter %.3f s, graph %.3f s (build %.3f = gauge %.3f + graph %.3f + pattern %.3f, solve %.3f "
+               "= analyse %.3f + assemble %.3f + factorize %.3f + solves %.3f + rest, AR %.3f, marginals %.3f); "
                "%zu unknowns, %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
-               "(%d LAMBDA calls), %d solves / %d LM iterations; %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
+               "(%d LAMBDA calls), %d solves (%d in place) / %d LM iterations; %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
                "%zu epochs fixed\n",
-               filter_s, graph_s, r.build_s, r.solve_s, r.ar_s, r.marginals_s, r.unknowns, r.positions, r.arcs,
-               r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.iterations, r.arcSplits, r.excludedPhase,
+               filter_s, graph_s, r.build_s, r.gauge_s, r.graph_s, r.pattern_s, r.solve_s, r.analyze_s, r.assemble_s,
+               r.factorize_s, r.linearSolve_s, r.ar_s, r.marginals_s, r.unknowns, r.positions, r.arcs,
+               r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.refreshes, r.iterations, r.arcSplits, r.excludedPhase,
                r.excludedCode, r.fixedEpochs);
   return sol;
 }

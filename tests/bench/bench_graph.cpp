@@ -38,10 +38,21 @@ int main(int argc, char** argv) {
               p->graph.edges().size(), ne.size(), static_cast<long>(ne.hessian().nonZeros()));
   std::printf("build graph %.3f s, pattern + slots %.3f s, assemble (linearise + fill) %.3f s\n", build_s, pattern_s,
               assemble_s);
-  std::printf("| ordering | analyse [s] | factorize [s] | solve [s] | nnz(L) | flops |\n|---|---|---|---|---|---|\n");
+  std::printf("| ordering | factorisation | analyse [s] | factorize [s] | solve [s] | nnz(L) | flops |\n"
+              "|---|---|---|---|---|---|---|\n");
   const Eigen::VectorXd rhs = -ne.gradient();
-  for (Ordering ord : {Ordering::CholmodDefault, Ordering::Amd, Ordering::Metis, Ordering::Nesdis}) {
-    SparseCholesky solver(ord);
+  struct Case {
+    Ordering ordering;
+    Factorization kind;
+    const char* name;
+  };
+  for (const Case& c : {Case{Ordering::CholmodDefault, Factorization::Supernodal, "supernodal"},
+                        Case{Ordering::Amd, Factorization::Supernodal, "supernodal"},
+                        Case{Ordering::Metis, Factorization::Supernodal, "supernodal"},
+                        Case{Ordering::Nesdis, Factorization::Simplicial, "simplicial"},
+                        Case{Ordering::Nesdis, Factorization::Supernodal, "supernodal"}}) {
+    const Ordering ord = c.ordering;
+    SparseCholesky solver(ord, c.kind);
     t = Clock::now();
     solver.analyze(ne.hessian());
     const double analyse_s = since(t);
@@ -58,7 +69,7 @@ int main(int argc, char** argv) {
       solver.solve(rhs, dx);
       solve_s = std::min(solve_s, since(t));
     }
-    std::printf("| %s | %.3f | %.3f | %.3f | %.3g | %.3g |\n", orderingName(ord), analyse_s, factor_s, solve_s,
+    std::printf("| %s | %s | %.3f | %.3f | %.3f | %.3g | %.3g |\n", orderingName(ord), c.name, analyse_s, factor_s, solve_s,
                 solver.factorNonZeros(), solver.factorFlops());
     if (ord == Ordering::Nesdis) {
       solver.factorize(ne.hessian(), 0.0);
@@ -73,9 +84,9 @@ int main(int argc, char** argv) {
       t = Clock::now();
       const Eigen::MatrixXd cov = m.jointCovariance(amb);
       const double joint_s = since(t);
-      std::printf("marginals (NESDIS factor): %zu position 3x3 blocks by selected inversion %.3f s; joint 60x60 "
-                  "ambiguity covariance by 60 column solves %.3f s (first sigma %.4f m, %.4f cyc)\n",
-                  blocks.size(), takahashi_s, joint_s, std::sqrt(blocks[0](0, 0)), std::sqrt(cov(0, 0)));
+      std::printf("marginals (NESDIS, %s): %zu position 3x3 blocks by selected inversion %.3f s; joint 60x60 "
+                  "ambiguity covariance by 60 forward paths %.3f s (first sigma %.4f m, %.4f cyc)\n",
+                  c.name, blocks.size(), takahashi_s, joint_s, std::sqrt(blocks[0](0, 0)), std::sqrt(cov(0, 0)));
     }
   }
   return 0;

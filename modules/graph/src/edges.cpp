@@ -158,6 +158,26 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, std::vec
   setMembers(ranges, dd_m, corrections_m);
 }
 
+DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
+                                                     const std::vector<AmbiguityVertex*>& nOthers,
+                                                     const std::vector<DoubleDifferenceRange>& ranges, double wavelength_m,
+                                                     const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m,
+                                                     NoiseModel noise, RobustKernel kernel)
+    : Edge(groupVertices(x, nRef, nOthers), static_cast<int>(nOthers.size()), std::move(noise), kernel),
+      wavelength_m_(wavelength_m) {
+  if (ranges.size() != nOthers.size())
+    throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+  setMembers(ranges, dd_m, corrections_m);
+}
+
+DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, const std::vector<DoubleDifferenceRange>& ranges,
+                                                     const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m,
+                                                     NoiseModel noise, RobustKernel kernel)
+    : Edge({x}, static_cast<int>(ranges.size()), std::move(noise), kernel), wavelength_m_(0.0) {
+  if (ranges.empty()) throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+  setMembers(ranges, dd_m, corrections_m);
+}
+
 void DoubleDifferenceGroupEdge::setMembers(const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
                                            const Eigen::VectorXd& corrections_m) {
   const size_t m = ranges.size();
@@ -172,7 +192,7 @@ void DoubleDifferenceGroupEdge::setMembers(const std::vector<DoubleDifferenceRan
     if (r.satI_m_ != refSat_m_ || r.base_m_ != base_m_)
       throw std::invalid_argument("DoubleDifferenceGroupEdge: the ranges do not share the reference and the base");
     const Eigen::Index i = static_cast<Eigen::Index>(k);
-    members_.push_back({r.satJ_m_, r.satJToBase_m_, r.constant_m_, corrections_m(i), dd_m(i)});
+    members_.push_back({r.satJ_m_, r.satJToBase_m_, r.constant_m_ + corrections_m(i) - dd_m(i)});
   }
 }
 
@@ -183,8 +203,7 @@ void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jac
   const double refChange = DoubleDifferenceRange::rangeChange_m(refSat_m_, refSatToBase_m_, x, base_m_);
   for (int k = 0; k < m; ++k) {
     const Member& d = members_[static_cast<size_t>(k)];
-    r(k) = refChange - DoubleDifferenceRange::rangeChange_m(d.sat_m, d.satToBase_m, x, base_m_) + d.constant_m +
-           d.correction_m - d.dd_m;
+    r(k) = refChange - DoubleDifferenceRange::rangeChange_m(d.sat_m, d.satToBase_m, x, base_m_) + d.offset_m;
   }
   if (hasAmbiguities()) {
     const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
@@ -207,6 +226,18 @@ DopplerDisplacementGroupEdge::DopplerDisplacementGroupEdge(PositionVertex* x0, P
                                                            Eigen::VectorXd rangeRateDifferences_mps,
                                                            const Eigen::MatrixXd& covariance_m2ps2, RobustKernel kernel)
     : Edge({x0, x1}, static_cast<int>(losDifferences.rows()), NoiseModel::fromCovariance(covariance_m2ps2), kernel),
+      dt_s_(dt_s),
+      u_(std::move(losDifferences)),
+      z_mps_(std::move(rangeRateDifferences_mps)) {
+  if (!(dt_s_ > 0.0) || u_.cols() != 3 || u_.rows() != z_mps_.size() || u_.rows() == 0)
+    throw std::invalid_argument("DopplerDisplacementGroupEdge: bad sizes or dt");
+}
+
+DopplerDisplacementGroupEdge::DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s,
+                                                           Eigen::MatrixXd losDifferences,
+                                                           Eigen::VectorXd rangeRateDifferences_mps, NoiseModel noise,
+                                                           RobustKernel kernel)
+    : Edge({x0, x1}, static_cast<int>(losDifferences.rows()), std::move(noise), kernel),
       dt_s_(dt_s),
       u_(std::move(losDifferences)),
       z_mps_(std::move(rangeRateDifferences_mps)) {

@@ -177,7 +177,21 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
   g.ambiguities.assign(st.numArcs(), nullptr);
   g.groups.clear();
   g.members.clear();
+  g.motion.clear();
   g.motionEdges = 0;
+  g.dopplerEdges = 0;
+  // Upper bounds: per position a prior, a Doppler and a motion edge and per (system, slot) two
+  // groups; per satellite record and slot a phase and a code member, plus a Doppler member.
+  std::size_t sats = 0;
+  for (std::size_t p = 0; p < n; ++p) sats += std::size_t(store_.end(st.storeEpochs[p]) - store_.begin(st.storeEpochs[p]));
+  std::size_t systems = 0;
+  for (int sys = 0; sys < gnss::kNumSystems; ++sys) systems += usable(gnss::GnssSystem(sys));
+  const std::size_t groupsPerPosition = 2 * systems * std::size_t(std::max(store_.numFrequencies, 1));
+  const std::size_t slots = std::size_t(std::max(store_.numFrequencies, 1));
+  g.graph.reserve(n + st.numArcs(), n * (3 + groupsPerPosition));
+  g.groups.reserve(n * (1 + groupsPerPosition));
+  g.members.reserve(sats * (2 * slots + 1));
+  g.motion.reserve(n);
   for (std::size_t p = 0; p < n; ++p) g.positions[p] = g.graph.addVertex<PositionVertex>(st.positions_m[p]);
   for (std::size_t a = 1; a < st.numArcs(); ++a) {
     if (st.role[a] == ArcRole::Unused) continue;
@@ -189,87 +203,141 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
       g.graph.addEdge<PositionPriorEdge>(g.positions[p], st.filterPositions_m[p],
                                          NoiseModel::isotropic(3, options_.positionPriorSigma_m));
 
-  const Eigen::Vector3d& base = store_.basePosition_m;
-  std::vector<GssmMember> members;
-  std::vector<DoubleDifferenceRange> ranges;
-  std::vector<AmbiguityVertex*> others;
-  std::vector<double> sd_m;  // SD measurement minus rho(s, b), per member
+  EdgeScratch scratch;
   for (std::size_t p = 0; p < n; ++p)
     for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
       if (!usable(gnss::GnssSystem(sys))) continue;
       for (int f = 0; f < store_.numFrequencies; ++f)
         for (int type = 0; type < 2; ++type) {
           const bool phase = type == 0;
-          groupMembers(st, p, gnss::GnssSystem(sys), f, phase, members);
-          if (members.size() < 2) continue;
-          if (phase) {
-            bool allVertices = true;
-            for (const GssmMember& m : members) allVertices = allVertices && g.ambiguities[m.arcId] != nullptr;
-            if (!allVertices) continue;  // cannot happen after updateGauge with the same exclusions
-          }
-          const int m = int(members.size()) - 1;
-          sd_m.clear();
-          ranges.clear();
-          others.clear();
-          Eigen::VectorXd sigmas(m + 1);
-          for (int i = 0; i <= m; ++i) {
-            const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(i)].storeSat];
-            // The filter's SD residual evaluated at the base: lambda Phi_r - (rho(s,b) - c dts + T) + ...
-            const rtk::SdResidual y = rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
-            sd_m.push_back(phase ? y.phase_m : y.code_m);
-            sigmas(i) = members[std::size_t(i)].sigma_m;
-          }
-          const rtk::SatelliteRecord& ref = store_.sats[members.front().storeSat];
-          const SatelliteGeometry refGeometry{ref.satPos_m, ref.satPos_m};
-          Eigen::VectorXd dd(m);
-          for (int k = 1; k <= m; ++k) {
-            const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(k)].storeSat];
-            ranges.emplace_back(refGeometry, SatelliteGeometry{s.satPos_m, s.satPos_m}, base);
-            dd(k - 1) = sd_m.front() - sd_m[std::size_t(k)];
-            if (phase) others.push_back(g.ambiguities[members[std::size_t(k)].arcId]);
-          }
-          const Eigen::MatrixXd cov = doubleDifferenceCovariance(sigmas);
-          const double huberK = phase ? options_.phaseHuberK : options_.codeHuberK;
-          const RobustKernel kernel = huberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + huberK) : RobustKernel::none();
+          groupMembers(st, p, gnss::GnssSystem(sys), f, phase, scratch.members);
+          std::unique_ptr<Edge> edge = makeGroupEdge(g, p, f, phase, scratch);
+          if (!edge) continue;
           GssmGroup grp;
           grp.position = uint32_t(p);
           grp.phase = phase;
           grp.type = phase ? GssmGroup::Phase : GssmGroup::Code;
+          grp.system = uint8_t(sys);
+          grp.slot = uint8_t(f);
           grp.firstMember = uint32_t(g.members.size());
-          grp.numMembers = uint16_t(members.size());
-          if (phase)
-            grp.edge = g.graph.addEdge<DoubleDifferenceGroupEdge>(g.positions[p], g.ambiguities[members.front().arcId],
-                                                                  others, std::move(ranges), ref.wavelength_m(f), dd,
-                                                                  Eigen::VectorXd::Zero(m), cov, kernel);
-          else
-            grp.edge = g.graph.addEdge<DoubleDifferenceGroupEdge>(g.positions[p], std::move(ranges), dd,
-                                                                  Eigen::VectorXd::Zero(m), cov, kernel);
-          ranges = {};
-          g.members.insert(g.members.end(), members.begin(), members.end());
+          grp.numMembers = uint16_t(scratch.members.size());
+          grp.edgeIndex = uint32_t(g.graph.edges().size());
+          grp.edge = g.graph.addEdge(std::move(edge));
+          g.members.insert(g.members.end(), scratch.members.begin(), scratch.members.end());
           g.groups.push_back(grp);
         }
     }
 
-  addDopplerEdges(st, g);
-  addMotionEdges(st, g);
-}
-
-void GssmBuilder::addMotionEdges(const GssmState& st, GssmGraph& g) const {
-  // White jerk on every four consecutive positions of a chain without gaps > maxMotionGap_s.
-  if (options_.jerkSqrtPsdH <= 0 || options_.jerkSqrtPsdV <= 0) return;
-  const std::size_t n = st.storeEpochs.size();
-  std::size_t chainStart = 0;
+  for (std::size_t p = 1; p < n; ++p) {
+    std::unique_ptr<Edge> edge = makeDopplerEdge(st, g, p, scratch);
+    if (!edge) continue;
+    GssmGroup grp;
+    grp.position = uint32_t(p);
+    grp.phase = false;
+    grp.type = GssmGroup::Doppler;
+    grp.firstMember = uint32_t(g.members.size());
+    grp.numMembers = uint16_t(scratch.members.size());
+    grp.edgeIndex = uint32_t(g.graph.edges().size());
+    grp.edge = g.graph.addEdge(std::move(edge));
+    g.members.insert(g.members.end(), scratch.members.begin(), scratch.members.end());
+    g.groups.push_back(grp);
+    ++g.dopplerEdges;
+  }
   for (std::size_t p = 0; p < n; ++p) {
-    if (p > 0 && st.times[p] - st.times[p - 1] > options_.maxMotionGap_s) chainStart = p;
-    if (p < chainStart + 3) continue;
-    const Eigen::Vector4d t(0.0, st.times[p - 2] - st.times[p - 3], st.times[p - 1] - st.times[p - 3],
-                            st.times[p] - st.times[p - 3]);
-    if (!(t(1) > 0 && t(2) > t(1) && t(3) > t(2))) continue;
-    const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[p - 1]));
-    g.graph.addEdge<WhiteJerkEdge>(g.positions[p - 3], g.positions[p - 2], g.positions[p - 1], g.positions[p], t, enu,
-                                   options_.jerkSqrtPsdH, options_.jerkSqrtPsdV);
+    std::unique_ptr<Edge> edge = makeMotionEdge(st, g, p);
+    if (!edge) continue;
+    g.motion.push_back({uint32_t(p), uint32_t(g.graph.edges().size())});
+    g.graph.addEdge(std::move(edge));
     ++g.motionEdges;
   }
+}
+
+bool GssmBuilder::refresh(const GssmState& st, GssmGraph& g, const EdgeReplacer& replace) const {
+  EdgeScratch scratch;
+  for (GssmGroup& grp : g.groups) {
+    if (grp.type == GssmGroup::Doppler) {
+      std::unique_ptr<Edge> edge = makeDopplerEdge(st, g, grp.position, scratch);
+      if (!edge || scratch.members.size() > grp.numMembers) return false;
+      std::copy(scratch.members.begin(), scratch.members.end(), g.members.begin() + grp.firstMember);
+      grp.numMembers = uint16_t(scratch.members.size());
+      grp.edge = edge.get();
+      if (!replace(grp.edgeIndex, std::move(edge))) return false;
+      continue;
+    }
+    groupMembers(st, grp.position, gnss::GnssSystem(grp.system), grp.slot, grp.phase, scratch.members);
+    // Unchanged members and sigmas: the edge stays as it is (most groups of a reweighting pass).
+    const GssmMember* old = g.members.data() + grp.firstMember;
+    bool same = scratch.members.size() == grp.numMembers;
+    for (std::size_t i = 0; same && i < scratch.members.size(); ++i)
+      same = scratch.members[i].storeSat == old[i].storeSat && scratch.members[i].arcId == old[i].arcId &&
+             scratch.members[i].sigma_m == old[i].sigma_m;
+    if (same) continue;
+    if (scratch.members.size() > grp.numMembers) return false;  // only exclusions keep the structure
+    std::unique_ptr<Edge> edge = makeGroupEdge(g, grp.position, grp.slot, grp.phase, scratch);
+    if (!edge) return false;
+    std::copy(scratch.members.begin(), scratch.members.end(), g.members.begin() + grp.firstMember);
+    grp.numMembers = uint16_t(scratch.members.size());
+    grp.edge = edge.get();
+    if (!replace(grp.edgeIndex, std::move(edge))) return false;
+  }
+  for (const GssmMotionEdge& me : g.motion) {
+    std::unique_ptr<Edge> edge = makeMotionEdge(st, g, me.position);
+    if (!edge || !replace(me.edgeIndex, std::move(edge))) return false;
+  }
+  return true;
+}
+
+std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t p, int f, bool phase,
+                                                 EdgeScratch& scratch) const {
+  const std::vector<GssmMember>& members = scratch.members;
+  if (members.size() < 2) return nullptr;
+  if (phase)
+    for (const GssmMember& m : members)
+      if (g.ambiguities[m.arcId] == nullptr) return nullptr;  // cannot happen after updateGauge with the same exclusions
+  const Eigen::Vector3d& base = store_.basePosition_m;
+  const int m = int(members.size()) - 1;
+  scratch.sd_m.clear();
+  scratch.ranges.clear();
+  scratch.others.clear();
+  Eigen::VectorXd sigmas(m + 1);
+  for (int i = 0; i <= m; ++i) {
+    const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(i)].storeSat];
+    // The filter's SD residual evaluated at the base: lambda Phi_r - (rho(s,b) - c dts + T) + ...
+    const rtk::SdResidual y = rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
+    scratch.sd_m.push_back(phase ? y.phase_m : y.code_m);
+    sigmas(i) = members[std::size_t(i)].sigma_m;
+  }
+  const rtk::SatelliteRecord& ref = store_.sats[members.front().storeSat];
+  const SatelliteGeometry refGeometry{ref.satPos_m, ref.satPos_m};
+  Eigen::VectorXd dd(m);
+  for (int k = 1; k <= m; ++k) {
+    const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(k)].storeSat];
+    scratch.ranges.emplace_back(refGeometry, SatelliteGeometry{s.satPos_m, s.satPos_m}, base);
+    dd(k - 1) = scratch.sd_m.front() - scratch.sd_m[std::size_t(k)];
+    if (phase) scratch.others.push_back(g.ambiguities[members[std::size_t(k)].arcId]);
+  }
+  NoiseModel noise = NoiseModel::doubleDifference(sigmas);  // Sigma = diag(s_k^2) + s_ref^2 1 1^T
+  const double huberK = phase ? options_.phaseHuberK : options_.codeHuberK;
+  const RobustKernel kernel = huberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + huberK) : RobustKernel::none();
+  if (phase)
+    return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], g.ambiguities[members.front().arcId], scratch.others,
+                                                       scratch.ranges, ref.wavelength_m(f), dd, Eigen::VectorXd::Zero(m),
+                                                       std::move(noise), kernel);
+  return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], scratch.ranges, dd, Eigen::VectorXd::Zero(m),
+                                                     std::move(noise), kernel);
+}
+
+std::unique_ptr<Edge> GssmBuilder::makeMotionEdge(const GssmState& st, const GssmGraph& g, std::size_t p) const {
+  // White jerk on every four consecutive positions of a chain without gaps > maxMotionGap_s.
+  if (options_.jerkSqrtPsdH <= 0 || options_.jerkSqrtPsdV <= 0 || p < 3) return nullptr;
+  for (std::size_t k = p - 2; k <= p; ++k)
+    if (st.times[k] - st.times[k - 1] > options_.maxMotionGap_s) return nullptr;
+  const Eigen::Vector4d t(0.0, st.times[p - 2] - st.times[p - 3], st.times[p - 1] - st.times[p - 3],
+                          st.times[p] - st.times[p - 3]);
+  if (!(t(1) > 0 && t(2) > t(1) && t(3) > t(2))) return nullptr;
+  const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[p - 1]));
+  return std::make_unique<WhiteJerkEdge>(g.positions[p - 3], g.positions[p - 2], g.positions[p - 1], g.positions[p], t,
+                                         enu, options_.jerkSqrtPsdH, options_.jerkSqrtPsdV);
 }
 
 bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,
@@ -286,71 +354,58 @@ bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sa
   return false;
 }
 
-void GssmBuilder::addDopplerEdges(const GssmState& st, GssmGraph& g) const {
+std::unique_ptr<Edge> GssmBuilder::makeDopplerEdge(const GssmState& st, const GssmGraph& g, std::size_t p,
+                                                   EdgeScratch& scratch) const {
+  scratch.members.clear();
   const double sigma = options_.dopplerSigma_mps > 0 ? options_.dopplerSigma_mps : rtkOptions_.dopplerSigma_mps;
-  if (options_.maxDopplerInterval_s <= 0 || sigma <= 0) return;
-  struct Member {
-    Eigen::Vector3d los;
-    double rate_mps, sigma_mps;
-    float el;
-    uint32_t storeSat;
-  };
-  std::vector<Member> members;
-  for (std::size_t p = 1; p < st.storeEpochs.size(); ++p) {
-    const double dt = st.times[p] - st.times[p - 1];
-    if (!(dt > 0) || dt > options_.maxDopplerInterval_s) continue;
-    const std::size_t e0 = st.storeEpochs[p - 1], e1 = st.storeEpochs[p];
-    const Eigen::Vector3d &x0 = st.positions_m[p - 1], &x1 = st.positions_m[p];
-    members.clear();
-    for (const rtk::SatelliteRecord* s1 = store_.begin(e1); s1 != store_.end(e1); ++s1) {
-      const std::size_t k1 = std::size_t(s1 - store_.sats.data());
-      if (!usable(s1->sat.sys) || s1->slot[0].roverDoppler_Hz == 0 || (st.excluded[st.excludedIndex(k1, 0)] & 4)) continue;
-      const rtk::SatelliteRecord* s0 = store_.begin(e0);
-      while (s0 != store_.end(e0) && !(s0->sat == s1->sat)) ++s0;
-      if (s0 == store_.end(e0) || s0->slot[0].roverDoppler_Hz == 0) continue;
-      const Eigen::Vector3d l0 = (s0->satPos_m - x0).normalized(), l1 = (s1->satPos_m - x1).normalized();
-      Member m;
-      m.los = (l0 + l1).normalized();
-      // The mean of the two epochs' range rates: the interval's mean velocity (trapezoid rule) ...
-      const double r0 = rtk::roverRangeRate_mps(*s0, x0, l0), r1 = rtk::roverRangeRate_mps(*s1, x1, l1);
-      m.rate_mps = 0.5 * (r0 + r1);
-      // ... less its error dt^2/12 rdot'' (a turning car: cm/s), rdot'' at the midpoint from the
-      // neighbours' rates, (r_-1 - r_0 - r_1 + r_2) / (2 dt^2) (exact for a quadratic rate).
-      double rm = 0, r2 = 0;
-      if (options_.dopplerCurvature && rangeRateAt(st, p - 2, s1->sat, dt, p - 1, rm) && rangeRateAt(st, p + 1, s1->sat, dt, p, r2))
-        m.rate_mps -= (rm - r0 - r1 + r2) / 24.0;
-      const double sn = std::max(std::sin(double(s1->el_rad)), 0.05);
-      m.sigma_mps = sigma * std::sqrt(0.5 * (1.0 + 1.0 / (sn * sn)) * 0.5 * st.dopplerFactor[p]);  // filter's model, mean of two
-      m.storeSat = uint32_t(k1);
-      m.el = s1->el_rad;
-      members.push_back(m);
-      if (m.el > members.front().el) std::swap(members.front(), members.back());
-    }
-    if (members.size() < 2) continue;
-    const int m = int(members.size()) - 1;
-    Eigen::MatrixXd u(m, 3);
-    Eigen::VectorXd z(m), sigmas(m + 1);
-    sigmas(0) = members.front().sigma_mps;
-    for (int k = 1; k <= m; ++k) {
-      const Member& mk = members[std::size_t(k)];
-      u.row(k - 1) = -(mk.los - members.front().los).transpose();
-      z(k - 1) = mk.rate_mps - members.front().rate_mps;
-      sigmas(k) = mk.sigma_mps;
-    }
-    const RobustKernel kernel =
-        options_.dopplerHuberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + options_.dopplerHuberK) : RobustKernel::none();
-    GssmGroup grp;
-    grp.position = uint32_t(p);
-    grp.phase = false;
-    grp.type = GssmGroup::Doppler;
-    grp.firstMember = uint32_t(g.members.size());
-    grp.numMembers = uint16_t(members.size());
-    grp.edge = g.graph.addEdge<DopplerDisplacementGroupEdge>(g.positions[p - 1], g.positions[p], dt, u, z,
-                                                             doubleDifferenceCovariance(sigmas), kernel);
-    for (const Member& mm : members) g.members.push_back({mm.storeSat, 0, 0, mm.sigma_mps});
-    g.groups.push_back(grp);
-    ++g.dopplerEdges;
+  if (options_.maxDopplerInterval_s <= 0 || sigma <= 0 || p == 0) return nullptr;
+  const double dt = st.times[p] - st.times[p - 1];
+  if (!(dt > 0) || dt > options_.maxDopplerInterval_s) return nullptr;
+  const std::size_t e0 = st.storeEpochs[p - 1], e1 = st.storeEpochs[p];
+  const Eigen::Vector3d &x0 = st.positions_m[p - 1], &x1 = st.positions_m[p];
+  std::vector<DopplerMember>& members = scratch.doppler;
+  members.clear();
+  for (const rtk::SatelliteRecord* s1 = store_.begin(e1); s1 != store_.end(e1); ++s1) {
+    const std::size_t k1 = std::size_t(s1 - store_.sats.data());
+    if (!usable(s1->sat.sys) || s1->slot[0].roverDoppler_Hz == 0 || (st.excluded[st.excludedIndex(k1, 0)] & 4)) continue;
+    const rtk::SatelliteRecord* s0 = store_.begin(e0);
+    while (s0 != store_.end(e0) && !(s0->sat == s1->sat)) ++s0;
+    if (s0 == store_.end(e0) || s0->slot[0].roverDoppler_Hz == 0) continue;
+    const Eigen::Vector3d l0 = (s0->satPos_m - x0).normalized(), l1 = (s1->satPos_m - x1).normalized();
+    DopplerMember m;
+    m.los = (l0 + l1).normalized();
+    // The mean of the two epochs' range rates: the interval's mean velocity (trapezoid rule) ...
+    const double r0 = rtk::roverRangeRate_mps(*s0, x0, l0), r1 = rtk::roverRangeRate_mps(*s1, x1, l1);
+    m.rate_mps = 0.5 * (r0 + r1);
+    // ... less its error dt^2/12 rdot'' (a turning car: cm/s), rdot'' at the midpoint from the
+    // neighbours' rates, (r_-1 - r_0 - r_1 + r_2) / (2 dt^2) (exact for a quadratic rate).
+    double rm = 0, r2 = 0;
+    if (options_.dopplerCurvature && p >= 2 && rangeRateAt(st, p - 2, s1->sat, dt, p - 1, rm) &&
+        rangeRateAt(st, p + 1, s1->sat, dt, p, r2))
+      m.rate_mps -= (rm - r0 - r1 + r2) / 24.0;
+    const double sn = std::max(std::sin(double(s1->el_rad)), 0.05);
+    m.sigma_mps = sigma * std::sqrt(0.5 * (1.0 + 1.0 / (sn * sn)) * 0.5 * st.dopplerFactor[p]);  // filter's model, mean of two
+    m.storeSat = uint32_t(k1);
+    m.el = s1->el_rad;
+    members.push_back(m);
+    if (m.el > members.front().el) std::swap(members.front(), members.back());
   }
+  if (members.size() < 2) return nullptr;
+  const int m = int(members.size()) - 1;
+  Eigen::MatrixXd u(m, 3);
+  Eigen::VectorXd z(m), sigmas(m + 1);
+  sigmas(0) = members.front().sigma_mps;
+  for (int k = 1; k <= m; ++k) {
+    const DopplerMember& mk = members[std::size_t(k)];
+    u.row(k - 1) = -(mk.los - members.front().los).transpose();
+    z(k - 1) = mk.rate_mps - members.front().rate_mps;
+    sigmas(k) = mk.sigma_mps;
+  }
+  const RobustKernel kernel =
+      options_.dopplerHuberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + options_.dopplerHuberK) : RobustKernel::none();
+  for (const DopplerMember& mm : members) scratch.members.push_back({mm.storeSat, 0, 0, mm.sigma_mps});
+  return std::make_unique<DopplerDisplacementGroupEdge>(g.positions[p - 1], g.positions[p], dt, std::move(u), std::move(z),
+                                                        NoiseModel::doubleDifference(sigmas), kernel);
 }
 
 }  // namespace gss::graph

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <memory>
 
@@ -17,6 +18,13 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 constexpr uint8_t kExcludedBit[3] = {1, 2, 4};  // phase, code, Doppler
 bool held(ArcRole r) { return r == ArcRole::Pivot || r == ArcRole::Fixed; }
+/** Unknowns of a numbered graph: the end of the last free vertex's block. */
+int unknownCount(const GssmGraph& g) {
+  int n = 0;
+  for (const auto& v : g.graph.vertices())
+    if (v->stateOffset() >= 0) n = std::max(n, v->stateOffset() + v->dimension());
+  return n;
+}
 }  // namespace
 
 /** A built graph and the optimiser on it (the optimiser refers to the graph: destroy it first). */
@@ -42,20 +50,102 @@ void GssmSolver::solveState(Solution& s) {
   s.reset();
   auto t0 = Clock::now();
   report_.components = builder_.updateGauge(state_);
+  report_.gauge_s += secondsSince(t0);
+  auto tPart = Clock::now();
   s.graph = std::make_unique<GssmGraph>();
   builder_.build(state_, *s.graph);
+  report_.graph_s += secondsSince(tPart);
+  tPart = Clock::now();
   OptimizerOptions oo;
   oo.ordering = options_.ordering;
   oo.maxIterations = options_.maxIterations;
   oo.absoluteStepTolerance = 1e-6;  // m and cycles: far below the noise
   s.optimizer = std::make_unique<Optimizer>(s.graph->graph, oo);
+  // Re-solves change little (weights, a few SDs, held arcs): the previous solve's fill-reducing
+  // ordering, restricted to this graph's unknowns, spares the nested dissection (1.7 s per solve
+  // at 24 h of 1 Hz).
+  if (!previousRank_.empty()) s.optimizer->useOrdering(mappedOrdering(*s.graph));
+  report_.pattern_s += secondsSince(tPart);
   report_.build_s += secondsSince(t0);
-  t0 = Clock::now();
+  optimizeSolution(s);
+}
+
+bool GssmSolver::refreshState(Solution& s) {
+  // In place when the gauge stays as it is (same roles and anchors): a reweighting pass changes
+  // variance factors and excludes a few SDs; the graph keeps its vertices, H its pattern and the
+  // optimiser its analysis (24 h of 1 Hz: 3 s of build, pattern and analysis per re-solve).
+  if (!s.graph || !s.optimizer) return false;
+  auto t0 = Clock::now();
+  const std::vector<ArcRole> roles = state_.role;
+  const std::vector<uint32_t> anchors = state_.anchor;
+  report_.components = builder_.updateGauge(state_);
+  report_.gauge_s += secondsSince(t0);
+  if (state_.role != roles || state_.anchor != anchors) return false;
+  const auto tPart = Clock::now();
+  Optimizer& optimizer = *s.optimizer;
+  const bool ok = builder_.refresh(state_, *s.graph, [&optimizer](std::size_t index, std::unique_ptr<Edge> e) {
+    return optimizer.replaceEdge(index, std::move(e));
+  });
+  report_.graph_s += secondsSince(tPart);
+  report_.build_s += secondsSince(t0);
+  if (!ok) return false;
+  ++report_.refreshes;
+  optimizeSolution(s);
+  return true;
+}
+
+bool GssmSolver::pinHeldArcs(Solution& s) {
+  // An AR round only turns free arcs into held ones (values anchor + integer): the solved graph is
+  // kept and their vertices are pinned (NormalEquations: unit diagonal, zero step), so pattern,
+  // ordering and analysis stay. Anything else (an arc without a vertex, a free arc held in the graph)
+  // falls back to a rebuild.
+  if (!s.graph || !s.optimizer) return false;
+  const auto t0 = Clock::now();
+  report_.components = builder_.updateGauge(state_);
+  const GssmGraph& g = *s.graph;
+  for (std::size_t a = 1; a < state_.numArcs(); ++a) {
+    AmbiguityVertex* v = a < g.ambiguities.size() ? g.ambiguities[a] : nullptr;
+    if ((v == nullptr) != (state_.role[a] == ArcRole::Unused)) return false;
+    if (v && v->fixed() && state_.role[a] == ArcRole::Free) return false;
+  }
+  for (std::size_t a = 1; a < state_.numArcs(); ++a) {
+    AmbiguityVertex* v = g.ambiguities[a];
+    if (!v || v->fixed() || state_.role[a] == ArcRole::Free) continue;
+    v->setValue(AmbiguityVertex::Value::Constant(state_.ambiguity_cyc[a]));
+    v->setFixed(true);
+  }
+  report_.gauge_s += secondsSince(t0);
+  // The Doppler and motion edges were linearised at the positions of the last build: made again at
+  // the solved ones, as a rebuild would (the DD groups are unchanged).
+  const auto tPart = Clock::now();
+  Optimizer& optimizer = *s.optimizer;
+  const bool ok = builder_.refresh(state_, *s.graph, [&optimizer](std::size_t index, std::unique_ptr<Edge> e) {
+    return optimizer.replaceEdge(index, std::move(e));
+  });
+  report_.graph_s += secondsSince(tPart);
+  report_.build_s += secondsSince(t0);
+  if (!ok) return false;
+  ++report_.refreshes;
+  optimizeSolution(s);
+  return true;
+}
+
+void GssmSolver::optimizeSolution(Solution& s) {
+  auto t0 = Clock::now();
   const OptimizationReport r = s.optimizer->optimize();
   report_.solve_s += secondsSince(t0);
+  report_.analyze_s += r.analyze_s;
+  for (const IterationReport& ir : r.iterations) {
+    report_.assemble_s += ir.assemble_s;
+    report_.factorize_s += ir.factorize_s;
+    report_.linearSolve_s += ir.solve_s;
+  }
+  rememberOrdering(*s.graph, s.optimizer->solver().permutation());
   ++report_.solves;
   report_.iterations += int(r.iterations.size());
   report_.unknowns = std::size_t(r.unknowns);
+  for (const AmbiguityVertex* v : s.graph->ambiguities)  // pinned arcs keep an unknown in H: not counted
+    if (v && v->fixed() && v->stateOffset() >= 0) --report_.unknowns;
   report_.finalCost = r.finalCost;
   report_.edges = s.graph->graph.edges().size();
   for (std::size_t p = 0; p < state_.positions_m.size(); ++p) state_.positions_m[p] = s.graph->positions[p]->value();
@@ -66,6 +156,38 @@ void GssmSolver::solveState(Solution& s) {
     ++report_.arcs;
     if (state_.role[a] == ArcRole::Free) state_.ambiguity_cyc[a] = v->cycles();
   }
+}
+
+std::vector<uint32_t> GssmSolver::unknownKeys(const GssmGraph& g) const {
+  // Key of an unknown across rebuilds: 3 p + c for component c of position p, 3 n + a for arc a.
+  const uint32_t n = uint32_t(g.positions.size());
+  std::vector<uint32_t> key(std::size_t(g.graph.vertices().empty() ? 0 : unknownCount(g)), 0);
+  for (uint32_t p = 0; p < n; ++p)
+    if (g.positions[p]->stateOffset() >= 0)
+      for (int c = 0; c < 3; ++c) key[std::size_t(g.positions[p]->stateOffset() + c)] = 3 * p + uint32_t(c);
+  for (uint32_t a = 1; a < g.ambiguities.size(); ++a)
+    if (g.ambiguities[a] && g.ambiguities[a]->stateOffset() >= 0) key[std::size_t(g.ambiguities[a]->stateOffset())] = 3 * n + a;
+  return key;
+}
+
+void GssmSolver::rememberOrdering(const GssmGraph& g, const std::vector<int>& permutation) {
+  const std::vector<uint32_t> key = unknownKeys(g);
+  previousRank_.assign(3 * g.positions.size() + g.ambiguities.size(), -1);
+  for (std::size_t k = 0; k < permutation.size(); ++k) previousRank_[key[std::size_t(permutation[k])]] = int(k);
+}
+
+std::vector<int> GssmSolver::mappedOrdering(const GssmGraph& g) const {
+  // The unknowns in their previous elimination order; new ones (split arcs) last, by key.
+  const std::vector<uint32_t> key = unknownKeys(g);
+  std::vector<int> order(key.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto rank = [&](int u) {
+    const uint32_t k = key[std::size_t(u)];
+    const int r = k < previousRank_.size() ? previousRank_[k] : -1;
+    return std::make_pair(r < 0 ? INT_MAX : r, k);
+  };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return rank(a) < rank(b); });
+  return order;
 }
 
 void GssmSolver::reweight(const Solution& s) {
@@ -435,15 +557,19 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
 std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& forward,
                                                   const std::vector<rtk::ArcInfo>& arcs) {
   report_ = GssmReport{};
+  previousRank_.clear();
   state_ = builder_.initialState(forward, arcs);
   report_.positions = state_.positions_m.size();
   if (state_.positions_m.empty()) return {};
   Solution s;
   // Float passes: split arcs at residual steps first (their residuals would inflate the variance
-  // factors and trip the post-fit test), then reweight and test.
+  // factors and trip the post-fit test), then reweight and test. A split adds vertices (rebuild);
+  // a reweighting pass is applied to the solved graph in place when the gauge allows.
   int splitPasses = 0, reweights = 0;
+  bool reweighted = false;
   for (;;) {
-    solveState(s);
+    if (!reweighted || !refreshState(s)) solveState(s);
+    reweighted = false;
     if (splitPasses < options_.maxSplitPasses) {
       ++splitPasses;
       if (splitArcs(s) > 0) continue;
@@ -452,6 +578,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
     if (reweights >= options_.reweightPasses) break;
     ++reweights;
     reweight(s);
+    reweighted = true;
   }
   if (options_.ambiguityResolution)
     for (int round = 0; round < options_.maxArRounds; ++round) {
@@ -460,7 +587,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
       report_.ar_s += secondsSince(t0);
       ++report_.arRounds;
       if (fixedNow == 0) break;
-      solveState(s);
+      if (!pinHeldArcs(s)) solveState(s);
     }
   return output(s);
 }

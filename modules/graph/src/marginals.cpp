@@ -11,12 +11,142 @@ namespace gss::graph {
 Marginals::Marginals(const NormalEquations& equations, const SparseCholesky& solver)
     : equations_(equations), solver_(solver) {}
 
+namespace {
+
+/** The factor's nodes for the sparse forward substitution: supernodes of a supernodal LL^T, or the
+ *  columns of a simplicial LL^T (one-column nodes). Node k covers columns first(k) .. first(k) +
+ *  columns(k) - 1; its rows (the node's own columns first, in order) and its dense column-major
+ *  rows x columns block of L. */
+class FactorNodes {
+ public:
+  explicit FactorNodes(const cholmod_factor* f) : f_(f), super_(f->is_super != 0) {}
+  static bool usable(const cholmod_factor* f) {
+    return f != nullptr && f->is_ll && f->xtype == CHOLMOD_REAL && f->minor == f->n;
+  }
+  int count() const { return super_ ? static_cast<int>(f_->nsuper) : static_cast<int>(f_->n); }
+  int first(int k) const { return super_ ? static_cast<const int*>(f_->super)[k] : k; }
+  int columns(int k) const { return super_ ? first(k + 1) - first(k) : 1; }
+  int rows(int k) const {
+    return super_ ? static_cast<const int*>(f_->pi)[k + 1] - static_cast<const int*>(f_->pi)[k]
+                  : static_cast<const int*>(f_->nz)[k];
+  }
+  const int* rowIndices(int k) const {
+    return super_ ? static_cast<const int*>(f_->s) + static_cast<const int*>(f_->pi)[k]
+                  : static_cast<const int*>(f_->i) + static_cast<const int*>(f_->p)[k];
+  }
+  const double* block(int k) const {
+    return static_cast<const double*>(f_->x) + (super_ ? static_cast<const int*>(f_->px)[k] : static_cast<const int*>(f_->p)[k]);
+  }
+
+ private:
+  const cholmod_factor* f_;
+  bool super_;
+};
+
+}  // namespace
+
+/** y_u = L^-1 e_{pos(u)} as the nodes of its elimination-tree path and their column values. */
+struct Marginals::Path {
+  std::vector<int> nodes, offsets;  // ascending node ids; offset of each one's values
+  std::vector<double> values;
+};
+
+void Marginals::forwardPaths(const std::vector<int>& unknowns, std::vector<Path>& paths, std::vector<double>& y) const {
+  // One node of the path at a time: solve its diagonal block for its columns, then subtract its
+  // below-diagonal block times them from the rows of its ancestors. `y` (n zeros) is the dense
+  // work vector; it is zero again on return.
+  const cholmod_factor* f = solver_.cholmodFactor();
+  const FactorNodes nodes(f);
+  const std::vector<int>& nodeOf = nodeOfColumn();
+  const int n = static_cast<int>(f->n);
+  y.resize(static_cast<size_t>(n), 0.0);
+  paths.resize(unknowns.size());
+  for (size_t c = 0; c < unknowns.size(); ++c) {
+    Path& path = paths[c];
+    path.nodes.clear();
+    path.offsets.clear();
+    path.values.clear();
+    const int q = factorPosition_[static_cast<size_t>(unknowns[c])];
+    y[static_cast<size_t>(q)] = 1.0;
+    for (int k = nodeOf[static_cast<size_t>(q)]; k >= 0;) {
+      const int k1 = nodes.first(k), ncol = nodes.columns(k), nrow = nodes.rows(k);
+      const double* block = nodes.block(k);
+      const int* rows = nodes.rowIndices(k);
+      for (int j = 0; j < ncol; ++j) {
+        double& yj = y[static_cast<size_t>(k1 + j)];
+        if (yj == 0.0) continue;
+        const double* col = block + static_cast<std::ptrdiff_t>(j) * nrow;
+        yj /= col[j];
+        for (int i = j + 1; i < nrow; ++i) y[static_cast<size_t>(rows[i])] -= col[i] * yj;
+      }
+      path.nodes.push_back(k);
+      path.offsets.push_back(static_cast<int>(path.values.size()));
+      for (int j = 0; j < ncol; ++j) {
+        double& yj = y[static_cast<size_t>(k1 + j)];
+        path.values.push_back(yj);
+        yj = 0.0;  // every touched entry lies in a path node's columns: y is clean afterwards
+      }
+      // Parent in the elimination tree: the node of the smallest row below the diagonal block.
+      int firstBelow = n;
+      for (int i = ncol; i < nrow; ++i) firstBelow = std::min(firstBelow, rows[i]);
+      k = firstBelow < n ? nodeOf[static_cast<size_t>(firstBelow)] : -1;
+    }
+  }
+}
+
+double Marginals::pathDot(const Path& pa, const Path& pb) const {
+  // y_u . y_v over the nodes both paths share (from their lowest common ancestor up).
+  const FactorNodes nodes(solver_.cholmodFactor());
+  double sum = 0.0;
+  for (size_t i = 0, j = 0; i < pa.nodes.size() && j < pb.nodes.size();) {
+    if (pa.nodes[i] < pb.nodes[j]) {
+      ++i;
+    } else if (pb.nodes[j] < pa.nodes[i]) {
+      ++j;
+    } else {
+      const int ncol = nodes.columns(pa.nodes[i]);
+      const double* va = pa.values.data() + pa.offsets[i];
+      const double* vb = pb.values.data() + pb.offsets[j];
+      for (int k = 0; k < ncol; ++k) sum += va[k] * vb[k];
+      ++i;
+      ++j;
+    }
+  }
+  return sum;
+}
+
 Eigen::MatrixXd Marginals::jointCovariance(const std::vector<const Vertex*>& vertices) const {
   std::vector<int> unknowns;
   for (const Vertex* v : vertices) {
     if (v->fixed() || v->stateOffset() < 0) throw std::invalid_argument("Marginals: vertex is fixed");
     for (int k = 0; k < v->dimension(); ++k) unknowns.push_back(v->stateOffset() + k);
   }
+  if (!FactorNodes::usable(solver_.cholmodFactor())) return jointCovarianceByDenseSolves(unknowns);
+  std::vector<Path> paths;
+  std::vector<double> y;
+  forwardPaths(unknowns, paths, y);
+  const int m = static_cast<int>(unknowns.size());
+  Eigen::MatrixXd cov(m, m);
+  for (int a = 0; a < m; ++a)
+    for (int b = a; b < m; ++b) cov(a, b) = cov(b, a) = pathDot(paths[static_cast<size_t>(a)], paths[static_cast<size_t>(b)]);
+  return cov;
+}
+
+const std::vector<int>& Marginals::nodeOfColumn() const {
+  if (!nodeOfColumn_.empty()) return nodeOfColumn_;
+  const cholmod_factor* f = solver_.cholmodFactor();
+  const FactorNodes nodes(f);
+  const int n = static_cast<int>(f->n);
+  nodeOfColumn_.resize(static_cast<size_t>(n));
+  for (int k = 0; k < nodes.count(); ++k)
+    for (int j = nodes.first(k); j < nodes.first(k) + nodes.columns(k); ++j) nodeOfColumn_[static_cast<size_t>(j)] = k;
+  factorPosition_.resize(static_cast<size_t>(n));
+  const int* perm = static_cast<const int*>(f->Perm);
+  for (int k = 0; k < n; ++k) factorPosition_[static_cast<size_t>(perm ? perm[k] : k)] = k;
+  return nodeOfColumn_;
+}
+
+Eigen::MatrixXd Marginals::jointCovarianceByDenseSolves(const std::vector<int>& unknowns) const {
   const int n = equations_.size();
   const int m = static_cast<int>(unknowns.size());
   Eigen::MatrixXd cov(m, m);
@@ -38,16 +168,23 @@ namespace {
 class SimplicialFactor {
  public:
   SimplicialFactor(const cholmod_factor* source, cholmod_common* common) : common_(common) {
-    factor_ = cholmod_copy_factor(const_cast<cholmod_factor*>(source), common_);
-    if (factor_ == nullptr || !cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, factor_, common_))
-      throw std::runtime_error("Marginals: cannot convert the CHOLMOD factor to simplicial LL^T");
+    if (usableAsIs(source)) {  // the solver's own simplicial LL^T: read it in place, no copy
+      factor_ = const_cast<cholmod_factor*>(source);
+      owned_ = false;
+    } else {
+      factor_ = cholmod_copy_factor(const_cast<cholmod_factor*>(source), common_);
+      if (factor_ == nullptr || !cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, factor_, common_))
+        throw std::runtime_error("Marginals: cannot convert the CHOLMOD factor to simplicial LL^T");
+    }
     n_ = static_cast<int>(factor_->n);
     p_ = static_cast<int*>(factor_->p);
     i_ = static_cast<int*>(factor_->i);
     x_ = static_cast<double*>(factor_->x);
-    sortColumns();
+    if (owned_) sortColumns();
   }
-  ~SimplicialFactor() { cholmod_free_factor(&factor_, common_); }
+  ~SimplicialFactor() {
+    if (owned_) cholmod_free_factor(&factor_, common_);
+  }
   SimplicialFactor(const SimplicialFactor&) = delete;
   SimplicialFactor& operator=(const SimplicialFactor&) = delete;
 
@@ -74,8 +211,21 @@ class SimplicialFactor {
       }
     }
   }
+  /** Simplicial LL^T, packed, monotonic, every column's rows ascending with the diagonal first. */
+  static bool usableAsIs(const cholmod_factor* f) {
+    if (f == nullptr || f->is_super || !f->is_ll || f->xtype != CHOLMOD_REAL || !f->is_monotonic) return false;
+    const int* p = static_cast<const int*>(f->p);
+    const int* nz = static_cast<const int*>(f->nz);
+    const int* i = static_cast<const int*>(f->i);
+    for (int j = 0; j < static_cast<int>(f->n); ++j) {
+      if (p[j + 1] - p[j] != nz[j] || nz[j] < 1 || i[p[j]] != j) return false;
+      if (!std::is_sorted(i + p[j] + 1, i + p[j + 1])) return false;
+    }
+    return true;
+  }
   cholmod_common* common_;
   cholmod_factor* factor_ = nullptr;
+  bool owned_ = true;
   int n_ = 0;
   int* p_ = nullptr;
   int* i_ = nullptr;
@@ -126,6 +276,31 @@ std::vector<double> takahashiInverse(const SimplicialFactor& f) {
 }  // namespace
 
 std::vector<Eigen::MatrixXd> Marginals::blockDiagonal(const std::vector<const Vertex*>& vertices) const {
+  int requested = 0;
+  for (const Vertex* v : vertices) {
+    if (v->fixed() || v->stateOffset() < 0) throw std::invalid_argument("Marginals: vertex is fixed");
+    requested += v->dimension();
+  }
+  // A few blocks (the free arcs of a long session: 726 of 259k unknowns at 24 h): one forward path
+  // per unknown costs far less than the selected inversion of the whole factor.
+  if (FactorNodes::usable(solver_.cholmodFactor()) && 50LL * requested <= equations_.size()) {
+    std::vector<Eigen::MatrixXd> blocks;
+    blocks.reserve(vertices.size());
+    std::vector<Path> paths;
+    std::vector<double> y;
+    std::vector<int> unknowns;
+    for (const Vertex* v : vertices) {
+      const int d = v->dimension();
+      unknowns.resize(static_cast<size_t>(d));
+      std::iota(unknowns.begin(), unknowns.end(), v->stateOffset());
+      forwardPaths(unknowns, paths, y);
+      Eigen::MatrixXd block(d, d);
+      for (int r = 0; r < d; ++r)
+        for (int c = 0; c <= r; ++c) block(r, c) = block(c, r) = pathDot(paths[static_cast<size_t>(r)], paths[static_cast<size_t>(c)]);
+      blocks.push_back(block);
+    }
+    return blocks;
+  }
   const SimplicialFactor f(solver_.cholmodFactor(), solver_.cholmodCommon());
   const std::vector<double> z = takahashiInverse(f);
   std::vector<int> position(static_cast<size_t>(f.n()));  // unknown -> factor position

@@ -1,6 +1,7 @@
 #include <gss/graph/noise_model.h>
 
 #include <Eigen/Cholesky>
+#include <cmath>
 #include <stdexcept>
 
 namespace gss::graph {
@@ -35,6 +36,26 @@ NoiseModel NoiseModel::fromSqrtInformation(const Eigen::MatrixXd& upperR) {
   return n;
 }
 
+NoiseModel NoiseModel::doubleDifference(const Eigen::VectorXd& sdSigma_m) {
+  if (sdSigma_m.size() < 2 || !(sdSigma_m.array() > 0.0).all())
+    throw std::invalid_argument("NoiseModel::doubleDifference: need a reference and >= 1 other, sigmas > 0");
+  NoiseModel n;
+  n.kind_ = Kind::DoubleDifference;
+  n.dimension_ = static_cast<int>(sdSigma_m.size()) - 1;
+  const int m = n.dimension_;
+  n.packed_.resize(static_cast<size_t>(2 * m));
+  double t = 0.0;  // |v|^2
+  for (int k = 0; k < m; ++k) {
+    const double inv = 1.0 / sdSigma_m(k + 1), v = sdSigma_m(0) * inv;
+    n.packed_[static_cast<size_t>(k)] = inv;
+    n.packed_[static_cast<size_t>(m + k)] = v;
+    t += v * v;
+  }
+  const double root = std::sqrt(1.0 + t);
+  n.inverseSigma_ = 1.0 / (root * (1.0 + root));  // beta, free of the cancellation in (1 - 1/root) / t
+  return n;
+}
+
 NoiseModel NoiseModel::fromCovariance(const Eigen::MatrixXd& covariance) {
   // Information Lambda = Sigma^-1 = U^T U with U upper triangular: whitened r = U r.
   const Eigen::LLT<Eigen::MatrixXd> covLlt(covariance);
@@ -56,6 +77,12 @@ Eigen::MatrixXd NoiseModel::sqrtInformation() const {
       case Kind::Full:
         for (int k = i; k < dimension_; ++k) r(i, k) = upper(i, k);
         break;
+      case Kind::DoubleDifference: {
+        const double* inv = packed_.data();
+        const double* v = packed_.data() + dimension_;
+        for (int k = 0; k < dimension_; ++k) r(i, k) = ((i == k ? 1.0 : 0.0) - inverseSigma_ * v[i] * v[k]) * inv[k];
+        break;
+      }
     }
   }
   return r;
@@ -85,6 +112,19 @@ void NoiseModel::whitenBlock(double* data, int cols, int ld) const {
           col[i] = s;
         }
         break;
+      case Kind::DoubleDifference: {
+        // u = D^-1/2 col, then col = u - beta v (v . u).
+        const double* inv = packed_.data();
+        const double* v = packed_.data() + dimension_;
+        double dot = 0.0;
+        for (int i = 0; i < dimension_; ++i) {
+          col[i] *= inv[i];
+          dot += v[i] * col[i];
+        }
+        const double scale = inverseSigma_ * dot;
+        for (int i = 0; i < dimension_; ++i) col[i] -= scale * v[i];
+        break;
+      }
     }
   }
 }

@@ -101,6 +101,34 @@ void NormalEquations::buildPattern() {
   }
 }
 
+int NormalEquations::pinnedVertices() const {
+  int n = 0;
+  for (const Vertex* v : freeVertices_) n += v->fixed();
+  return n;
+}
+
+bool NormalEquations::transferSlots(const Edge& from, Edge& to) const {
+  const auto& fv = from.vertices();
+  const auto& tv = to.vertices();
+  const int nf = static_cast<int>(fv.size()), nt = static_cast<int>(tv.size());
+  std::vector<int> index(static_cast<size_t>(nt), -1);  // vertex of `to` -> its index in `from`
+  for (int a = 0; a < nt; ++a) {
+    for (int b = 0; b < nf; ++b)
+      if (fv[static_cast<size_t>(b)] == tv[static_cast<size_t>(a)]) index[static_cast<size_t>(a)] = b;
+    if (index[static_cast<size_t>(a)] < 0 && !tv[static_cast<size_t>(a)]->fixed()) return false;
+  }
+  std::vector<int> slots(static_cast<size_t>(nt * (nt + 1) / 2), -1);
+  for (int j = 0; j < nt; ++j)
+    for (int i = 0; i <= j; ++i) {
+      const int fi = index[static_cast<size_t>(i)], fj = index[static_cast<size_t>(j)];
+      if (fi < 0 || fj < 0) continue;  // a fixed vertex: no block
+      slots[static_cast<size_t>(pairIndex(i, j))] =
+          from.hessianSlots_[static_cast<size_t>(pairIndex(std::min(fi, fj), std::max(fi, fj)))];
+    }
+  to.hessianSlots_ = std::move(slots);
+  return true;
+}
+
 double NormalEquations::assemble() {
   std::fill(hessian_.valuePtr(), hessian_.valuePtr() + hessian_.nonZeros(), 0.0);
   gradient_.setZero();
@@ -111,6 +139,15 @@ double NormalEquations::assemble() {
     cost += 0.5 * e->kernel().rho(lin.residual.squaredNorm());
     addEdge(*e, lin);
   }
+  // A vertex fixed after the pattern was built (pinned: e.g. an ambiguity held at its integer
+  // between re-solves) keeps its unknowns: no edge adds to them (addEdge skips fixed vertices), and
+  // a unit diagonal (the last entry of each of its columns) makes its step exactly zero and keeps
+  // H positive definite; the rest of the system is that of the graph without the unknowns.
+  double* values = hessian_.valuePtr();
+  const int* outer = hessian_.outerIndexPtr();
+  for (const Vertex* v : freeVertices_)
+    if (v->fixed())
+      for (int k = 0; k < v->dimension(); ++k) values[outer[v->stateOffset() + k + 1] - 1] = 1.0;
   return cost;
 }
 

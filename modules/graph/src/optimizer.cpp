@@ -12,7 +12,7 @@ double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>
 }  // namespace
 
 Optimizer::Optimizer(Graph& graph, OptimizerOptions options)
-    : options_(options), equations_(graph), solver_(options.ordering) {
+    : options_(options), equations_(graph), solver_(options.ordering, options.factorization) {
   const int n = equations_.size();
   x_.resize(n);
   xBackup_.resize(n);
@@ -37,12 +37,16 @@ OptimizationReport Optimizer::optimize() {
   const bool lm = options_.method == OptimizerOptions::Method::LevenbergMarquardt;
 
   auto t0 = Clock::now();
-  double cost = equations_.assemble();
+  double cost = assemble();
   const double firstAssemble_s = secondsSince(t0);
   report.initialCost = cost;
   if (!solver_.analyzed()) {
     t0 = Clock::now();
-    solver_.analyze(equations_.hessian());
+    if (givenOrdering_.empty())
+      solver_.analyze(equations_.hessian());
+    else
+      solver_.analyze(equations_.hessian(), std::move(givenOrdering_));
+    givenOrdering_.clear();
     report.analyze_s = secondsSince(t0);
   }
 
@@ -59,7 +63,7 @@ OptimizationReport Optimizer::optimize() {
     bool accepted = false, stop = false;
     while (!accepted) {
       auto t = Clock::now();
-      const bool ok = solver_.factorize(equations_.hessian(), lambda);
+      const bool ok = factorize(lambda);
       ir.factorize_s += secondsSince(t);
       if (!ok) {
         if (!lm) {
@@ -115,7 +119,7 @@ OptimizationReport Optimizer::optimize() {
         }
         const double relativeDecrease = cost > 0.0 ? (cost - newCost) / cost : 0.0;
         t = Clock::now();
-        cost = equations_.assemble();
+        cost = assemble();
         assemble_s = secondsSince(t);
         if (std::abs(relativeDecrease) < options_.relativeCostTolerance) {
           report.converged = true;
@@ -147,10 +151,20 @@ OptimizationReport Optimizer::optimize() {
 
 void Optimizer::polish(OptimizationReport& report) {
   for (int i = 0; i < options_.polishingSteps; ++i) {
-    const double cost = equations_.assemble();
-    if (!solver_.factorize(equations_.hessian(), 0.0)) return;  // singular without damping
+    IterationReport ir;
+    // H is often already assembled here (the LM loop's last accepted step) and, after a rejected
+    // polishing step, already factorised undamped: both are bitwise what a redo would give.
+    auto t = Clock::now();
+    const double cost = assembledAtCurrentValues() ? assembledCost_ : assemble();
+    ir.assemble_s = secondsSince(t);
+    t = Clock::now();
+    const bool ok = undampedFactorIsCurrent_ || factorize(0.0);
+    ir.factorize_s = secondsSince(t);
+    if (!ok) return;  // singular without damping
+    t = Clock::now();
     rhs_ = -equations_.gradient();
     solver_.solve(rhs_, dx_);
+    ir.solve_s = secondsSince(t);
     equations_.getState(x_);
     if (!dx_.allFinite()) return;
     xBackup_ = x_;
@@ -162,7 +176,6 @@ void Optimizer::polish(OptimizationReport& report) {
       equations_.setState(xBackup_);
       return;
     }
-    IterationReport ir;
     ir.iteration = static_cast<int>(report.iterations.size()) + 1;
     ir.cost = newCost;
     ir.stepNorm = dx_.norm();
@@ -172,11 +185,41 @@ void Optimizer::polish(OptimizationReport& report) {
 }
 
 Marginals Optimizer::marginals() {
-  equations_.assemble();
+  // After optimize() H is usually assembled and factorised undamped at the solution already.
+  if (!assembledAtCurrentValues()) assemble();
   if (!solver_.analyzed()) solver_.analyze(equations_.hessian());
-  if (!solver_.factorize(equations_.hessian(), 0.0))
+  if (!undampedFactorIsCurrent_ && !factorize(0.0))
     throw std::runtime_error("Optimizer::marginals: H is not positive definite (gauge not fixed?)");
   return Marginals(equations_, solver_);
+}
+
+bool Optimizer::replaceEdge(std::size_t index, std::unique_ptr<Edge> edge) {
+  Graph& graph = equations_.graph();
+  if (!edge || index >= graph.edges().size() || !equations_.transferSlots(*graph.edges()[index], *edge)) return false;
+  graph.replaceEdge(index, std::move(edge));
+  xAssembled_.resize(0);  // H and g no longer describe the edges
+  undampedFactorIsCurrent_ = false;
+  return true;
+}
+
+double Optimizer::assemble() {
+  assembledCost_ = equations_.assemble();
+  equations_.getState(xAssembled_);
+  pinnedAtAssembly_ = equations_.pinnedVertices();
+  undampedFactorIsCurrent_ = false;
+  return assembledCost_;
+}
+
+bool Optimizer::factorize(double lambda) {
+  const bool ok = solver_.factorize(equations_.hessian(), lambda);
+  undampedFactorIsCurrent_ = ok && lambda == 0.0 && assembledAtCurrentValues();
+  return ok;
+}
+
+bool Optimizer::assembledAtCurrentValues() {
+  if (xAssembled_.size() != equations_.size() || equations_.pinnedVertices() != pinnedAtAssembly_) return false;
+  equations_.getState(xCurrent_);
+  return xCurrent_ == xAssembled_;
 }
 
 }  // namespace gss::graph

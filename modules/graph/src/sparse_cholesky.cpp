@@ -16,14 +16,48 @@ const char* orderingName(Ordering o) {
   return "?";
 }
 
-/** Eigen's supernodal CHOLMOD LL^T, with its factor exposed for the selected inversion. */
-class SparseCholesky::Impl : public Eigen::CholmodSupernodalLLT<SparseCholesky::SparseMatrix, Eigen::Upper> {
+/** Eigen's CHOLMOD LL^T (simplicial or supernodal), with its factor exposed for Marginals and an
+ *  analysis with a given permutation. */
+class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::SparseMatrix, Eigen::Upper> {
  public:
+  explicit Impl(Factorization kind) {
+    cholmod_common& c = cholmod();
+    c.supernodal = kind == Factorization::Simplicial ? CHOLMOD_SIMPLICIAL
+                   : kind == Factorization::Supernodal ? CHOLMOD_SUPERNODAL
+                                                       : CHOLMOD_AUTO;
+    // Always LL^T in the end (Marginals reads L's columns / supernodes), packed and monotonic;
+    // a supernodal factor stays supernodal.
+    c.final_asis = 0;
+    c.final_ll = 1;
+    c.final_super = 1;
+    c.final_pack = 1;
+    c.final_monotonic = 1;
+  }
   cholmod_factor* factor() const { return m_cholmodFactor; }
   cholmod_common* common() const { return &const_cast<Impl*>(this)->cholmod(); }
+  /** analyzePattern with a given fill-reducing permutation (CHOLMOD_GIVEN, postordered). */
+  void analyzeGiven(const SparseCholesky::SparseMatrix& upperH, std::vector<int>& permutation) {
+    if (m_cholmodFactor) {
+      cholmod_free_factor(&m_cholmodFactor, &cholmod());
+      m_cholmodFactor = nullptr;
+    }
+    cholmod_common& c = cholmod();
+    const int nmethods = c.nmethods, ordering = c.method[0].ordering;
+    c.nmethods = 1;
+    c.method[0].ordering = CHOLMOD_GIVEN;
+    cholmod_sparse a = Eigen::viewAsCholmod(upperH.selfadjointView<Eigen::Upper>());
+    m_cholmodFactor = cholmod_analyze_p(&a, permutation.data(), nullptr, 0, &c);
+    c.nmethods = nmethods;
+    c.method[0].ordering = ordering;
+    m_isInitialized = true;
+    m_info = Eigen::Success;
+    m_analysisIsOk = true;
+    m_factorizationIsOk = false;
+  }
 };
 
-SparseCholesky::SparseCholesky(Ordering ordering) : impl_(std::make_unique<Impl>()), ordering_(ordering) {
+SparseCholesky::SparseCholesky(Ordering ordering, Factorization kind)
+    : impl_(std::make_unique<Impl>(kind)), ordering_(ordering) {
   cholmod_common& c = impl_->cholmod();
   c.print = 0;  // "not positive definite" is reported through factorize()'s result, not stderr
   if (ordering == Ordering::CholmodDefault) return;
@@ -45,6 +79,31 @@ void SparseCholesky::analyze(const SparseMatrix& upperH) {
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
   analyzed_ = true;
   ++analyzeCount_;
+}
+
+void SparseCholesky::analyze(const SparseMatrix& upperH, std::vector<int> permutation) {
+  const int n = static_cast<int>(upperH.cols());
+  std::vector<char> seen(static_cast<size_t>(n), 0);
+  bool valid = static_cast<int>(permutation.size()) == n;
+  for (size_t k = 0; valid && k < permutation.size(); ++k) {
+    const int u = permutation[k];
+    valid = u >= 0 && u < n && !seen[static_cast<size_t>(u)];
+    if (valid) seen[static_cast<size_t>(u)] = 1;
+  }
+  if (!valid) throw std::invalid_argument("SparseCholesky::analyze: not a permutation of the unknowns");
+  impl_->analyzeGiven(upperH, permutation);
+  if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
+  analyzed_ = true;
+  ++analyzeCount_;
+}
+
+std::vector<int> SparseCholesky::permutation() const {
+  const cholmod_factor* f = impl_->factor();
+  if (f == nullptr) return {};
+  const int* perm = static_cast<const int*>(f->Perm);
+  std::vector<int> p(static_cast<size_t>(f->n));
+  for (size_t k = 0; k < p.size(); ++k) p[k] = perm ? perm[k] : static_cast<int>(k);
+  return p;
 }
 
 bool SparseCholesky::factorize(const SparseMatrix& upperH, double shift) {

@@ -140,10 +140,14 @@ TEST(GraphEdges, PackedWhiteningEqualsTheDenseSquareRootInformation) {
     for (int j = 0; j < m; ++j) a(i, j) = nd(rng);
   const Eigen::MatrixXd cov = a * a.transpose() + 0.5 * Eigen::MatrixXd::Identity(m, m);
   const Eigen::VectorXd sigmas = (Eigen::VectorXd(m) << 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished();
-  for (const NoiseModel& n : {NoiseModel::fromCovariance(cov), NoiseModel::diagonal(sigmas), NoiseModel::isotropic(m, 0.25)}) {
+  const Eigen::VectorXd sdSigmas = (Eigen::VectorXd(m + 1) << 0.3, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7).finished();
+  for (const NoiseModel& n : {NoiseModel::fromCovariance(cov), NoiseModel::diagonal(sigmas), NoiseModel::isotropic(m, 0.25),
+                              NoiseModel::doubleDifference(sdSigmas)}) {
     const Eigen::MatrixXd r = n.sqrtInformation();
     EXPECT_EQ(r.rows(), m);
-    EXPECT_LT(r.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 1e-300);  // upper triangular
+    if (n.kind() != NoiseModel::Kind::DoubleDifference) {  // that one's square root is symmetric
+      EXPECT_LT(r.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 1e-300);  // upper triangular
+    }
     Eigen::MatrixXd j(m, 4);
     for (int i = 0; i < m; ++i)
       for (int c = 0; c < 4; ++c) j(i, c) = nd(rng);
@@ -164,6 +168,17 @@ TEST(GraphEdges, PackedWhiteningEqualsTheDenseSquareRootInformation) {
   }
   // R^T R = Sigma^-1 from the packed values.
   EXPECT_LT((NoiseModel::fromCovariance(cov).information() * cov - Eigen::MatrixXd::Identity(m, m)).norm(), 1e-9);
+  // The rank-one DD form: R^T R = (diag(s_k^2) + s_ref^2 1 1^T)^-1, also for a dominant reference
+  // sigma (|v| large) and a negligible one (|v| -> 0, where beta's cancellation-free form matters).
+  for (double refSigma : {0.3, 30.0, 1e-7}) {
+    Eigen::VectorXd sd = sdSigmas;
+    sd(0) = refSigma;
+    const Eigen::MatrixXd ddCov = doubleDifferenceCovariance(sd);
+    EXPECT_LT((NoiseModel::doubleDifference(sd).information() * ddCov - Eigen::MatrixXd::Identity(m, m)).norm(), 1e-9)
+        << refSigma;
+  }
+  EXPECT_THROW(NoiseModel::doubleDifference(Eigen::VectorXd::Constant(1, 0.1)), std::invalid_argument);
+  EXPECT_THROW(NoiseModel::doubleDifference(Eigen::Vector3d(0.1, 0.0, 0.2)), std::invalid_argument);
 }
 
 TEST(GraphEdges, GroupEdgeEqualsItsSingleDifferencesAndNeedsOneReference) {

@@ -219,3 +219,68 @@ TEST(GssmSolver, PostfitTestRemovesOutliers) {
   for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
   EXPECT_GT(checkFixedIntegers(p, solver.state()), 0);
 }
+
+TEST(GssmBuilder, RefreshInPlaceEqualsARebuild) {
+  // What a reweighting pass changes (variance factors, an excluded SD, moved positions) applied to a
+  // built graph in place must give exactly the edges a rebuild of the new state gives.
+  Prepared p;
+  prepare(p, 60, false);
+  const graph::GssmOptions go;
+  graph::GssmBuilder b(filterOptions(), go, p.s.store);
+  graph::GssmState st = b.initialState(p.forward, p.arcs);
+  b.updateGauge(st);
+  graph::GssmGraph g;
+  b.build(st, g);
+  const std::size_t edges = g.graph.edges().size();
+  ASSERT_GT(g.motion.size(), 0u);
+  for (std::size_t k = 10; k < 20; ++k) st.phaseFactor[k] = 2.5f;
+  st.codeFactor[30] = 4.0f;
+  for (std::size_t k = 0; k < st.positions_m.size(); ++k) st.positions_m[k] += Eigen::Vector3d(0.3, -0.2, 0.1);
+  // Exclude the phase of a non-reference member of a group with >= 3 members at position 25.
+  const graph::GssmGroup* group = nullptr;
+  for (const graph::GssmGroup& grp : g.groups)
+    if (grp.position == 25 && grp.type == graph::GssmGroup::Phase && grp.numMembers >= 3) group = &grp;
+  ASSERT_NE(group, nullptr);
+  const graph::GssmMember& dropped = g.members[group->firstMember + 1];
+  st.excluded[st.excludedIndex(dropped.storeSat, dropped.slot)] |= 1;
+  const std::vector<graph::ArcRole> roles = st.role;
+  b.updateGauge(st);
+  ASSERT_EQ(st.role, roles);
+  // The graph's vertices hold the values of the state (as after a solve).
+  for (std::size_t k = 0; k < st.positions_m.size(); ++k) g.positions[k]->setValue(st.positions_m[k]);
+  std::size_t replaced = 0;
+  ASSERT_TRUE(b.refresh(st, g, [&](std::size_t index, std::unique_ptr<graph::Edge> e) {
+    g.graph.replaceEdge(index, std::move(e));
+    ++replaced;
+    return true;
+  }));
+  EXPECT_GE(replaced, 10u * 2u + 1u);  // the reweighted phase groups (both slots), the reduced group, ...
+  EXPECT_LT(replaced, edges);          // ... but not the untouched groups and priors
+  graph::GssmGraph fresh;
+  b.build(st, fresh);
+  ASSERT_EQ(fresh.graph.edges().size(), edges);
+  ASSERT_EQ(fresh.groups.size(), g.groups.size());
+  for (std::size_t k = 0; k < edges; ++k) {
+    const graph::Edge& a = *g.graph.edges()[k];
+    const graph::Edge& c = *fresh.graph.edges()[k];
+    ASSERT_EQ(a.residualDimension(), c.residualDimension()) << k << " " << a.typeName();
+    EXPECT_STREQ(a.typeName(), c.typeName());
+    EXPECT_EQ(a.squaredWhitenedNorm(), c.squaredWhitenedNorm()) << k << " " << a.typeName();
+  }
+  for (std::size_t i = 0; i < g.groups.size(); ++i) {
+    ASSERT_EQ(g.groups[i].numMembers, fresh.groups[i].numMembers);
+    for (std::size_t m = 0; m < g.groups[i].numMembers; ++m) {
+      EXPECT_EQ(g.members[g.groups[i].firstMember + m].storeSat, fresh.members[fresh.groups[i].firstMember + m].storeSat);
+      EXPECT_EQ(g.members[g.groups[i].firstMember + m].sigma_m, fresh.members[fresh.groups[i].firstMember + m].sigma_m);
+    }
+  }
+  // A state the graph cannot follow in place (a group left with one member) is refused.
+  for (std::size_t m = 1; m < group->numMembers; ++m) {
+    const graph::GssmMember& gm = g.members[group->firstMember + m];
+    st.excluded[st.excludedIndex(gm.storeSat, gm.slot)] |= 1;
+  }
+  EXPECT_FALSE(b.refresh(st, g, [&](std::size_t index, std::unique_ptr<graph::Edge> e) {
+    g.graph.replaceEdge(index, std::move(e));
+    return true;
+  }));
+}

@@ -10,10 +10,17 @@
 using namespace gss::graph;
 
 TEST(GraphMarginals, EqualTheDenseInverseBlocks) {
-  for (auto ordering : {Ordering::Amd, Ordering::Nesdis, Ordering::Metis}) {
+  // Forward paths through supernodes or simplicial columns, selected inversion on the solver's own
+  // simplicial factor or on a simplicial copy of a supernodal one.
+  const std::pair<Factorization, Ordering> cases[] = {
+      {Factorization::Simplicial, Ordering::Amd},  {Factorization::Simplicial, Ordering::Nesdis},
+      {Factorization::Simplicial, Ordering::Metis}, {Factorization::Supernodal, Ordering::Amd},
+      {Factorization::Supernodal, Ordering::Nesdis}, {Factorization::Supernodal, Ordering::Metis}};
+  for (const auto& [kind, ordering] : cases) {
     auto p = test_support::makeSmallProblem();
     OptimizerOptions o;
     o.ordering = ordering;
+    o.factorization = kind;
     Optimizer opt(p->graph, o);
     opt.optimize();
     const Marginals marginals = opt.marginals();
@@ -65,6 +72,22 @@ TEST(GraphRtkShaped, ConvergesToTheTruthWithinItsSigmas) {
     maxError = std::max(maxError, e.norm());
   }
   chi2 /= static_cast<double>(positions.size());
+  // A few blocks (< 2 % of the unknowns) come from forward paths instead of the selected inversion:
+  // the same numbers.
+  std::vector<const Vertex*> freeArcs, everything(positions);
+  for (auto* a : p->arcs)
+    if (!a->fixed()) freeArcs.push_back(a);
+  ASSERT_GE(freeArcs.size(), 41u);
+  everything.insert(everything.end(), freeArcs.begin(), freeArcs.end());
+  const auto all = marginals.blockDiagonal(everything);  // selected inversion
+  const std::vector<const Vertex*> few{p->positions[0], p->positions[999], p->positions[1999], freeArcs[3], freeArcs[40]};
+  const auto fewBlocks = marginals.blockDiagonal(few);  // forward paths
+  const std::size_t np = positions.size();
+  const std::size_t index[] = {0, 999, 1999, np + 3, np + 40};
+  for (std::size_t k = 0; k < 5; ++k)
+    EXPECT_LT((fewBlocks[k] - all[index[k]]).norm(), 1e-9 * all[index[k]].norm()) << k;
+  const Eigen::MatrixXd joint = marginals.jointCovariance({freeArcs[3], freeArcs[40]});
+  EXPECT_NEAR(joint(1, 1), all[np + 40](0, 0), 1e-9 * joint(1, 1));
   EXPECT_GT(chi2, 2.0);
   EXPECT_LT(chi2, 4.5);
   EXPECT_LT(maxError, 0.05);

@@ -6,6 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <memory>
+#include <string>
+
 using namespace gss::graph;
 using gss::graph::test_support::makeSmallProblem;
 
@@ -149,4 +153,143 @@ TEST(GraphOptimizer, RobustKernelsDownWeightAnOutlier) {
       EXPECT_GT(e->irlsWeight(), 4.0 * outlier->irlsWeight());
     }
   }
+}
+
+TEST(GraphOptimizer, GivenOrderingAndBothFactorisationsGiveTheSameSolution) {
+  // The reference: NESDIS ordering computed, simplicial factor (the default).
+  auto ref = makeSmallProblem();
+  OptimizerOptions o;
+  o.relativeCostTolerance = 1e-15;
+  Optimizer reference(ref->graph, o);
+  reference.optimize();
+  const std::vector<int> perm = reference.solver().permutation();
+  ASSERT_EQ(static_cast<int>(perm.size()), reference.normalEquations().size());
+  // A re-solve of the same graph shape with that permutation given, and a supernodal factor.
+  for (Factorization kind : {Factorization::Simplicial, Factorization::Supernodal, Factorization::Auto}) {
+    auto p = makeSmallProblem();
+    OptimizerOptions oo = o;
+    oo.factorization = kind;
+    Optimizer opt(p->graph, oo);
+    opt.useOrdering(perm);
+    const OptimizationReport rep = opt.optimize();
+    EXPECT_TRUE(rep.converged) << rep.termination;
+    EXPECT_EQ(rep.analyzeCount, 1);
+    EXPECT_LT((stateOf(opt.normalEquations()) - stateOf(reference.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-9);
+    if (kind == Factorization::Simplicial) {
+      std::vector<int> again = opt.solver().permutation();
+      std::vector<int> sorted = again;
+      std::sort(sorted.begin(), sorted.end());
+      for (std::size_t k = 0; k < sorted.size(); ++k) EXPECT_EQ(sorted[k], static_cast<int>(k));  // a permutation
+    }
+  }
+  // Not a permutation of the unknowns: refused before CHOLMOD sees it.
+  auto bad = makeSmallProblem();
+  Optimizer badOpt(bad->graph);
+  std::vector<int> twice = perm;
+  twice[1] = twice[0];
+  badOpt.useOrdering(twice);
+  EXPECT_THROW(badOpt.optimize(), std::invalid_argument);
+}
+
+TEST(GraphOptimizer, MarginalsRightAfterASolveReuseItsFactorisation) {
+  auto p = makeSmallProblem();
+  Optimizer opt(p->graph);
+  opt.optimize();
+  opt.marginals();
+  const int factorizations = opt.solver().factorizeCount();
+  const Marginals m = opt.marginals();  // nothing moved: H and its undamped factor are current
+  EXPECT_EQ(opt.solver().factorizeCount(), factorizations);
+  // Moving a vertex makes both stale again.
+  p->positions[2]->setValue(p->positions[2]->value() + Eigen::Vector3d(0.01, 0, 0));
+  opt.marginals();
+  EXPECT_EQ(opt.solver().factorizeCount(), factorizations + 1);
+}
+
+TEST(GraphOptimizer, ReplacedEdgeKeepsThePatternAndSolvesAsARebuild) {
+  // Replace the first position's prior-like edge (the first edge) by a copy with another noise and
+  // the same vertices: the optimiser on the modified graph equals one on a graph built that way.
+  auto replacedProblem = makeSmallProblem();
+  auto rebuiltProblem = makeSmallProblem();
+  Graph& g = replacedProblem->graph;
+  OptimizerOptions o;
+  o.relativeCostTolerance = 1e-15;
+  Optimizer opt(g, o);
+  opt.optimize();
+  // An edge over a vertex subset of edge 0 (its first vertex only) is accepted ...
+  Vertex* first = g.edges()[0]->vertices()[0];
+  ASSERT_EQ(std::string(first->typeName()), "Position");
+  auto makePrior = [](Vertex* v, const Eigen::Vector3d& at) {
+    return std::make_unique<PositionPriorEdge>(static_cast<PositionVertex*>(v), at, NoiseModel::isotropic(3, 0.05));
+  };
+  const Eigen::Vector3d at = static_cast<PositionVertex*>(first)->value() + Eigen::Vector3d(0.02, -0.01, 0.03);
+  EXPECT_TRUE(opt.replaceEdge(0, makePrior(first, at)));
+  // ... one reaching a vertex the old edge did not touch is not (H's pattern would change).
+  Vertex* other = nullptr;
+  for (const auto& v : g.vertices())
+    if (!v->fixed() && std::find(g.edges()[0]->vertices().begin(), g.edges()[0]->vertices().end(), v.get()) ==
+                           g.edges()[0]->vertices().end())
+      other = v.get();
+  ASSERT_NE(other, nullptr);
+  if (std::string(other->typeName()) == "Position") {
+    const Edge* before = g.edges()[0].get();
+    EXPECT_FALSE(opt.replaceEdge(0, makePrior(other, at)));
+    EXPECT_EQ(g.edges()[0].get(), before);
+  }
+  opt.optimize();
+  Graph& h = rebuiltProblem->graph;
+  Vertex* firstH = h.edges()[0]->vertices()[0];
+  h.replaceEdge(0, makePrior(firstH, at));
+  Optimizer fresh(h, o);
+  fresh.optimize();
+  EXPECT_LT((stateOf(opt.normalEquations()) - stateOf(fresh.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-9);
+}
+
+TEST(GraphOptimizer, VertexFixedAfterThePatternIsPinnedAsAConstant) {
+  // Solve, then hold one ambiguity at a value and re-solve on the same optimiser (its unknown stays,
+  // pinned): the same solution and marginals as a graph where it was fixed from the start.
+  auto pinned = makeSmallProblem();
+  auto fixedFromStart = makeSmallProblem();
+  OptimizerOptions o;
+  o.relativeCostTolerance = 1e-15;
+  Optimizer opt(pinned->graph, o);
+  opt.optimize();
+  const int unknowns = opt.normalEquations().size();
+  const double held_cyc = std::round(pinned->ambiguities[3]->cycles()) + 0.25;  // any value: a constant
+  pinned->ambiguities[3]->setValue(AmbiguityVertex::Value::Constant(held_cyc));
+  pinned->ambiguities[3]->setFixed(true);
+  const OptimizationReport rep = opt.optimize();
+  EXPECT_TRUE(rep.converged) << rep.termination;
+  EXPECT_EQ(rep.analyzeCount, 1);
+  EXPECT_EQ(opt.normalEquations().size(), unknowns);
+  EXPECT_EQ(pinned->ambiguities[3]->cycles(), held_cyc);  // zero step on the pinned unknown
+  fixedFromStart->ambiguities[3]->setValue(AmbiguityVertex::Value::Constant(held_cyc));
+  fixedFromStart->ambiguities[3]->setFixed(true);
+  Optimizer reference(fixedFromStart->graph, o);
+  reference.optimize();
+  EXPECT_EQ(reference.normalEquations().size(), unknowns - 1);
+  for (std::size_t k = 0; k < pinned->positions.size(); ++k)
+    EXPECT_LT((pinned->positions[k]->value() - fixedFromStart->positions[k]->value()).lpNorm<Eigen::Infinity>(), 1e-9);
+  for (std::size_t s = 1; s < pinned->ambiguities.size(); ++s)
+    EXPECT_NEAR(pinned->ambiguities[s]->cycles(), fixedFromStart->ambiguities[s]->cycles(), 1e-9);
+  const Marginals mp = opt.marginals(), mr = reference.marginals();
+  const std::vector<const Vertex*> setP{pinned->positions[5], pinned->ambiguities[1], pinned->ambiguities[4]};
+  const std::vector<const Vertex*> setR{fixedFromStart->positions[5], fixedFromStart->ambiguities[1],
+                                        fixedFromStart->ambiguities[4]};
+  const Eigen::MatrixXd cp = mp.jointCovariance(setP), cr = mr.jointCovariance(setR);
+  EXPECT_LT((cp - cr).norm(), 1e-9 * cr.norm());
+  EXPECT_THROW(mp.jointCovariance({pinned->ambiguities[3]}), std::invalid_argument);
+}
+
+TEST(GraphOptimizer, PinningWithoutMovingTheValueStillReassembles) {
+  // marginals() reuses H only if neither the values nor the pins changed since its assembly.
+  auto p = makeSmallProblem();
+  Optimizer opt(p->graph);
+  opt.optimize();
+  opt.marginals();
+  const int factorizations = opt.solver().factorizeCount();
+  p->ambiguities[2]->setFixed(true);  // same value, now a constant
+  const Marginals m = opt.marginals();
+  EXPECT_EQ(opt.solver().factorizeCount(), factorizations + 1);
+  EXPECT_THROW(m.jointCovariance({p->ambiguities[2]}), std::invalid_argument);
+  EXPECT_GT(m.jointCovariance({p->ambiguities[1]})(0, 0), 0.0);
 }

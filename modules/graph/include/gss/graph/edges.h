@@ -123,7 +123,7 @@ Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m);
  *  Phase (vertices x, N_ref, N_1..N_m):  r_k = lambda (N_ref - N_k) + DDrho_k(x) + corr_k - DD_k;
  *  code  (vertex x only):                r_k = DDrho_k(x) + corr_k - DD_k,  k = 1..m [m].
  *  The ranges must share the reference satellite and the base (std::invalid_argument otherwise):
- *  they are kept once, with 7 doubles per member, and the reference's range change is evaluated
+ *  they are kept once, with 5 doubles per member, and the reference's range change is evaluated
  *  once per evaluation instead of m times. */
 class DoubleDifferenceGroupEdge : public Edge {
  public:
@@ -136,15 +136,25 @@ class DoubleDifferenceGroupEdge : public Edge {
   DoubleDifferenceGroupEdge(PositionVertex* x, std::vector<DoubleDifferenceRange> ranges, Eigen::VectorXd dd_m,
                             Eigen::VectorXd corrections_m, const Eigen::MatrixXd& covariance_m2,
                             RobustKernel kernel = RobustKernel::none());
+  /** Phase and code groups with the noise model given (e.g. NoiseModel::doubleDifference of the SD
+   *  sigmas: the same information as the covariance form, O(m) storage and whitening). */
+  DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
+                            const std::vector<DoubleDifferenceRange>& ranges, double wavelength_m,
+                            const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m, NoiseModel noise,
+                            RobustKernel kernel = RobustKernel::none());
+  DoubleDifferenceGroupEdge(PositionVertex* x, const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
+                            const Eigen::VectorXd& corrections_m, NoiseModel noise,
+                            RobustKernel kernel = RobustKernel::none());
   void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
   const char* typeName() const override { return hasAmbiguities() ? "DoubleDifferencePhaseGroup" : "DoubleDifferenceCodeGroup"; }
   bool hasAmbiguities() const { return vertices().size() > 1; }
 
  private:
-  /** DD k: the other satellite of the range, its constants, correction and measurement. */
+  /** DD k: the other satellite of the range, |s_k - b|, and constant_k + corr_k - DD_k in one
+   *  (40 bytes per DD: a day of 1 Hz G,E L1+L2 groups holds ~3.6M of them). */
   struct Member {
     Eigen::Vector3d sat_m;
-    double satToBase_m, constant_m, correction_m, dd_m;
+    double satToBase_m, offset_m;
   };
   void setMembers(const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
                   const Eigen::VectorXd& corrections_m);
@@ -185,6 +195,10 @@ class DopplerDisplacementGroupEdge : public Edge {
  public:
   DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s, Eigen::MatrixXd losDifferences,
                                Eigen::VectorXd rangeRateDifferences_mps, const Eigen::MatrixXd& covariance_m2ps2,
+                               RobustKernel kernel = RobustKernel::none());
+  /** The same with the noise model given (NoiseModel::doubleDifference of the per-satellite sigmas). */
+  DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s, Eigen::MatrixXd losDifferences,
+                               Eigen::VectorXd rangeRateDifferences_mps, NoiseModel noise,
                                RobustKernel kernel = RobustKernel::none());
   void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
   const char* typeName() const override { return "DopplerDisplacementGroup"; }

@@ -29,6 +29,24 @@ class Graph {
     return raw;
   }
 
+  /** Room for this many vertices and edges (a builder that knows bounds avoids the copies and the
+   *  doubled peak of growing the pointer arrays; untouched capacity is not resident). */
+  void reserve(std::size_t vertices, std::size_t edges) {
+    vertices_.reserve(vertices);
+    edges_.reserve(edges);
+  }
+  /** Takes an edge made elsewhere; returns it. */
+  Edge* addEdge(std::unique_ptr<Edge> e) {
+    edges_.push_back(std::move(e));
+    return edges_.back().get();
+  }
+  /** Puts `e` in place of edge `index` (destroying the old one); returns it. Once an Optimizer is
+   *  built on the graph, use Optimizer::replaceEdge (it keeps the Hessian slots right). */
+  Edge* replaceEdge(std::size_t index, std::unique_ptr<Edge> e) {
+    edges_.at(index) = std::move(e);
+    return edges_[index].get();
+  }
+
   const std::vector<std::unique_ptr<Vertex>>& vertices() const { return vertices_; }
   const std::vector<std::unique_ptr<Edge>>& edges() const { return edges_; }
 

@@ -13,6 +13,8 @@
  *  changes between solves (values, fixed integers, variance factors, excluded measurements) in a
  *  GssmState and rebuilds the graph from it. */
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -84,9 +86,17 @@ struct GssmGroup {
   uint32_t position = 0;  ///< index into GssmState positions
   bool phase = true;
   Type type = Phase;
+  uint8_t system = 0, slot = 0;  ///< phase and code groups: gnss::GnssSystem and frequency slot
   uint32_t firstMember = 0;
   uint16_t numMembers = 0;  ///< reference included
+  uint32_t edgeIndex = 0;   ///< index of `edge` in the graph's edges
   const Edge* edge = nullptr;
+};
+
+/** A white-jerk edge of the built graph: the last of its four positions and its edge index. */
+struct GssmMotionEdge {
+  uint32_t position = 0;
+  uint32_t edgeIndex = 0;
 };
 
 /** A built graph with the indexes the solver needs to read it back. */
@@ -96,6 +106,7 @@ struct GssmGraph {
   std::vector<AmbiguityVertex*> ambiguities;  ///< by arc id (nullptr: no vertex)
   std::vector<GssmGroup> groups;
   std::vector<GssmMember> members;
+  std::vector<GssmMotionEdge> motion;
   std::size_t motionEdges = 0, dopplerEdges = 0;
 };
 
@@ -115,19 +126,53 @@ class GssmBuilder {
   /** Builds the graph of `state` (call updateGauge first). */
   void build(const GssmState& state, GssmGraph& out) const;
 
+  /** Puts `edge` at index `edgeIndex` of the graph's edges in place of the edge there; false if it
+   *  cannot (e.g. its vertices are not among the old edge's, so the Hessian pattern would change). */
+  using EdgeReplacer = std::function<bool(std::size_t edgeIndex, std::unique_ptr<Edge> edge)>;
+  /** Brings a graph built by build() up to date with `state` without rebuilding it, when only
+   *  variance factors, exclusions and values changed (same roles and anchors: updateGauge changed
+   *  nothing): every DD group whose members or sigmas changed, every Doppler group and every motion
+   *  edge (both depend on the positions) is made again exactly as build() makes it and handed to
+   *  `replace`; the edges keep their vertices or lose some, so H keeps its pattern (a superset) and
+   *  the optimiser its symbolic analysis. Returns false when the structure changed (a group fell
+   *  below two members, or `replace` refused): then the graph is half updated and must be rebuilt. */
+  bool refresh(const GssmState& state, GssmGraph& graph, const EdgeReplacer& replace) const;
+
   /** Members of the DD groups of one position and (system, slot, type): SDs with phase and code,
    *  an arc, not excluded; the highest elevation first (the reference). */
   void groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot, bool phase,
                     std::vector<GssmMember>& out) const;
 
  private:
+  struct DopplerMember {
+    Eigen::Vector3d los;
+    double rate_mps, sigma_mps;
+    float el;
+    uint32_t storeSat;
+  };
+  /** Buffers reused from edge to edge while building (no per-edge heap churn beyond the edge). */
+  struct EdgeScratch {
+    std::vector<GssmMember> members;
+    std::vector<DoubleDifferenceRange> ranges;
+    std::vector<AmbiguityVertex*> others;
+    std::vector<double> sd_m;  // SD measurement minus rho(s, b), per member
+    std::vector<DopplerMember> doppler;
+  };
+
   bool usable(gnss::GnssSystem sys) const;
-  void addDopplerEdges(const GssmState& state, GssmGraph& out) const;
+  /** The DD group edge of scratch.members (groupMembers of position p, slot f); nullptr when fewer
+   *  than two members or a phase member's arc has no vertex. */
+  std::unique_ptr<Edge> makeGroupEdge(const GssmGraph& g, std::size_t p, int f, bool phase, EdgeScratch& scratch) const;
+  /** The Doppler displacement group between positions p - 1 and p (nullptr: none); its members in
+   *  scratch.members. */
+  std::unique_ptr<Edge> makeDopplerEdge(const GssmState& state, const GssmGraph& g, std::size_t p,
+                                        EdgeScratch& scratch) const;
   /** Range rate of `sat` at position p (its rover Doppler), if p exists, lies dt from `neighbour`
    *  and has that satellite's Doppler. */
   bool rangeRateAt(const GssmState& state, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,
                    double& rate_mps) const;
-  void addMotionEdges(const GssmState& state, GssmGraph& out) const;
+  /** The white-jerk edge on positions p - 3 .. p (nullptr: none, e.g. across a gap). */
+  std::unique_ptr<Edge> makeMotionEdge(const GssmState& state, const GssmGraph& g, std::size_t p) const;
 
   rtk::RtkOptions rtkOptions_;
   GssmOptions options_;

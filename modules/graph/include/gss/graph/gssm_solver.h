@@ -22,7 +22,11 @@ namespace gss::graph {
 
 struct GssmReport {
   double build_s = 0, solve_s = 0, ar_s = 0, marginals_s = 0;
+  /** Parts of build_s (gauge, graph, pattern of H) and of solve_s (symbolic analysis, assembly,
+   *  numeric factorisation, triangular solves). */
+  double gauge_s = 0, graph_s = 0, pattern_s = 0, analyze_s = 0, assemble_s = 0, factorize_s = 0, linearSolve_s = 0;
   int solves = 0, iterations = 0, arRounds = 0, lambdaCalls = 0;
+  int refreshes = 0;  ///< solves on the previous graph updated in place (reweighting) or with pinned arcs (AR)
   std::size_t unknowns = 0, positions = 0, arcs = 0, components = 0, arcsFixed = 0, edges = 0;
   std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0;
   std::size_t fixedEpochs = 0;
@@ -44,6 +48,14 @@ class GssmSolver {
   class Solution;
   /** Builds the graph of the current state, optimises it and reads the values back. */
   void solveState(Solution& s);
+  /** The same on the solved graph updated in place (GssmBuilder::refresh) after a reweighting pass;
+   *  false (nothing solved) when the gauge or the structure changed: then solveState. */
+  bool refreshState(Solution& s);
+  /** The same after an AR round: the newly held arcs' vertices are pinned in the solved graph;
+   *  false (nothing solved) when the graph cannot follow: then solveState. */
+  bool pinHeldArcs(Solution& s);
+  /** Optimises the built graph and reads the values back. */
+  void optimizeSolution(Solution& s);
   /** Variance factors from the post-fit residuals (pooled over a window) and the post-fit test. */
   void reweight(const Solution& s);
   /** Splits arcs at steps of their post-fit residual series; returns the number of splits. */
@@ -54,6 +66,11 @@ class GssmSolver {
    *  arcs the validated combinations determine; returns how many. */
   std::size_t fixDecorrelated(const std::vector<uint32_t>& set, const Eigen::MatrixXd& Q);
   std::vector<rtk::CombinedEpoch> output(Solution& s);
+  /** Per unknown of a solved graph: its position component or arc, as a key that survives rebuilds. */
+  std::vector<uint32_t> unknownKeys(const GssmGraph& g) const;
+  /** Keeps the elimination order of a solved graph by key, and maps it to a new graph's unknowns. */
+  void rememberOrdering(const GssmGraph& g, const std::vector<int>& permutation);
+  std::vector<int> mappedOrdering(const GssmGraph& g) const;
 
   rtk::RtkOptions rtkOptions_;
   GssmOptions options_;
@@ -63,6 +80,7 @@ class GssmSolver {
   GssmReport report_;
   rtk::LambdaSolver lambda_;
   PartialAmbiguityResolver partialResolver_;
+  std::vector<int> previousRank_;  ///< by unknown key: position in the last solve's elimination order (-1: none)
 };
 
 }  // namespace gss::graph

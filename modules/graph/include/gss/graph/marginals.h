@@ -2,10 +2,15 @@
 /** @file marginals.h
  *  Marginal covariances from the Cholesky factor of H (= the inverse of H's blocks), never the
  *  dense inverse:
- *  - jointCovariance(vertices): the full covariance of a chosen set (for LAMBDA) by solving
- *    H X = E for the set's columns (cost: |set| forward/back substitutions).
+ *  - jointCovariance(vertices): the full covariance of a chosen set (for LAMBDA). With
+ *    H = P^T L L^T P, H^-1 = (L^-1 P)^T (L^-1 P), so Cov(S) = Y^T Y with Y = L^-1 P E_S: one sparse
+ *    forward substitution per unknown, whose non-zeros lie on the path from its column to the root
+ *    of the elimination tree (walked supernode by supernode), never a dense n x |S| solve
+ *    (measured: 24 h of 1 Hz, 259k unknowns, 90 sets of 40 arcs: 56 s of dense solves).
  *  - blockDiagonal(vertices): the diagonal blocks of many vertices at once (position sigmas of a
- *    whole trajectory) by the Takahashi recursion on the pattern of L (selected inversion):
+ *    whole trajectory) by the Takahashi recursion on the pattern of L (selected inversion; on the
+ *    solver's simplicial factor in place, else on a simplicial copy), or for a few vertices
+ *    (<= 2 % of the unknowns) by their forward paths as above:
  *    Z = (L L^T)^-1, for j = n-1..0 and i in struct(j):
  *      Z_ij = -(1/L_jj) sum_{k in struct(j)} L_kj Z_ki,   Z_jj = 1/L_jj^2 - (1/L_jj) sum_k L_kj Z_kj,
  *    whose cost is of the order of one factorisation. */
@@ -30,8 +35,19 @@ class Marginals {
   std::vector<Eigen::MatrixXd> blockDiagonal(const std::vector<const Vertex*>& vertices) const;
 
  private:
+  /** Column -> node (supernode, or the column itself in a simplicial factor) of the factor, built on
+   *  the first jointCovariance together with factorPosition_ (unknown -> factor column). */
+  const std::vector<int>& nodeOfColumn() const;
+  struct Path;
+  /** The forward substitutions L^-1 e_{pos(u)} of `unknowns` (y: scratch of n zeros, kept zero). */
+  void forwardPaths(const std::vector<int>& unknowns, std::vector<Path>& paths, std::vector<double>& y) const;
+  double pathDot(const Path& a, const Path& b) const;
+  /** Cov(S) by dense solves H X = E (a factor without the LL^T node layout). */
+  Eigen::MatrixXd jointCovarianceByDenseSolves(const std::vector<int>& unknowns) const;
+
   const NormalEquations& equations_;
   const SparseCholesky& solver_;
+  mutable std::vector<int> nodeOfColumn_, factorPosition_;  ///< lazily, per factorisation
 };
 
 }  // namespace gss::graph

@@ -11,7 +11,7 @@ namespace gss::graph {
 
 class NoiseModel {
  public:
-  enum class Kind { Isotropic, Diagonal, Full };
+  enum class Kind { Isotropic, Diagonal, Full, DoubleDifference };
 
   /** Sigma = sigma^2 I. */
   static NoiseModel isotropic(int dimension, double sigma);
@@ -22,10 +22,17 @@ class NoiseModel {
   static NoiseModel fromCovariance(const Eigen::MatrixXd& covariance);
   /** Full square-root information (upper triangular). */
   static NoiseModel fromSqrtInformation(const Eigen::MatrixXd& upperR);
+  /** The m DDs "ref - k" of independent single differences with sigmas `sdSigma_m` (index 0 = the
+   *  reference): Sigma = D + s_0^2 1 1^T, D = diag(s_k^2) (doubleDifferenceCovariance), whitened in
+   *  O(m) per column with the symmetric square root R = (I - beta v v^T) D^-1/2, v = s_0 D^-1/2 1,
+   *  beta = 1 / (sqrt(1 + |v|^2) (1 + sqrt(1 + |v|^2))): R^T R = D^-1/2 (I - v v^T / (1 + |v|^2))
+   *  D^-1/2 = Sigma^-1 (Sherman-Morrison). Stores 2 m + 1 values instead of m (m + 1) / 2 and
+   *  needs no O(m^3) factorisation. Throws std::invalid_argument unless all sigmas are > 0. */
+  static NoiseModel doubleDifference(const Eigen::VectorXd& sdSigma_m);
 
   int dimension() const { return dimension_; }
   Kind kind() const { return kind_; }
-  /** R as a dense matrix (for tests and reports). */
+  /** R as a dense matrix (for tests and reports; upper triangular except for DoubleDifference). */
   Eigen::MatrixXd sqrtInformation() const;
   Eigen::MatrixXd information() const;
 
@@ -42,8 +49,10 @@ class NoiseModel {
 
   Kind kind_ = Kind::Isotropic;
   int dimension_ = 0;
-  double inverseSigma_ = 1.0;   // Isotropic
-  std::vector<double> packed_;  // Diagonal: inverse sigmas; Full: upper triangle of R, packed by rows
+  double inverseSigma_ = 1.0;   // Isotropic: 1 / sigma; DoubleDifference: beta
+  /** Diagonal: inverse sigmas; Full: upper triangle of R, packed by rows; DoubleDifference: the m
+   *  values 1 / s_k, then the m values v_k = s_0 / s_k. */
+  std::vector<double> packed_;
 };
 
 }  // namespace gss::graph

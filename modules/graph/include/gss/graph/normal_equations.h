@@ -22,12 +22,21 @@ class NormalEquations {
   explicit NormalEquations(Graph& graph);
 
   int size() const { return static_cast<int>(gradient_.size()); }
-  /** Linearises every edge at the current values, refills H and g; returns the cost there. */
+  /** Linearises every edge at the current values, refills H and g; returns the cost there. A vertex
+   *  setFixed(true) after construction is pinned: its unknowns stay (unit diagonal, zero gradient:
+   *  zero step) and it acts as a constant on the others. */
   double assemble();
+  /** Vertices free when the pattern was built and fixed (pinned) now. */
+  int pinnedVertices() const;
   /** Upper triangle of H (diagonal last in every column). */
   const SparseMatrix& hessian() const { return hessian_; }
   const Eigen::VectorXd& gradient() const { return gradient_; }
   Graph& graph() { return graph_; }
+
+  /** Gives `to` the Hessian slots of `from` for its vertex pairs (for an edge replacing `from` in
+   *  place); false, leaving `to` unchanged, if one of its free vertices is not among `from`'s (its
+   *  blocks would lie outside the pattern). */
+  bool transferSlots(const Edge& from, Edge& to) const;
 
   /** The free vertices' values as one state vector, and back (x <- x + dx for all of them). */
   void getState(Eigen::VectorXd& x) const;

@@ -8,6 +8,7 @@
 #include <gss/graph/normal_equations.h>
 #include <gss/graph/sparse_cholesky.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@ struct OptimizerOptions {
   enum class Method { LevenbergMarquardt, GaussNewton };
   Method method = Method::LevenbergMarquardt;
   Ordering ordering = Ordering::Nesdis;
+  Factorization factorization = Factorization::Simplicial;
   int maxIterations = 50;
   /** Stop when (F_old - F_new) / F_old < this after an accepted step. The cost of ECEF-scale
    *  ranges has a rounding floor near 1e-9 m / sigma per residual, so do not ask for much less. */
@@ -61,6 +63,14 @@ class Optimizer {
   Optimizer(Graph& graph, OptimizerOptions options = {});
 
   OptimizationReport optimize();
+  /** The fill-reducing permutation for the symbolic analysis (instead of computing `ordering`),
+   *  e.g. a previous graph's (SparseCholesky::permutation) mapped to this graph's unknowns: a
+   *  re-solve after small changes then skips the nested dissection. Call before optimize(). */
+  void useOrdering(std::vector<int> permutation) { givenOrdering_ = std::move(permutation); }
+  /** Puts `edge` in place of graph edge `index` without rebuilding H's pattern (its vertices must be
+   *  among the old edge's: a subset keeps the pattern valid, with explicit zeros where blocks
+   *  vanished); false, changing nothing, otherwise. The next optimize() reuses the analysis. */
+  bool replaceEdge(std::size_t index, std::unique_ptr<Edge> edge);
   /** Marginal covariances at the current values (re-linearises and factorizes H, no damping). */
   Marginals marginals();
 
@@ -70,11 +80,22 @@ class Optimizer {
  private:
   bool stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& x) const;
   void polish(OptimizationReport& report);
+  /** Assembles H, g at the current values and remembers those values (xAssembled_). */
+  double assemble();
+  /** Factorises H + lambda I; tracks whether the factor is of the undamped H at the current values. */
+  bool factorize(double lambda);
+  /** H, g were assembled at exactly the current vertex values and pins (nothing changed since). */
+  bool assembledAtCurrentValues();
 
   OptimizerOptions options_;
   NormalEquations equations_;
   SparseCholesky solver_;
   Eigen::VectorXd x_, xBackup_, dx_, rhs_;
+  Eigen::VectorXd xAssembled_, xCurrent_;
+  std::vector<int> givenOrdering_;
+  double assembledCost_ = 0.0;
+  int pinnedAtAssembly_ = 0;  ///< vertices pinned (fixed after the pattern) when H was assembled
+  bool undampedFactorIsCurrent_ = false;
 };
 
 }  // namespace gss::graph

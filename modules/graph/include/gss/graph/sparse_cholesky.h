@@ -1,13 +1,16 @@
 #pragma once
 /** @file sparse_cholesky.h
- *  Sparse Cholesky of the normal equations: CHOLMOD's supernodal LL^T through Eigen
- *  (Eigen::CholmodSupernodalLLT), with a configurable fill-reducing ordering. The symbolic
- *  analysis (ordering + elimination tree + supernodes) is done once per pattern and reused by
- *  every numeric factorisation. */
+ *  Sparse Cholesky of the normal equations: CHOLMOD's LL^T through Eigen
+ *  (Eigen::CholmodDecomposition), simplicial (default, see Factorization) or supernodal, with a
+ *  configurable fill-reducing ordering. The symbolic analysis
+ *  (ordering + elimination tree + supernodes) is done once per pattern and reused by every numeric
+ *  factorisation; a later pattern of the same unknowns may reuse the ordering (analyze with a
+ *  permutation), which skips the nested dissection. */
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
 #include <memory>
+#include <vector>
 
 struct cholmod_factor_struct;
 struct cholmod_common_struct;
@@ -23,17 +26,34 @@ enum class Ordering {
 };
 const char* orderingName(Ordering o);
 
+/** Numeric factorisation. Measured on RTK-shaped H (NESDIS, 2 shared cores, Debian's reference
+ *  BLAS): bench_graph (60k unknowns, nnz(L) 2.5M, 107 Mflop) 0.107 s simplicial vs 0.149 s
+ *  supernodal, and the selected inversion reads a simplicial factor in place (0.19 vs 0.43 s with
+ *  the copy); the 841-epoch severe canyon (4k unknowns, 1.9 Mflop) 2.5 vs 9-16 ms (per-supernode
+ *  and OpenMP overhead). CHOLMOD's own rule (Auto) picks supernodal from 40 flops per nnz(L). */
+enum class Factorization {
+  Simplicial,
+  Supernodal,
+  Auto,  ///< CHOLMOD's choice per analysis: supernodal when flops / nnz(L) >= 40
+};
+
 class SparseCholesky {
  public:
   using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
-  explicit SparseCholesky(Ordering ordering = Ordering::Nesdis);
+  explicit SparseCholesky(Ordering ordering = Ordering::Nesdis, Factorization kind = Factorization::Simplicial);
   ~SparseCholesky();
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
 
   /** Symbolic analysis of the pattern of `upperH` (upper triangle stored). */
   void analyze(const SparseMatrix& upperH);
+  /** The same with a given fill-reducing permutation (permutation[k] = unknown eliminated k-th, as
+   *  permutation() returns; CHOLMOD postorders it): no ordering is computed. Throws
+   *  std::invalid_argument unless it is a permutation of the unknowns. */
+  void analyze(const SparseMatrix& upperH, std::vector<int> permutation);
+  /** The fill-reducing permutation of the last analysis (empty before one). */
+  std::vector<int> permutation() const;
   /** Numeric factorisation of H + shift I; false if not positive definite. */
   bool factorize(const SparseMatrix& upperH, double shift = 0.0);
   /** x = (H + shift I)^-1 b with the last factorisation. */
