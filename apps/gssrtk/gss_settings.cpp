@@ -20,6 +20,7 @@ constexpr auto flag = Table::flag;
 const Table::Table& setters() {
   static const Table::Table s = {
       {"code_ratio", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatio = d; })},
+      {"code_ratio_without_doppler", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatioWithoutDoppler = d; })},
       {"code_huber_k", number(0, 1e3, [](Opt& o, double d) { o.codeHuberK = d; })},
       {"phase_huber_k", number(0, 1e3, [](Opt& o, double d) { o.phaseHuberK = d; })},
       {"filter_rejections", flag([](Opt& o, bool b) { o.useFilterRejections = b; })},
@@ -46,12 +47,20 @@ const Table::Table& setters() {
       {"min_code_variance_factor", number(1e-6, 1, [](Opt& o, double d) { o.minCodeVarianceFactor = d; })},
       {"postfit_sigma", number(0, 1e3, [](Opt& o, double d) { o.postfitSigmaFactor = d; })},
       {"reweight_doppler", flag([](Opt& o, bool b) { o.reweightDoppler = b; })},
+      {"reweight_motion", flag([](Opt& o, bool b) { o.reweightMotion = b; })},
+      {"max_motion_variance_factor", number(1, 1e6, [](Opt& o, double d) { o.maxMotionVarianceFactor = d; })},
       {"postfit_doppler", flag([](Opt& o, bool b) { o.postfitDoppler = b; })},
       {"max_split_passes", number(0, 100, [](Opt& o, double d) { o.maxSplitPasses = int(d); })},
       {"split_min_step", number(0, 1e3, [](Opt& o, double d) { o.splitMinStep_m = d; })},
       {"split_sigma", number(0, 1e3, [](Opt& o, double d) { o.splitSigmaFactor = d; })},
       {"ar", flag([](Opt& o, bool b) { o.ambiguityResolution = b; })},
       {"ratio", number(1, 1e3, [](Opt& o, double d) { o.ratioThreshold = d; })},
+      {"ar_pair_constraints", flag([](Opt& o, bool b) { o.arPairConstraints = b; })},
+      {"filter_fix_hypotheses", flag([](Opt& o, bool b) { o.testFilterFixes = b; })},
+      {"filter_fix_max_offset", number(0, 0.5, [](Opt& o, double d) { o.filterFixMaxOffset_cyc = d; })},
+      {"filter_fix_max_sigma", number(0, 10, [](Opt& o, double d) { o.filterFixMaxSigma_cyc = d; })},
+      {"ar_combination_constraints", flag([](Opt& o, bool b) { o.arCombinationConstraints = b; })},
+      {"integer_constraint_sigma", number(1e-9, 1, [](Opt& o, double d) { o.integerConstraintSigma_cyc = d; })},
       {"min_success_rate", number(0, 1, [](Opt& o, double d) { o.minSuccessRate = d; })},
       {"max_candidate_sigma", number(0, 100, [](Opt& o, double d) { o.maxCandidateSigma_cyc = d; })},
       {"max_ambiguity_set", number(2, 1000, [](Opt& o, double d) { o.maxAmbiguitySet = int(d); })},
@@ -82,6 +91,8 @@ const Table::Table& setters() {
       {"min_fixed_dds", number(1, 100, [](Opt& o, double d) { o.minFixedDds = int(d); })},
       {"min_fixed_fraction", number(0, 1, [](Opt& o, double d) { o.minFixedDdFraction = d; })},
       {"max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.maxFixedPositionSigma_m = d; })},
+      {"window_jerk_h", number(0, 1e4, [](Opt& o, double d) { o.windowJerkSqrtPsdH = d; })},
+      {"window_jerk_v", number(0, 1e4, [](Opt& o, double d) { o.windowJerkSqrtPsdV = d; })},
       {"window_epochs",
        [](Opt& o, const std::string& v, std::string& problem) {
          char* end = nullptr;
@@ -103,10 +114,11 @@ graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
 
 const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
-         "    code_ratio code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
-         "    reweight_passes reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
+         "    code_ratio code_ratio_without_doppler code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
+         "    reweight_passes reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n"
-         "    window_epochs (--mode gss-window)\n";
+         "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"
+         "    window_epochs window_jerk_h window_jerk_v (--mode gss-window)\n";
 }
 
 }  // namespace gss::app

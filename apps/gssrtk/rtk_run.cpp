@@ -101,9 +101,10 @@ std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vect
 void printPass(const SolveArgs& a, const char* name, const rtk::FilterTrajectory& t, const rtk::FilterStats& s) {
   info(a,
                "gssrtk solve: %s: %zu epochs, %zu float, %zu fixed (%.1f %%), %zu without solution; rejected "
-               "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit test), %zu holds\n",
+               "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit test), %zu holds, %zu restarts from SPP "
+               "after losing track\n",
                name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, 100.0 * t.fixRate(), s.noSolution,
-               s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds);
+               s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds, s.lostResets);
 }
 
 /** `--mode gss`: the global graph on the forward pass (run with details), with a stage summary. */

@@ -46,6 +46,7 @@ const Table::Table& setters() {
       {"gate_code", number(0, 1e6, [](Opt& o, double d) { o.maxInnovationCode_m = d; })},
       {"postfit_sigma", number(0, 1000, [](Opt& o, double d) { o.postfitSigmaFactor = d; })},
       {"max_postfit_resets", number(0, 100, [](Opt& o, double d) { o.maxPostfitResets = int(d); })},
+      {"reset_when_lost", flag([](Opt& o, bool b) { o.resetWhenLost = b; })},
       {"adaptive_weights", flag([](Opt& o, bool b) { o.adaptiveWeights = b; })},
       {"adaptive_max_factor", number(1, 1e6, [](Opt& o, double d) { o.adaptiveMaxFactor = d; })},
       {"code_robust_k", number(0, 1000, [](Opt& o, double d) { o.codeRobustK = d; })},
@@ -106,7 +107,7 @@ rtk::RtkOptions rtkOptionsFromConfig(IniConfig& cfg) {
 const char* rtkSettingsHelp() {
   return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
          "    systems exclude freqs elmask err_a err_b eratio eratio_converged eratio_init_epochs glonass_err_factor iono trop trop_humidity max_age\n"
-         "    gate_phase gate_code postfit_sigma max_postfit_resets adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
+         "    gate_phase gate_code reset_when_lost postfit_sigma max_postfit_resets adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
          "    slip_gf slip_mw slip_doppler armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
          "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n"
          "    fbkf_fix_float_chi2 fbkf_float_float_chi2\n";

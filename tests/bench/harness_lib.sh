@@ -140,6 +140,21 @@ truth_from_rtklib() {
   c_truth="$tmp/ref-$1.pos"
 }
 header_xyz() { awk '/APPROX POSITION XYZ/{print $1, $2, $3; exit}' "$1"; }
+# fixed_epochs_to_truth_csv REF.pos OUT.csv: the Q=1 epochs of an rnx2rtkp ECEF .pos (GPST as
+# week tow, or yyyy/mm/dd hh:mm:ss with -t) as the simulator's truth CSV gps_week,tow_s,x,y,z (the
+# degrader's input).
+fixed_epochs_to_truth_csv() {
+  awk 'function days(y, m, d,   era, yoe, doy) {  # days since 1970-01-01 (civil calendar)
+         y -= (m <= 2); era = int(y / 400); yoe = y - era * 400
+         doy = int((153 * (m + (m > 2 ? -3 : 9)) + 2) / 5) + d - 1
+         return era * 146097 + yoe * 365 + int(yoe / 4) - int(yoe / 100) + doy - 719468 }
+       BEGIN { print "# gps_week,tow_s,x,y,z (fixed epochs of a reference solution)" }
+       /^%/ || $6 != 1 { next }
+       $1 !~ /\// { printf "%d,%.3f,%s,%s,%s\n", $1, $2, $3, $4, $5; next }
+       { split($1, D, "/"); split($2, T, ":")
+         g = days(D[1] + 0, D[2] + 0, D[3] + 0) - days(1980, 1, 6)
+         printf "%d,%.3f,%s,%s,%s\n", int(g / 7), (g % 7) * 86400 + T[1] * 3600 + T[2] * 60 + T[3], $3, $4, $5 }' "$1" > "$2"
+}
 
 run_datasets() {
   local want=$1  # "all" or a space-separated list of case names
@@ -175,6 +190,18 @@ run_datasets() {
     c_rover="$FK/SEPT265G.21O" c_base="$FK/3034265G.21O"; read -r -a c_bxyz < "$FK/base.xyz"
     truth_from_rtklib fujisawa-kinematic
     dataset_case fujisawa-kinematic "Fujisawa drive 5 km (G,E,J); no truth: reference = rnx2rtkp -c fixed epochs (agreement)"
+  fi
+  if sel fujisawa-degraded; then
+    # Issue 6's real float-heavy case: the drive made urban-canyon by `gssrtk degrade`, against the
+    # strongest configuration's fixed epochs on the clean drive (rnx2rtkp -c, G,E,J, 100 % fixed).
+    navs=("$FK/SEPT2650.21P") rtknavs=("${navs[@]}") c_sys=G,E,J c_conf=$(conf 25)
+    c_rover="$FK/SEPT265G.21O" c_base="$FK/3034265G.21O"; read -r -a c_bxyz < "$FK/base.xyz"
+    truth_from_rtklib fujisawa-clean
+    fixed_epochs_to_truth_csv "$c_truth" "$tmp/fujisawa-reference.csv"
+    "$gss" degrade "$FK/SEPT265G.21O" --truth "$tmp/fujisawa-reference.csv" --nav "${navs[@]}" --seed "$SEED" \
+      --scenario "$here/config/scenarios/urban-canyon.ini" --out-dir "$tmp/fujisawa-degraded" --quiet
+    c_rover="$tmp/fujisawa-degraded/SEPT265G.21O" c_truth="$tmp/fujisawa-reference.csv"
+    dataset_case fujisawa-degraded "Fujisawa drive made urban-canyon by \`gssrtk degrade\` (seed $SEED); reference = rnx2rtkp -c fixed epochs on the clean drive"
   fi
   if sel geonet-2005; then
     navs=("$GE/07590920.05n") rtknavs=("${navs[@]}") c_sys=G c_conf=$(conf 1)

@@ -1,9 +1,10 @@
 // `gssrtk solve --mode gss` (the global factor graph) end to end, against our fbkf on the same files:
 //  - a clean shared dataset (Nagoya 1 m static): every epoch fixed as fbkf, and the fixed epochs
 //    within 2 mm (3-D) of fbkf's fixed epochs, no wrong fix against the surveyed truth;
-//  - the simulated urban-canyon preset (seed 1) against its truth: 3-D RMS below 0.65x fbkf's and
-//    no wrong fix (> 10 cm);
-//  - the degraded Spirent drive (seed 1, shared data): 3-D RMS below 0.4x fbkf's, fewer wrong fixes;
+//  - the simulated urban-canyon preset (seed 1) against its truth: 3-D RMS below 0.65x fbkf's, no
+//    wrong fix (> 10 cm), fix rate at least fbkf's;
+//  - the degraded Spirent drive (seed 1, shared data): 3-D RMS below 0.4x fbkf's, fewer wrong fixes,
+//    fix rate at least fbkf's;
 //  - config/default.ini documents every [gss] key with its default: loading it changes nothing;
 //  - bad gss-window window lengths (--window, [gss] window_epochs) are usage errors (exit 2); the
 //    window mode itself is tested in test_gss_window_mode.cpp.
@@ -163,17 +164,17 @@ TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
   const Eval g = evaluate(dir + "/gss.pos", dir + "/truth.csv", dir, "gss");
   std::printf("urban canyon seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
-  // Measured: fbkf 52.6 % / 4 wrong / 0.735 m, gss 48.8 % / 0 / 0.367 m (batch-window decorrelated AR,
-  // Huber on phase, white jerk 0.5 / 0.05).
+  // Measured: fbkf 52.6 % / 4 wrong / 0.735 m, gss 54.8 % / 0 / 0.398 m (integer clusters and the
+  // filter's fixes as hypotheses: 48.8 % before; adaptive white jerk from 0.1 / 0.01).
   EXPECT_LT(g.rms3d_m, 0.65 * f.rms3d_m);
   EXPECT_EQ(g.wrong, 0.0) << "a fixed epoch more than 10 cm off";
-  EXPECT_GT(g.fixPct, 0.85 * f.fixPct);
+  EXPECT_GE(g.fixPct, f.fixPct) << "the graph fixes at least what the filter fixes";
 }
 
 TEST(GssMode, DegradedSpirentDriveFloatPeriodsFarBetterThanFbkf) {
   // The Spirent drive made urban-canyon by `gssrtk degrade` (seed 1; the harness's spirent-degraded
-  // case). Measured: fbkf 50.8 % / 5 wrong / 4.13 m, gss 41.8 % / 1 / 0.45 m (before this session's
-  // AR and weighting: 44.8 % / 3 / 1.48 m).
+  // case). Measured: fbkf 50.8 % / 5 wrong / 4.13 m, gss 53.2 % / 0 / 0.107 m (41.8 % / 1 / 0.45 m
+  // before the integer clusters, the filter-fix hypotheses and the adaptive jerk).
   const std::string sp = "sim-spirent-stuttgart-2023/";
   GSS_REQUIRE_DATASET(rover, sp + "Rover-dynamic_MO_Spirent.obs");
   GSS_REQUIRE_DATASET(base, sp + "Base-static_MO_Spirent.obs");
@@ -198,5 +199,5 @@ TEST(GssMode, DegradedSpirentDriveFloatPeriodsFarBetterThanFbkf) {
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
   EXPECT_LT(g.rms3d_m, 0.4 * f.rms3d_m);  // the bound
   EXPECT_LT(g.wrong, f.wrong);
-  EXPECT_GT(g.fixPct, 0.7 * f.fixPct);
+  EXPECT_GE(g.fixPct, f.fixPct);
 }

@@ -39,6 +39,30 @@ void AmbiguityPriorEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians*
   if (J) (*J)[0](0, 0) = 1.0;
 }
 
+namespace {
+std::vector<Vertex*> asVertices(const std::vector<AmbiguityVertex*>& ambiguities) {
+  return std::vector<Vertex*>(ambiguities.begin(), ambiguities.end());
+}
+}  // namespace
+
+AmbiguityCombinationEdge::AmbiguityCombinationEdge(const std::vector<AmbiguityVertex*>& ambiguities,
+                                                   std::vector<double> coefficients, double value_cyc, double sigma_cyc)
+    : Edge(asVertices(ambiguities), 1, NoiseModel::isotropic(1, sigma_cyc)),
+      coefficients_(std::move(coefficients)),
+      value_cyc_(value_cyc) {
+  if (coefficients_.size() != ambiguities.size() || ambiguities.empty())
+    throw std::invalid_argument("AmbiguityCombinationEdge: one coefficient per ambiguity");
+}
+
+void AmbiguityCombinationEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  double sum = 0;
+  for (std::size_t i = 0; i < coefficients_.size(); ++i) {
+    sum += coefficients_[i] * static_cast<const AmbiguityVertex*>(vertices()[i])->cycles();
+    if (J) (*J)[i](0, 0) = coefficients_[i];
+  }
+  r(0) = sum - value_cyc_;
+}
+
 PositionDifferenceEdge::PositionDifferenceEdge(PositionVertex* xi, PositionVertex* xj,
                                                const Eigen::Vector3d& measured_m, NoiseModel noise)
     : Edge({xi, xj}, 3, std::move(noise)), measured_m_(measured_m) {}

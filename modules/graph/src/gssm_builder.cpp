@@ -54,12 +54,17 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
   st.phaseFactor.assign(n, 1.0f);
   st.codeFactor.assign(n, 1.0f);
   st.dopplerFactor.assign(n, 1.0f);
+  st.motionFactorH.assign(n, 1.0f);
+  st.motionFactorV.assign(n, 1.0f);
   const std::size_t numArcs = arcs.size() + 1;
   st.ambiguity_cyc.assign(numArcs, std::numeric_limits<double>::quiet_NaN());
   st.role.assign(numArcs, ArcRole::Unused);
   st.anchor.assign(numArcs, 0);
   st.fixRatio.assign(numArcs, 0.0f);
   st.arcEpochs.assign(numArcs, 0);
+  st.clusterParent.resize(numArcs);
+  std::iota(st.clusterParent.begin(), st.clusterParent.end(), 0u);
+  st.clusterOffset_cyc.assign(numArcs, 0);
   st.excluded.assign(store_.sats.size() * rtk::kMaxFreqSlots, 0);
   st.arcOf.assign(store_.sats.size() * rtk::kMaxFreqSlots, 0);
   for (std::size_t k = 0; k < store_.sats.size(); ++k)
@@ -96,12 +101,21 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
   return st;
 }
 
+double GssmBuilder::codePhaseRatioAt(const GssmState& state, std::size_t position) const {
+  // Without Doppler the code is all that holds the trajectory between phase arcs.
+  const std::size_t e = state.storeEpochs[position];
+  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s)
+    if (s->slot[0].roverDoppler_Hz != 0) return options_.codePhaseRatio;
+  return options_.codePhaseRatioWithoutDoppler;
+}
+
 void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,
                                bool phase, std::vector<GssmMember>& out) const {
   out.clear();
   const std::size_t e = state.storeEpochs[position];
   const rtk::SatelliteRecord* first = store_.begin(e);
   float bestEl = -10.0f;
+  const double codeRatio = phase ? 1.0 : codePhaseRatioAt(state, position);
   for (const rtk::SatelliteRecord* s = first; s != store_.end(e); ++s) {
     if (s->sat.sys != sys) continue;
     const rtk::SlotObservation& o = s->slot[slot];
@@ -114,7 +128,7 @@ void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gns
     m.slot = uint8_t(slot);
     m.arcId = arc;
     const double factor = phase ? state.phaseFactor[position] : state.codeFactor[position];
-    const double ratio = phase ? 1.0 : options_.codePhaseRatio;
+    const double ratio = phase ? 1.0 : codeRatio;
     m.sigma_m = ratio * std::sqrt(rtk::sdPhaseVariance_m2(rtkOptions_, sys, s->el_rad) * factor);
     out.push_back(m);
     if (s->el_rad > bestEl) {  // reference first: the highest satellite
@@ -197,6 +211,31 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
     if (st.role[a] == ArcRole::Unused) continue;
     g.ambiguities[a] = g.graph.addVertex<AmbiguityVertex>(st.ambiguity_cyc[a]);
     g.ambiguities[a]->setFixed(st.role[a] != ArcRole::Free);
+  }
+  // Free arcs of an integer cluster (not held): tied to their cluster root by its integer difference.
+  for (std::size_t a = 1; a < st.numArcs() && a < st.clusterParent.size(); ++a) {
+    int64_t offset = 0;
+    const uint32_t root = st.clusterRoot(uint32_t(a), offset);
+    if (root == a || !g.ambiguities[a] || !g.ambiguities[root] || st.role[a] != ArcRole::Free || st.role[root] != ArcRole::Free)
+      continue;
+    g.graph.addEdge<AmbiguityCombinationEdge>(std::vector<AmbiguityVertex*>{g.ambiguities[a], g.ambiguities[root]},
+                                              std::vector<double>{1.0, -1.0}, double(offset), options_.integerConstraintSigma_cyc);
+  }
+  std::vector<AmbiguityVertex*> comboVertices;
+  std::vector<double> comboCoefficients;
+  for (const GssmState::IntegerCombination& c : st.combinations) {
+    comboVertices.clear();
+    comboCoefficients.clear();
+    bool anyFree = false;
+    for (uint32_t k = c.first; k < c.first + c.size; ++k) {
+      AmbiguityVertex* v = g.ambiguities[st.combinationArcs[k]];
+      if (!v) break;
+      anyFree = anyFree || st.role[st.combinationArcs[k]] == ArcRole::Free;
+      comboVertices.push_back(v);
+      comboCoefficients.push_back(double(st.combinationCoefficients[k]));
+    }
+    if (comboVertices.size() != c.size || !anyFree) continue;
+    g.graph.addEdge<AmbiguityCombinationEdge>(comboVertices, comboCoefficients, c.value_cyc, options_.integerConstraintSigma_cyc);
   }
   if (options_.positionPriorSigma_m > 0)
     for (std::size_t p = 0; p < n; ++p)
@@ -336,8 +375,11 @@ std::unique_ptr<Edge> GssmBuilder::makeMotionEdge(const GssmState& st, const Gss
                           st.times[p] - st.times[p - 3]);
   if (!(t(1) > 0 && t(2) > t(1) && t(3) > t(2))) return nullptr;
   const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[p - 1]));
+  // A variance factor v (GssmOptions::reweightMotion) scales the PSD q, so the sqrt-PSD by sqrt(v).
+  const double kH = p < st.motionFactorH.size() ? std::sqrt(double(st.motionFactorH[p])) : 1.0;
+  const double kV = p < st.motionFactorV.size() ? std::sqrt(double(st.motionFactorV[p])) : 1.0;
   return std::make_unique<WhiteJerkEdge>(g.positions[p - 3], g.positions[p - 2], g.positions[p - 1], g.positions[p], t,
-                                         enu, options_.jerkSqrtPsdH, options_.jerkSqrtPsdV);
+                                         enu, kH * options_.jerkSqrtPsdH, kV * options_.jerkSqrtPsdV);
 }
 
 bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,

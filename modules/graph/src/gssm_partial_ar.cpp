@@ -53,6 +53,29 @@ PartialFix PartialAmbiguityResolver::resolve(const Eigen::VectorXd& a, const Eig
         out.integers.push_back(r);
       }
     }
+    // Fixed combinations z_c = +-(a_i - a_j) of two unresolved arcs: integer differences the GSSM
+    // keeps as constraints (the arcs' integer clusters) although neither arc is determined alone.
+    std::vector<char> isResolved(std::size_t(n), 0);
+    for (int i : out.resolved) isResolved[std::size_t(i)] = 1;
+    for (int c = 0; c < k; ++c) {
+      if (Zs.col(c).dot(QZ.col(c)) < options_.constrainedVariance) continue;  // held already
+      PartialFix::Combination combo;
+      bool allResolved = true;
+      for (int i = 0; i < n; ++i)
+        if (Zs(i, c) != 0) {
+          combo.arcs.push_back(i);
+          combo.coefficients.push_back(int(std::lround(Zs(i, c))));
+          allResolved = allResolved && isResolved[std::size_t(i)];
+        }
+      if (allResolved) continue;
+      combo.integer = zCand_(c, 0);
+      const bool pair = combo.arcs.size() == 2 && std::abs(combo.coefficients[0]) == 1 &&
+                        combo.coefficients[0] == -combo.coefficients[1];
+      if (pair && !isResolved[std::size_t(combo.arcs[0])] && !isResolved[std::size_t(combo.arcs[1])])
+        out.pairs.push_back({combo.arcs[0], combo.arcs[1], double(combo.coefficients[0]) * combo.integer});  // z = s (a_i - a_j)
+      else
+        out.integerCombinations.push_back(std::move(combo));
+    }
     return out;
   }
   return out;

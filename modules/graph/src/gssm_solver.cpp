@@ -194,8 +194,8 @@ void GssmSolver::reweight(const Solution& s) {
   const GssmGraph& g = *s.graph;
   const std::size_t n = state_.positions_m.size();
   // Per position and type: sum of squared whitened group norms and of their dimensions.
-  std::vector<double> sumS[3], sumM[3];
-  for (int t = 0; t < 3; ++t) {
+  std::vector<double> sumS[5], sumM[5];  // phase, code, Doppler, motion horizontal, vertical
+  for (int t = 0; t < 5; ++t) {
     sumS[t].assign(n + 1, 0.0);
     sumM[t].assign(n + 1, 0.0);
   }
@@ -236,21 +236,34 @@ void GssmSolver::reweight(const Solution& s) {
     state_.excluded[state_.excludedIndex(bad.storeSat, bad.slot)] |= kExcludedBit[t];
     ++(t == 0 ? report_.excludedPhase : t == 1 ? report_.excludedCode : report_.excludedDoppler);
   }
+  Eigen::VectorXd jerk(3);
+  for (const GssmMotionEdge& me : g.motion) {
+    const std::size_t p = me.position;
+    const Edge& e = *g.graph.edges()[me.edgeIndex];
+    e.evaluateError(jerk, nullptr);  // ENU
+    e.noise().whiten(jerk);
+    sumS[3][p + 1] += jerk(0) * jerk(0) + jerk(1) * jerk(1);
+    sumM[3][p + 1] += 2;
+    sumS[4][p + 1] += jerk(2) * jerk(2);
+    sumM[4][p + 1] += 1;
+  }
   // Variance factor of position p: the pooled ratio sum s / sum m over [p - W, p + W] (post-fit
   // whitened by the current factor, so it scales it), clamped to [1, cap].
   const std::size_t W = std::size_t(std::max(0, options_.reweightHalfWindow_epochs));
-  for (int t = 0; t < 3; ++t) {
-    if (t == 2 && !options_.reweightDoppler) continue;
+  for (int t = 0; t < 5; ++t) {
+    if ((t == 2 && !options_.reweightDoppler) || (t >= 3 && !options_.reweightMotion)) continue;
     std::partial_sum(sumS[t].begin(), sumS[t].end(), sumS[t].begin());
     std::partial_sum(sumM[t].begin(), sumM[t].end(), sumM[t].begin());
-    std::vector<float>& factor = t == 0 ? state_.phaseFactor : t == 1 ? state_.codeFactor : state_.dopplerFactor;
+    std::vector<float>& factor = t == 0 ? state_.phaseFactor : t == 1 ? state_.codeFactor : t == 2 ? state_.dopplerFactor
+                                 : t == 3 ? state_.motionFactorH : state_.motionFactorV;
     for (std::size_t p = 0; p < n; ++p) {
       const std::size_t lo = p >= W ? p - W : 0, hi = std::min(n, p + W + 1);
       const double dm = sumM[t][hi] - sumM[t][lo];
-      if (dm < 3) continue;
+      if (dm < (t >= 3 ? 2 : 3)) continue;
       const double ratio = (sumS[t][hi] - sumS[t][lo]) / dm;
-      const double floor = t == 0 ? 1.0 : std::min(1.0, options_.minCodeVarianceFactor);
-      factor[p] = float(std::clamp(double(factor[p]) * ratio, floor, options_.maxVarianceFactor));
+      const double floor = t == 0 || t >= 3 ? 1.0 : std::min(1.0, options_.minCodeVarianceFactor);
+      const double cap = t >= 3 ? options_.maxMotionVarianceFactor : options_.maxVarianceFactor;
+      factor[p] = float(std::clamp(double(factor[p]) * ratio, floor, cap));
     }
   }
 }
@@ -415,6 +428,7 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   }
 
   std::size_t fixedNow = 0;
+  comboTouched_.assign(state_.numArcs(), 0);
   for (std::vector<uint32_t>& set : sets) {
     // Arcs fixed by an earlier set of this round leave; the best-determined maxSet stay.
     set.erase(std::remove_if(set.begin(), set.end(), [&](uint32_t a) { return state_.role[a] != ArcRole::Free; }), set.end());
@@ -457,12 +471,7 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
         }
       }
       if (sol.ok && sol.ratio() >= options_.ratioThreshold && success >= options_.minSuccessRate) {
-        for (int i = 0; i < k; ++i) {
-          const uint32_t arc = set[std::size_t(idx[std::size_t(i)])];
-          state_.ambiguity_cyc[arc] = state_.ambiguity_cyc[state_.anchor[arc]] + std::round(sol.best(i));
-          state_.role[arc] = ArcRole::Fixed;
-          state_.fixRatio[arc] = float(std::min(sol.ratio(), 999.9));
-        }
+        for (int i = 0; i < k; ++i) fixArc(set[std::size_t(idx[std::size_t(i)])], std::round(sol.best(i)), sol.ratio());
         fixedNow += std::size_t(k);
         break;
       }
@@ -494,15 +503,124 @@ std::size_t GssmSolver::fixDecorrelated(const std::vector<uint32_t>& set, const 
     a(i) = state_.ambiguity_cyc[arc] - state_.ambiguity_cyc[state_.anchor[arc]];  // relative to the pivot
   }
   ++report_.lambdaCalls;
-  const PartialFix fix = partialResolver_.resolve(a, Q);
+  PartialFix fix = partialResolver_.resolve(a, Q);
   if (!fix.ok) return 0;
-  for (std::size_t r = 0; r < fix.resolved.size(); ++r) {
-    const uint32_t arc = set[std::size_t(fix.resolved[r])];
-    state_.ambiguity_cyc[arc] = state_.ambiguity_cyc[state_.anchor[arc]] + fix.integers[r];
-    state_.role[arc] = ArcRole::Fixed;
-    state_.fixRatio[arc] = float(std::min(fix.ratio, 999.9));
+  for (std::size_t r = 0; r < fix.resolved.size(); ++r) fixArc(set[std::size_t(fix.resolved[r])], fix.integers[r], fix.ratio);
+  // Validated differences of two unresolved arcs (relative to one anchor): N_i - N_j = k.
+  std::size_t pairs = 0;
+  if (options_.arPairConstraints)
+    for (const PartialFix::PairDifference& pd : fix.pairs) {
+      const uint32_t i = set[std::size_t(pd.first)], j = set[std::size_t(pd.second)];
+      if (state_.anchor[i] != state_.anchor[j]) {  // two components: a combination with their anchors' values
+        fix.integerCombinations.push_back({{pd.first, pd.second}, {1, -1}, pd.integer});
+        continue;
+      }
+      if (!state_.joinClusters(i, j, int64_t(pd.integer))) continue;
+      for (uint32_t arc : {i, j}) state_.fixRatio[arc] = std::max(state_.fixRatio[arc], float(std::min(fix.ratio, 999.9)));
+      ++pairs;
+    }
+  // Combinations of more arcs: sum c_i a_i = z with a_i = N_i - N_anchor(i) (anchors held), so
+  // sum c_i N_i = z + sum c_i N_anchor(i).
+  if (options_.arCombinationConstraints)
+    for (const PartialFix::Combination& c : fix.integerCombinations) {
+      // Windows overlap: a combination fixed by an earlier set of this round (from the same
+      // marginals) could contradict this one, and two tight contradicting constraints warp the
+      // solution; one combination per arc and round, the next round sees them in Q.
+      bool touched = false;
+      for (int i : c.arcs) touched = touched || comboTouched_[set[std::size_t(i)]];
+      if (touched) continue;
+      for (int i : c.arcs) comboTouched_[set[std::size_t(i)]] = 1;
+      GssmState::IntegerCombination ic;
+      ic.first = uint32_t(state_.combinationArcs.size());
+      ic.size = uint16_t(c.arcs.size());
+      ic.value_cyc = c.integer;
+      for (std::size_t m = 0; m < c.arcs.size(); ++m) {
+        const uint32_t arc = set[std::size_t(c.arcs[m])];
+        state_.combinationArcs.push_back(arc);
+        state_.combinationCoefficients.push_back(c.coefficients[m]);
+        ic.value_cyc += double(c.coefficients[m]) * state_.ambiguity_cyc[state_.anchor[arc]];
+      }
+      state_.combinations.push_back(ic);
+      ++pairs;
+    }
+  report_.arcPairs += pairs;
+  return fix.resolved.size() + pairs + holdAnchoredClusters();
+}
+
+std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
+  if (!forward_ || forward_->fixes.empty()) return 0;
+  const GssmGraph& g = *s.graph;
+  // The filter's arcs at the epoch of its fix, in the graph's arcs (which may have been split).
+  struct Hypothesis {
+    uint32_t a, b;  // a < b
+    int32_t value;  // N_a - N_b
+  };
+  std::vector<Hypothesis> hyp;
+  for (const rtk::TrajectoryEpoch& te : forward_->epochs) {
+    if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
+    for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
+      const rtk::FixedAmbiguity& f = forward_->fixes[k];
+      uint32_t a = 0, b = 0;
+      for (const rtk::SatelliteRecord* sr = store_.begin(te.storeEpoch); sr != store_.end(te.storeEpoch); ++sr) {
+        const uint32_t arc = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f.slot)];
+        if (sr->sat == f.sat) a = arc;
+        if (sr->sat == f.ref) b = arc;
+      }
+      if (a == 0 || b == 0 || a == b || a >= g.ambiguities.size() || b >= g.ambiguities.size()) continue;
+      if (!g.ambiguities[a] || !g.ambiguities[b] || state_.anchor[a] != state_.anchor[b] || state_.sameCluster(a, b)) continue;
+      hyp.push_back(a < b ? Hypothesis{a, b, f.value_cyc} : Hypothesis{b, a, -f.value_cyc});
+    }
   }
-  return fix.resolved.size();
+  std::sort(hyp.begin(), hyp.end(), [](const Hypothesis& x, const Hypothesis& y) {
+    return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.value < y.value;
+  });
+  const Marginals marginals = s.optimizer->marginals();
+  const double scale = std::max(1.0, options_.arCovarianceScale);
+  std::size_t joined = 0;
+  for (std::size_t i = 0; i < hyp.size();) {
+    std::size_t e = i + 1;
+    bool conflict = false;
+    while (e < hyp.size() && hyp[e].a == hyp[i].a && hyp[e].b == hyp[i].b) conflict = conflict || hyp[e++].value != hyp[i].value;
+    const Hypothesis h = hyp[i];
+    i = e;
+    if (conflict || state_.sameCluster(h.a, h.b)) continue;  // the filter changed its mind: no hypothesis
+    const AmbiguityVertex *va = g.ambiguities[h.a], *vb = g.ambiguities[h.b];
+    double var = 0;
+    if (va->fixed() && vb->fixed()) continue;
+    if (va->fixed() || vb->fixed()) {
+      var = marginals.covariance(va->fixed() ? *vb : *va)(0, 0);
+    } else {
+      const Eigen::MatrixXd Q = marginals.jointCovariance({va, vb});
+      var = Q(0, 0) + Q(1, 1) - 2.0 * Q(0, 1);
+    }
+    const double d = va->cycles() - vb->cycles(), sigma = std::sqrt(std::max(var, 0.0) * scale);
+    if (sigma > options_.filterFixMaxSigma_cyc || std::fabs(d - h.value) > options_.filterFixMaxOffset_cyc) continue;
+    if (state_.joinClusters(h.a, h.b, h.value)) ++joined;
+  }
+  report_.arcPairs += joined;
+  return joined + (joined > 0 ? holdAnchoredClusters() : 0);
+}
+
+void GssmSolver::fixArc(uint32_t arc, double integer_cyc, double ratio) {
+  state_.ambiguity_cyc[arc] = state_.ambiguity_cyc[state_.anchor[arc]] + integer_cyc;
+  state_.role[arc] = ArcRole::Fixed;
+  state_.fixRatio[arc] = float(std::min(ratio, 999.9));
+  state_.joinClusters(arc, state_.anchor[arc], int64_t(integer_cyc));
+}
+
+std::size_t GssmSolver::holdAnchoredClusters() {
+  std::size_t held = 0;
+  for (uint32_t a = 1; a < state_.numArcs(); ++a) {
+    if (state_.role[a] != ArcRole::Free) continue;
+    const uint32_t anchor = state_.anchor[a];
+    int64_t offA = 0, offAnchor = 0;
+    if (anchor == 0 || state_.clusterRoot(a, offA) != state_.clusterRoot(anchor, offAnchor)) continue;
+    // N_a - N_anchor = offA - offAnchor.
+    state_.ambiguity_cyc[a] = state_.ambiguity_cyc[anchor] + double(offA - offAnchor);
+    state_.role[a] = ArcRole::Fixed;
+    ++held;
+  }
+  return held;
 }
 
 std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
@@ -527,13 +645,14 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
         sats[grp.position].push_back(sat);
       if (i == 0) continue;
       ++phaseDds[grp.position];
-      if (!held(state_.role[m.arcId]) || !held(state_.role[ref.arcId])) continue;
+      // A fixed DD: both arcs held, or one integer cluster (their difference validated).
+      if (!(held(state_.role[m.arcId]) && held(state_.role[ref.arcId])) && !state_.sameCluster(m.arcId, ref.arcId)) continue;
       ++fixedDds[grp.position];
       // Geometry counts per satellite: an L1 and an L2 DD of one satellite are one direction.
       std::vector<gnss::SatId>& fs = fixedSats[grp.position];
       if (std::find(fs.begin(), fs.end(), sat) == fs.end()) fs.push_back(sat);
       for (uint32_t a : {m.arcId, ref.arcId})
-        if (state_.role[a] == ArcRole::Fixed) ratio[grp.position] = std::min(ratio[grp.position], state_.fixRatio[a]);
+        if (state_.fixRatio[a] > 0) ratio[grp.position] = std::min(ratio[grp.position], state_.fixRatio[a]);
     }
   }
   std::vector<rtk::CombinedEpoch> out(n);
@@ -558,6 +677,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
                                                   const std::vector<rtk::ArcInfo>& arcs) {
   report_ = GssmReport{};
   previousRank_.clear();
+  forward_ = &forward;
   state_ = builder_.initialState(forward, arcs);
   report_.positions = state_.positions_m.size();
   if (state_.positions_m.empty()) return {};
@@ -583,12 +703,17 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
   if (options_.ambiguityResolution)
     for (int round = 0; round < options_.maxArRounds; ++round) {
       const auto t0 = Clock::now();
-      const std::size_t fixedNow = resolveAmbiguities(s);
+      const std::size_t pairsBefore = report_.arcPairs;
+      std::size_t fixedNow = resolveAmbiguities(s);
+      if (options_.testFilterFixes) fixedNow += adoptFilterFixes(s);
       report_.ar_s += secondsSince(t0);
       ++report_.arRounds;
       if (fixedNow == 0) break;
-      if (!pinHeldArcs(s)) solveState(s);
+      // New integer-cluster or combination constraints are edges: the graph is rebuilt for them.
+      const bool newConstraints = report_.arcPairs != pairsBefore;
+      if (newConstraints || !pinHeldArcs(s)) solveState(s);
     }
+  forward_ = nullptr;
   return output(s);
 }
 

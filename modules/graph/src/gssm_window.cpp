@@ -58,23 +58,32 @@ class SlidingWindowSolver::Window {
   }
 };
 
+namespace {
+/** The window's motion model: its own starting PSDs and no motion reweighting (a window pools too
+ *  few jerk residuals to loosen a stiff start at a turn before the epoch leaves it). */
+GssmOptions windowModel(GssmOptions o) {
+  o.jerkSqrtPsdH = o.windowJerkSqrtPsdH;
+  o.jerkSqrtPsdV = o.windowJerkSqrtPsdV;
+  o.reweightMotion = false;
+  return o;
+}
+}  // namespace
+
 SlidingWindowSolver::SlidingWindowSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
                                          const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs,
                                          int windowEpochs, std::vector<double> initialBias_cyc, Sink sink)
     : rtkOptions_(rtkOptions),
-      options_(options),
+      options_(windowModel(options)),
       store_(store),
       arcs_(arcs),
       initialBias_cyc_(std::move(initialBias_cyc)),
       sink_(std::move(sink)),
-      builder_(rtkOptions, options, local_),
+      builder_(rtkOptions, options_, local_),
       resolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale,
                                   options.minAmbiguities, options.maxConditionalSigma_cyc, 0.25}),
       joinResolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale, 1,
                                       options.maxConditionalSigma_cyc, 0.25}) {
   if (windowEpochs < 3) throw std::invalid_argument("SlidingWindowSolver: the window needs at least 3 epochs");
-  const double r = rtkOptions.codePhaseRatio / options.codePhaseRatio;
-  initialCodeFactor_ = float(r < 1.0 ? r * r : 1.0);
   ring_.resize(std::size_t(windowEpochs));
   local_.basePosition_m = store.basePosition_m;
   local_.numFrequencies = store.numFrequencies;
@@ -135,6 +144,8 @@ void SlidingWindowSolver::prepareState() {
   state_.phaseFactor.resize(count_);
   state_.codeFactor.resize(count_);
   state_.dopplerFactor.assign(count_, 1.0f);
+  state_.motionFactorH.assign(count_, 1.0f);  // the window keeps its jerk PSDs (windowJerkSqrtPsdH/V)
+  state_.motionFactorV.assign(count_, 1.0f);
   state_.excluded.clear();
   state_.arcOf.clear();
   for (std::size_t i = 0; i < count_; ++i) {
@@ -147,7 +158,7 @@ void SlidingWindowSolver::prepareState() {
     state_.positions_m[i] = w.position_m;
     state_.filterPositions_m[i] = w.filterPosition_m;
     state_.phaseFactor[i] = w.phaseFactor;
-    state_.codeFactor[i] = w.codeFactor * (w.initialCode ? initialCodeFactor_ : 1.0f);
+    state_.codeFactor[i] = w.codeFactor;
     const rtk::SatelliteRecord* first = store_.begin(w.storeEpoch);
     for (const rtk::SatelliteRecord* s = first; s != store_.end(w.storeEpoch); ++s) {
       local_.sats.push_back(*s);
@@ -171,12 +182,21 @@ void SlidingWindowSolver::prepareState() {
       }
     }
   }
+  // The session's first epochs: code weighted with the filter's ratio where the graph's is weaker.
+  for (std::size_t i = 0; i < count_; ++i)
+    if (at(i).initialCode) {
+      const double r = rtkOptions_.codePhaseRatio / builder_.codePhaseRatioAt(state_, i);
+      if (r < 1.0) state_.codeFactor[i] *= float(r * r);
+    }
   const std::size_t numArcs = active_.size() + 1;
   state_.ambiguity_cyc.assign(numArcs, 0.0);
   state_.role.assign(numArcs, ArcRole::Unused);
   state_.anchor.assign(numArcs, 0);
   state_.fixRatio.assign(numArcs, 0.0f);
   state_.arcEpochs.assign(numArcs, 0);
+  state_.clusterParent.resize(numArcs);
+  std::iota(state_.clusterParent.begin(), state_.clusterParent.end(), 0u);
+  state_.clusterOffset_cyc.assign(numArcs, 0);
   report_.maxActiveArcs = std::max(report_.maxActiveArcs, active_.size());
 }
 

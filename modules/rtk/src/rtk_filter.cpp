@@ -587,7 +587,16 @@ void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
   buildObservations(e);
   initBiasesFromPrediction();
   bool ok = false;
+  const std::size_t gatedBefore = stats_.rejectedCode;
   updateWithPostfitTest(te, out, ok);
+  if (!ok && opt_.resetWhenLost && ep.sppOk && stats_.rejectedCode > gatedBefore && initialise(ep)) {
+    // Every DD gated: the prediction drifted away (RtkOptions::resetWhenLost). Restart from SPP.
+    ++stats_.lostResets;
+    manageBiases(e);
+    buildObservations(e);
+    initBiasesFromPrediction();
+    updateWithPostfitTest(te, out, ok);
+  }
   if (ok) {
     te.status = EpochStatus::Float;
     ++stats_.floatEpochs;
@@ -632,8 +641,18 @@ void RtkFilter::keepGraphDetails(TrajectoryEpoch& te, FilterTrajectory& out) {
     if (out.dds[k].rejected && !out.dds[k].doppler) out.dds[kept++] = out.dds[k];
   out.dds.resize(kept);
   te.numDd = uint16_t(kept - te.firstDd);
-  out.fixes.resize(te.firstFix);
-  te.numFix = 0;
+  // Fixed DD integers: the first epoch of each (arc, reference arc, integer), the hypotheses the
+  // graph tests against its own solution.
+  uint32_t keptFix = te.firstFix;
+  for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix; ++k) {
+    const FixedAmbiguity& f = out.fixes[k];
+    const auto [it, inserted] = keptFixes_.try_emplace(uint64_t(f.arcId) << 32 | f.refArcId, f.value_cyc);
+    if (!inserted && it->second == f.value_cyc) continue;
+    it->second = f.value_cyc;
+    out.fixes[keptFix++] = f;
+  }
+  out.fixes.resize(keptFix);
+  te.numFix = uint16_t(keptFix - te.firstFix);
   // This epoch's bias states replace their arcs' records when more converged (strictly smaller
   // sigma: the first of equals stays, as a scan of per-epoch records would pick); an arc seen for
   // the first time moves its record down behind the existing ones, so one record per arc remains.

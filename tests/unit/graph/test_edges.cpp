@@ -48,6 +48,18 @@ TEST(GraphEdges, PositionPriorAndDifference) {
   expectJacobiansMatch(PositionDifferenceEdge(x, y, Eigen::Vector3d(3, 2, 1), NoiseModel::isotropic(3, 0.1)), 0.5, 1e-9);
   auto* n = g.addVertex<AmbiguityVertex>(12.3);
   expectJacobiansMatch(AmbiguityPriorEdge(n, 12.0, 0.1), 0.5, 1e-9);
+  auto* m = g.addVertex<AmbiguityVertex>(-4.7);
+  const AmbiguityCombinationEdge d({n, m}, {1.0, -1.0}, 17.0, 1e-4);
+  expectJacobiansMatch(d, 0.5, 1e-9);
+  Eigen::VectorXd r(1);
+  d.evaluateError(r, nullptr);
+  EXPECT_NEAR(r(0), 12.3 - (-4.7) - 17.0, 1e-12);
+  auto* l = g.addVertex<AmbiguityVertex>(2.25);
+  const AmbiguityCombinationEdge c({n, m, l}, {2.0, -1.0, 3.0}, 5.0, 1e-3);
+  expectJacobiansMatch(c, 0.5, 1e-9);
+  c.evaluateError(r, nullptr);
+  EXPECT_NEAR(r(0), 2 * 12.3 + 4.7 + 3 * 2.25 - 5.0, 1e-12);
+  EXPECT_THROW(AmbiguityCombinationEdge({n, m}, {1.0}, 0.0, 1e-3), std::invalid_argument);
 }
 
 TEST(GraphEdges, DoubleDifferencePhaseAndCode) {

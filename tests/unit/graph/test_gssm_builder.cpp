@@ -164,16 +164,37 @@ TEST(GssmSolver, ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed) {
 }
 
 TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
-  // The same session with the default covariance inflation: nothing is fixed, and so nothing wrongly.
+  // The same session with the default covariance inflation and the code as weak as with Doppler
+  // (this synthetic session has none): nothing is fixed, and so nothing wrongly.
   Prepared p;
   prepare(p, 150, true);
-  const graph::GssmOptions go;
+  graph::GssmOptions go;
+  go.codePhaseRatioWithoutDoppler = go.codePhaseRatio;
   ASSERT_GT(go.arCovarianceScale, 1.0);
   graph::GssmSolver solver(filterOptions(), go, p.s.store);
   const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
   ASSERT_EQ(sol.size(), 140u);
   EXPECT_EQ(solver.report().fixedEpochs, 0u);
   EXPECT_EQ(solver.report().arcsFixed, 0u);
+}
+
+TEST(GssmSolver, WithoutDopplerTheCodeCarriesTheSessionToCorrectFixes) {
+  // No Doppler: the code keeps its weight (code_ratio_without_doppler) and the same marginal
+  // session resolves, every fixed epoch within 1 cm of the truth.
+  Prepared p;
+  prepare(p, 150, true);
+  const graph::GssmOptions go;
+  ASSERT_LT(go.codePhaseRatioWithoutDoppler, go.codePhaseRatio);
+  graph::GssmSolver solver(filterOptions(), go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 140u);
+  int fixed = 0;
+  for (const rtk::CombinedEpoch& c : sol)
+    if (c.status == rtk::EpochStatus::Fixed) {
+      ++fixed;
+      EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+    }
+  EXPECT_GT(fixed, 100);
 }
 
 TEST(GssmSolver, NoFixWhenAmbiguitiesAreNotDetermined) {

@@ -85,6 +85,25 @@ TEST(GssmPartialAr, CommonModeFixesCombinationsButNoArc) {
   ASSERT_TRUE(fix.ok);
   EXPECT_EQ(fix.combinations, n - 1);
   EXPECT_TRUE(fix.resolved.empty());
+  // The fixed combinations that are differences of two arcs come back as pairs with the true
+  // integer difference (the GSSM ties those arcs together).
+  ASSERT_FALSE(fix.pairs.empty());
+  for (const auto& p : fix.pairs) {
+    EXPECT_NE(p.first, p.second);
+    EXPECT_EQ(p.integer, truth(p.first) - truth(p.second)) << p.first << " - " << p.second;
+  }
+}
+
+TEST(GssmPartialAr, ResolvedArcsAreNotReportedAsPairs) {
+  std::mt19937 rng(5);
+  const int n = 8;
+  const Eigen::VectorXd truth = Eigen::VectorXd::LinSpaced(n, -20, 15);
+  const Eigen::MatrixXd Q = correlatedCovariance(n, 1e-3, rng);
+  PartialAmbiguityResolver par{PartialFixOptions{}};
+  const auto fix = par.resolve(drawFloat(truth, Q, rng), Q);
+  ASSERT_TRUE(fix.ok);
+  ASSERT_EQ(fix.resolved.size(), std::size_t(n));
+  EXPECT_TRUE(fix.pairs.empty());
 }
 
 TEST(GssmPartialAr, FloatHalfwayBetweenIntegersFailsTheRatio) {

@@ -283,7 +283,9 @@ TEST(SlidingWindowSolver, WindowAsLongAsTheSessionEqualsTheGlobalFloatSolution) 
   // The window weights code in the session's first epochs with the filter's ratio (a window
   // without a past converges on code as a fresh filter): with the graph's ratio equal to it, the
   // two models are the same.
-  go.codePhaseRatio = filterOptions().codePhaseRatio;
+  go.codePhaseRatio = go.codePhaseRatioWithoutDoppler = filterOptions().codePhaseRatio;
+  go.jerkSqrtPsdH = go.windowJerkSqrtPsdH;  // the window's motion model in the global graph too
+  go.jerkSqrtPsdV = go.windowJerkSqrtPsdV;
   // The global graph's float solution: the whole session built by GssmBuilder, LM, marginals.
   GssmBuilder builder(filterOptions(), go, p.s.store);
   GssmState st = builder.initialState(p.forward, p.arcs);
@@ -328,7 +330,9 @@ TEST(SlidingWindowSolver, FixedLagOutputEqualsTheBatchUpToTheLagAcrossGaugeHandO
   p.arcs = d.run(p.s.store);
   p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
   GssmOptions go = floatOptions();
-  go.codePhaseRatio = o.codePhaseRatio;  // the same code weight in the first epochs (see above)
+  go.codePhaseRatio = go.codePhaseRatioWithoutDoppler = o.codePhaseRatio;  // the same code weight in the first epochs (see above)
+  go.jerkSqrtPsdH = go.windowJerkSqrtPsdH;  // the window's motion model in the batch too
+  go.jerkSqrtPsdV = go.windowJerkSqrtPsdV;
   const int N = 10;
   WindowReport r;
   const std::vector<rtk::CombinedEpoch> win = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, N, &r);

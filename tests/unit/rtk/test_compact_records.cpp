@@ -122,12 +122,37 @@ TEST(FilterTrajectory, GraphDetailKeepsWhatTheGraphReads) {
       EXPECT_TRUE(d.rejected);
     }
     rejected += expect.size();
-    EXPECT_EQ(b.numFix, 0);
     EXPECT_EQ(b.numBias, 0);
   }
   EXPECT_GE(rejected, 4u);  // the 80 m code errors
   EXPECT_EQ(graph.dds.size(), rejected);
-  EXPECT_TRUE(graph.fixes.empty());
+
+  // Fixed DD integers: each (arc, reference arc, integer) once, at the first epoch the full run has
+  // it (the graph's hypotheses), and again only when the integer of the pair changes.
+  std::map<std::pair<uint32_t, uint32_t>, int32_t> last;
+  std::size_t expectedFixes = 0;
+  for (std::size_t k = 0; k < full.epochs.size(); ++k) {
+    const TrajectoryEpoch &a = full.epochs[k], &b = graph.epochs[k];
+    std::vector<const FixedAmbiguity*> expect;
+    for (uint32_t i = a.firstFix; i < a.firstFix + a.numFix; ++i) {
+      const FixedAmbiguity& f = full.fixes[i];
+      const auto it = last.find({f.arcId, f.refArcId});
+      if (it != last.end() && it->second == f.value_cyc) continue;
+      last[{f.arcId, f.refArcId}] = f.value_cyc;
+      expect.push_back(&f);
+    }
+    ASSERT_EQ(b.numFix, expect.size()) << "epoch " << k;
+    for (std::size_t i = 0; i < expect.size(); ++i) {
+      const FixedAmbiguity& f = graph.fixes[b.firstFix + i];
+      EXPECT_EQ(f.arcId, expect[i]->arcId);
+      EXPECT_EQ(f.refArcId, expect[i]->refArcId);
+      EXPECT_EQ(f.value_cyc, expect[i]->value_cyc);
+    }
+    expectedFixes += expect.size();
+  }
+  EXPECT_GT(expectedFixes, 0u) << "the session fixes";
+  EXPECT_LT(expectedFixes, full.fixes.size() / 4) << "one record per pair, not per epoch";
+  EXPECT_EQ(graph.fixes.size(), expectedFixes);
   EXPECT_FALSE(full.fixes.empty());
 
   // One bias record per arc: the first of the smallest sigmas of the per-epoch records.

@@ -47,6 +47,22 @@ class AmbiguityPriorEdge : public Edge {
   double prior_cyc_;
 };
 
+/** Integer combination of ambiguities [cycles]: r = sum_i c_i n_i - value. With a tight sigma it
+ *  holds a validated integer combination of arcs none of which is determined alone (a DD ambiguity
+ *  whose SD arcs are not resolved, a window's decorrelated combinations); n_i - n_j = k is the
+ *  two-arc case. The arcs may be observed together, so they cannot share one vertex. */
+class AmbiguityCombinationEdge : public Edge {
+ public:
+  AmbiguityCombinationEdge(const std::vector<AmbiguityVertex*>& ambiguities, std::vector<double> coefficients,
+                           double value_cyc, double sigma_cyc);
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "AmbiguityCombination"; }
+
+ private:
+  std::vector<double> coefficients_;
+  double value_cyc_;
+};
+
 /** Relative position: r = (x_j - x_i) - measured (a baseline or odometry increment). */
 class PositionDifferenceEdge : public Edge {
  public:

@@ -46,6 +46,8 @@ struct GssmState {
   std::vector<Eigen::Vector3d> positions_m;        ///< current values (linearisation points)
   std::vector<Eigen::Vector3d> filterPositions_m;  ///< the filter's, for the weak prior
   std::vector<float> phaseFactor, codeFactor, dopplerFactor;  ///< variance factors (Doppler: of the pair ending here)
+  /** Variance factors of the white-jerk edge ending at this position, horizontal and vertical. */
+  std::vector<float> motionFactorH, motionFactorV;
   // per arc id
   std::vector<double> ambiguity_cyc;  ///< current values (SD, cycles)
   std::vector<ArcRole> role;
@@ -58,6 +60,46 @@ struct GssmState {
   /** Per store satellite record and slot: its arc id (the slip detector's, until the graph splits
    *  an arc at a jump of its residuals: an undetected slip or an NLOS onset). */
   std::vector<uint32_t> arcOf;
+  /** Integer clusters over arc ids (weighted union-find): N_a = N_parent + offset. Arcs of one
+   *  satellite-frequency, or of one (system, slot) seen as a DD, differ by integers; a validated
+   *  integer difference joins their clusters. Held arcs (the pivot and the arcs fixed against it)
+   *  form their anchor's cluster; other clusters are tied by AmbiguityCombinationEdges (N_a - N_root = offset). */
+  std::vector<uint32_t> clusterParent;
+  std::vector<int32_t> clusterOffset_cyc;
+  /** Validated integer combinations of more arcs (LAMBDA's decorrelated combinations neither
+   *  resolving an arc nor a difference of two): sum_i c_i N_i = value over the arcs and
+   *  coefficients [first, first + size) of combinationArcs / combinationCoefficients. */
+  struct IntegerCombination {
+    uint32_t first = 0;
+    uint16_t size = 0;
+    double value_cyc = 0;
+  };
+  std::vector<IntegerCombination> combinations;
+  std::vector<uint32_t> combinationArcs;
+  std::vector<int32_t> combinationCoefficients;
+  /** Root of a's cluster and N_a - N_root [cycles]. */
+  uint32_t clusterRoot(uint32_t a, int64_t& offset_cyc) const {
+    offset_cyc = 0;
+    while (a < clusterParent.size() && clusterParent[a] != a) {
+      offset_cyc += clusterOffset_cyc[a];
+      a = clusterParent[a];
+    }
+    return a;
+  }
+  bool sameCluster(uint32_t a, uint32_t b) const {
+    int64_t oa, ob;
+    return clusterRoot(a, oa) == clusterRoot(b, ob);
+  }
+  /** Records N_a = N_b + difference_cyc; false when already in one cluster (nothing changes). */
+  bool joinClusters(uint32_t a, uint32_t b, int64_t difference_cyc) {
+    int64_t oa, ob;
+    const uint32_t ra = clusterRoot(a, oa), rb = clusterRoot(b, ob);
+    if (ra == rb) return false;
+    // N_ra = N_a - oa = N_b + d - oa = N_rb + ob + d - oa.
+    clusterParent[ra] = rb;
+    clusterOffset_cyc[ra] = int32_t(ob + difference_cyc - oa);
+    return true;
+  }
 
   std::size_t numArcs() const { return role.size(); }
   /** Appends a free arc with this value; returns its id. */
@@ -67,6 +109,8 @@ struct GssmState {
     anchor.push_back(0);
     fixRatio.push_back(0.0f);
     arcEpochs.push_back(0);
+    clusterParent.push_back(uint32_t(role.size() - 1));
+    clusterOffset_cyc.push_back(0);
     return uint32_t(role.size() - 1);
   }
   std::size_t excludedIndex(std::size_t storeSat, int slot) const { return storeSat * rtk::kMaxFreqSlots + std::size_t(slot); }
@@ -137,6 +181,10 @@ class GssmBuilder {
    *  the optimiser its symbolic analysis. Returns false when the structure changed (a group fell
    *  below two members, or `replace` refused): then the graph is half updated and must be rebuilt. */
   bool refresh(const GssmState& state, GssmGraph& graph, const EdgeReplacer& replace) const;
+
+  /** Code sigma / phase sigma of the code groups at a position: GssmOptions::codePhaseRatio, or
+   *  codePhaseRatioWithoutDoppler when no satellite of the epoch has a rover Doppler. */
+  double codePhaseRatioAt(const GssmState& state, std::size_t position) const;
 
   /** Members of the DD groups of one position and (system, slot, type): SDs with phase and code,
    *  an arc, not excluded; the highest elevation first (the reference). */

@@ -16,6 +16,10 @@ struct GssmOptions {
    *  averages code over whole arcs, and canyon code errors are correlated over tens of seconds
    *  (300 gave 3.0 m 3-D RMS on the simulated canyon, 3000 0.5 m). */
   double codePhaseRatio = 3000.0;
+  /** The same for an epoch without rover Doppler: no Doppler displacement edge carries the
+   *  trajectory there, so code must (the Fujisawa drive degraded by the canyon preset, no Doppler
+   *  in its files: 3-D RMS 4.9 / 1.1 m at 300 vs 8.5 / 2.5 m at 3000, seeds 1 / 2). */
+  double codePhaseRatioWithoutDoppler = 300.0;
   /** Huber threshold of a code group on its whitened norm: sqrt(m) + k for m DDs (<= 0: no kernel). */
   double codeHuberK = 2.0;
   /** Huber threshold of a phase group, as for code (<= 0: no kernel; phase outliers are removed by
@@ -29,7 +33,7 @@ struct GssmOptions {
   // ---- motion and priors
   /** White-jerk sqrt-PSDs in local ENU [m/s^3 / sqrt(Hz)], horizontal and vertical (lesson 2: a real
    *  car 0.3-1 / 0.03-0.1); <= 0 disables the motion edges. */
-  double jerkSqrtPsdH = 0.5, jerkSqrtPsdV = 0.05;
+  double jerkSqrtPsdH = 0.1, jerkSqrtPsdV = 0.01;
   /** Doppler displacement edges between consecutive positions at most this far apart [s] (the
    *  chord approximates the mean velocity); <= 0: none. */
   double maxDopplerInterval_s = 2.0;
@@ -63,6 +67,12 @@ struct GssmOptions {
    *  (its scaled sigma) is removed for that epoch before the next solve (the worst per group and
    *  pass); 0 = off. */
   double postfitSigmaFactor = 5.0;
+  /** Motion edges take part in the reweighting, horizontal and vertical apart: the white-jerk PSD
+   *  of a stretch is scaled by the pooled whitened jerk residuals (a car drives straight, then
+   *  brakes and turns: its jerk is not one constant), within [1, maxMotionVarianceFactor], so the
+   *  model only loosens from jerkSqrtPsdH/V. */
+  bool reweightMotion = true;
+  double maxMotionVarianceFactor = 100.0;
   /** Doppler groups take part in the reweighting / the post-fit test. */
   bool reweightDoppler = false, postfitDoppler = false;
 
@@ -105,6 +115,21 @@ struct GssmOptions {
   bool dropByVariance = true;
   /** Fewest ambiguities a validated (partial) set may have. */
   int minAmbiguities = 4;
+  /** Decorrelated partial AR: a fixed combination that is the difference of two unresolved arcs
+   *  (N_i - N_j = k, one anchor) joins their integer clusters; the cluster is tied in the graph by
+   *  AmbiguityCombinationEdges of this sigma [cycles] (a window whose DDs all validate while its
+   *  arcs are linked to the pivot only through a long chain of short arcs still fixes its DDs). */
+  bool arPairConstraints = true;
+  /** The same for the other validated combinations (more arcs, or arcs of different anchors). */
+  bool arCombinationConstraints = false;
+  double integerConstraintSigma_cyc = 1e-4;
+  /** The forward filter's fixed DD integers are hypotheses the graph tests (lesson 6: not
+   *  constraints): accepted when the graph's float difference of the two arcs is within
+   *  filterFixMaxOffset_cyc of it and its sigma (scaled by arCovarianceScale) below
+   *  filterFixMaxSigma_cyc. */
+  bool testFilterFixes = true;
+  double filterFixMaxOffset_cyc = 0.25;
+  double filterFixMaxSigma_cyc = 0.15;
   /** AR -> fix -> re-solve rounds (stop earlier when nothing new fixes). */
   int maxArRounds = 4;
   /** Q=1: an epoch needs phase DDs between fixed arcs (the pivot counts as fixed) to this many
@@ -120,6 +145,11 @@ struct GssmOptions {
   /** Positions in the fixed-lag window (>= 3): an epoch is output with this many - 1 epochs of
    *  future information; older ones are marginalised into a prior (the reference implementation's 10). */
   int windowEpochs = 10;
+  /** The window's white-jerk sqrt-PSDs (fixed: no motion reweighting in the window, which pools
+   *  too few residuals to loosen a stiff start at a turn). With the global graph's adaptive 0.1 /
+   *  0.01 the canyon seed 1 window 10 had 1 wrong fix and 1.38 vs 1.10 m 3-D RMS; the degraded
+   *  Spirent run was better with it (0.59 vs 1.09 m, 2 vs 3 wrong). */
+  double windowJerkSqrtPsdH = 0.5, windowJerkSqrtPsdV = 0.05;
 };
 
 }  // namespace gss::graph

@@ -29,6 +29,9 @@ struct PartialFixOptions {
   double maxConditionalSigma_cyc = 0.05;
   /** ... and its conditional estimate within this of an integer [cycles]. */
   double maxConditionalOffset_cyc = 0.25;
+  /** A fixed combination with a variance in Q below this [cycles^2] is already held by a
+   *  constraint (an earlier round): not reported again. */
+  double constrainedVariance = 1e-6;
 };
 
 struct PartialFix {
@@ -37,6 +40,22 @@ struct PartialFix {
   double ratio = 0, successRate = 0;
   std::vector<int> resolved;     ///< indices (into the float vector) of the resolved arcs
   std::vector<double> integers;  ///< their integers, same order
+  /** Fixed combinations that are the difference of two arcs neither of which is resolved:
+   *  a_first - a_second = integer (indices into the float vector). */
+  struct PairDifference {
+    int first = 0, second = 0;
+    double integer = 0;
+  };
+  std::vector<PairDifference> pairs;
+  /** The other fixed combinations not yet constrained in Q (variance above
+   *  PartialFixOptions::constrainedVariance) and not made of resolved arcs only:
+   *  sum_i coefficients[i] a_{arcs[i]} = integer. */
+  struct Combination {
+    std::vector<int> arcs;
+    std::vector<int> coefficients;
+    double integer = 0;
+  };
+  std::vector<Combination> integerCombinations;
 };
 
 class PartialAmbiguityResolver {

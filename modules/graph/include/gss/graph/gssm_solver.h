@@ -28,7 +28,7 @@ struct GssmReport {
   int solves = 0, iterations = 0, arRounds = 0, lambdaCalls = 0;
   int refreshes = 0;  ///< solves on the previous graph updated in place (reweighting) or with pinned arcs (AR)
   std::size_t unknowns = 0, positions = 0, arcs = 0, components = 0, arcsFixed = 0, edges = 0;
-  std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0;
+  std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0, arcPairs = 0;
   std::size_t fixedEpochs = 0;
   double finalCost = 0;
 };
@@ -65,6 +65,14 @@ class GssmSolver {
   /** Decorrelated partial AR of one set (joint covariance Q, relative to the anchors): fixes the
    *  arcs the validated combinations determine; returns how many. */
   std::size_t fixDecorrelated(const std::vector<uint32_t>& set, const Eigen::MatrixXd& Q);
+  /** The forward filter's fixed DD integers as hypotheses: a pair of arcs whose graph difference
+   *  is within GssmOptions::filterFixMaxOffset_cyc of the filter's integer with a scaled sigma
+   *  below filterFixMaxSigma_cyc joins one integer cluster. Returns the number joined. */
+  std::size_t adoptFilterFixes(Solution& s);
+  /** Holds `arc` at anchor + integer_cyc (and joins it to its anchor's cluster). */
+  void fixArc(uint32_t arc, double integer_cyc, double ratio);
+  /** Free arcs whose cluster reached their anchor's become Fixed at anchor + their offset. */
+  std::size_t holdAnchoredClusters();
   std::vector<rtk::CombinedEpoch> output(Solution& s);
   /** Per unknown of a solved graph: its position component or arc, as a key that survives rebuilds. */
   std::vector<uint32_t> unknownKeys(const GssmGraph& g) const;
@@ -81,6 +89,9 @@ class GssmSolver {
   rtk::LambdaSolver lambda_;
   PartialAmbiguityResolver partialResolver_;
   std::vector<int> previousRank_;  ///< by unknown key: position in the last solve's elimination order (-1: none)
+  /** Per arc id: in a combination constraint added in the current AR round. */
+  std::vector<char> comboTouched_;
+  const rtk::FilterTrajectory* forward_ = nullptr;  ///< during solve()
 };
 
 }  // namespace gss::graph

@@ -165,7 +165,6 @@ class SlidingWindowSolver {
   PartialAmbiguityResolver joinResolver_;
   std::vector<GssmMember> members_;
   std::vector<double> sumS_, sumM_;  // reweight scratch
-  float initialCodeFactor_ = 1.0f;   ///< (rtk codePhaseRatio / gss codePhaseRatio)^2 when < 1
   WindowReport report_;
 };
 

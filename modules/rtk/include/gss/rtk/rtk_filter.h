@@ -11,6 +11,7 @@
  *  R_sd = diag(2 (a^2 + b^2/sin^2 el)) (rover + base) and code sigma = ratio * phase sigma. The same
  *  class runs backward: process() the epochs in reverse order. */
 #include <cstdint>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,6 +28,7 @@ struct FilterStats {
   std::size_t epochs = 0, floatEpochs = 0, fixedEpochs = 0, noSolution = 0;
   std::size_t postfitResets = 0, postfitCodeRejections = 0;
   std::size_t rejectedPhase = 0, rejectedCode = 0, biasResets = 0, holds = 0, arAttempts = 0;
+  std::size_t lostResets = 0;  ///< restarts from SPP after every DD of an epoch was gated
 };
 
 class RtkFilter {
@@ -130,6 +132,9 @@ class RtkFilter {
   bool initialised_ = false;
   TrajectoryDetail detail_ = TrajectoryDetail::Full;
   std::vector<uint32_t> arcBias_;  ///< Graph detail: arc id -> its record in out.biases (UINT32_MAX: none)
+  /** Graph detail: (arc, reference arc) -> the DD integer last kept; a fix is kept only when its
+   *  pair is new or its integer changed (the graph tests each hypothesis once). */
+  std::unordered_map<uint64_t, int32_t> keptFixes_;
   void keepGraphDetails(TrajectoryEpoch& te, FilterTrajectory& out);
   int64_t step_ = 0;
   gnss::GpsTime lastTime_;
