@@ -107,19 +107,28 @@ void printPass(const SolveArgs& a, const char* name, const rtk::FilterTrajectory
                s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds, s.lostResets);
 }
 
+/** The forward pass with the details the graph reads (bias records, rejections, fixes), its
+ *  progress meter and summary line; its wall time in filter_s. */
+rtk::FilterTrajectory forwardWithDetails(const SolveArgs& a, const rtk::RtkOptions& opt, const rtk::MeasurementStore& store,
+                                         const std::vector<rtk::ArcInfo>& arcs, double& filter_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  rtk::FilterStats sf;
+  rtk::FilterTrajectory tf = [&] {
+    ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
+    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
+  }();
+  filter_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  printPass(a, "forward", tf, sf);
+  return tf;
+}
+
 /** `--mode gss`: the global graph on the forward pass (run with details), with a stage summary. */
 std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
                                         const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
   using Clock = std::chrono::steady_clock;
+  double filter_s = 0;
+  const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s);
   auto t0 = Clock::now();
-  rtk::FilterStats sf;
-  const rtk::FilterTrajectory tf = [&] {
-    ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
-    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
-  }();
-  const double filter_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  printPass(a, "forward", tf, sf);
-  t0 = Clock::now();
   graph::GssmSolver solver(opt, gopt, store);
   std::vector<rtk::CombinedEpoch> sol = solver.solve(tf, arcs);
   const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -141,15 +150,9 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
 std::vector<rtk::CombinedEpoch> runGssWindow(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
                                              const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
   using Clock = std::chrono::steady_clock;
+  double filter_s = 0;
+  const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s);
   auto t0 = Clock::now();
-  rtk::FilterStats sf;
-  const rtk::FilterTrajectory tf = [&] {
-    ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
-    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
-  }();
-  const double filter_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  printPass(a, "forward", tf, sf);
-  t0 = Clock::now();
   const int window = a.window ? *a.window : gopt.windowEpochs;
   graph::WindowReport r;
   std::vector<rtk::CombinedEpoch> sol = graph::SlidingWindowSolver::solve(opt, gopt, store, tf, arcs, window, &r);

@@ -55,6 +55,24 @@ inline double jsonNumber(const std::string& json, const std::vector<std::string>
   return std::strtod(json.c_str() + at, nullptr);
 }
 
+/** `EXE eval --json --sol SOL --truth TRUTH`: fix rate [%], wrong fixes and 3-D RMS [m] of all
+ *  epochs (NaN when the command failed or a key is missing). */
+struct EvalSummary {
+  double fixPct = std::nan(""), wrong = std::nan(""), rms3d_m = std::nan("");
+};
+inline EvalSummary evalAgainstTruth(const std::string& exe, const std::string& sol, const std::string& truth);
+
+/** The --base-pos argument "x,y,z" from a base.xyz file (three ECEF numbers). */
+inline std::string basePosArg(const std::string& file) {
+  std::ifstream f(file);
+  double x = 0, y = 0, z = 0;
+  f >> x >> y >> z;
+  std::ostringstream s;
+  s.precision(12);
+  s << x << "," << y << "," << z;
+  return s.str();
+}
+
 inline std::string readFile(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream ss;
@@ -96,5 +114,16 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+inline EvalSummary evalAgainstTruth(const std::string& exe, const std::string& sol, const std::string& truth) {
+  const CommandResult r =
+      runCommand(shellQuote(exe) + " eval --json --sol " + shellQuote(sol) + " --truth " + shellQuote(truth), Capture::StdoutOnly);
+  EvalSummary e;
+  if (r.exitCode != 0) return e;
+  e.fixPct = jsonNumber(r.output, {"fix_rate_pct"});
+  e.wrong = jsonNumber(r.output, {"wrong_fixes"});
+  e.rms3d_m = jsonNumber(r.output, {"all", "spatial", "rms_m"});
+  return e;
+}
 
 }  // namespace gss::test

@@ -61,43 +61,13 @@ Track readPos(const std::string& path) {
   return t;
 }
 
-/** The number after `"key":` following the first occurrence of `after` (a crude but sufficient
- *  reader of `gssrtk eval --json`). */
-double jsonNumber(const std::string& json, const std::string& after, const std::string& key) {
-  std::size_t p = after.empty() ? 0 : json.find("\"" + after + "\"");
-  if (p == std::string::npos) return NAN;
-  p = json.find("\"" + key + "\"", p);
-  if (p == std::string::npos) return NAN;
-  p = json.find(':', p);
-  return std::strtod(json.c_str() + p + 1, nullptr);
-}
-
-struct Eval {
-  double fixPct = NAN, wrong = NAN, rms3d_m = NAN;
-};
-Eval evaluate(const std::string& sol, const std::string& truth, const std::string& dir, const std::string& tag) {
-  const std::string out = dir + "/" + tag + ".json";
-  EXPECT_EQ(run("(" + shellQuote(gss::test::gssrtkExe()) + " eval --json --sol " + shellQuote(sol) + " --truth " +
-                shellQuote(truth) + " > " + shellQuote(out) + " 2>/dev/null)"),
-            0);
-  const std::string j = gss::test::readFile(out);
-  Eval e;
-  e.fixPct = jsonNumber(j, "", "fix_rate_pct");
-  e.wrong = jsonNumber(j, "", "wrong_fixes");
-  const std::size_t all = j.find("\"all\"");
-  e.rms3d_m = all == std::string::npos ? NAN : jsonNumber(j.substr(all), "spatial", "rms_m");
+using Eval = gss::test::EvalSummary;
+Eval evaluate(const std::string& sol, const std::string& truth) {
+  const Eval e = gss::test::evalAgainstTruth(gss::test::gssrtkExe(), sol, truth);
+  EXPECT_FALSE(std::isnan(e.fixPct)) << "gssrtk eval failed on " << sol;
   return e;
 }
-
-std::string baseXyz(const std::string& file) {
-  std::ifstream f(file);
-  double x = 0, y = 0, z = 0;
-  f >> x >> y >> z;
-  std::ostringstream s;
-  s.precision(12);
-  s << x << "," << y << "," << z;
-  return s.str();
-}
+using gss::test::basePosArg;
 
 }  // namespace
 
@@ -109,7 +79,7 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   GSS_REQUIRE_DATASET(truth, "static-1m-nagoya-2024/truth.xyz");
   const std::string dir = workDir("nagoya");
   const std::string common = shellQuote(gss::test::gssrtkExe()) + " solve --rover " + shellQuote(rover) + " --base " + shellQuote(base) +
-                             " --nav " + shellQuote(nav) + " --base-pos " + baseXyz(bxyz) +
+                             " --nav " + shellQuote(nav) + " --base-pos " + basePosArg(bxyz) +
                              " --systems G,E,J --elmask 15 --ratio 3 --freqs 2";
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
@@ -133,7 +103,7 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   ASSERT_GT(both, 250u);
   EXPECT_LT(std::sqrt(sum2 / double(both)), 0.002) << "gss vs fbkf fixed epochs, 3-D RMS difference";
   EXPECT_LT(worst, 0.005);
-  const Eval ev = evaluate(dir + "/gss.pos", truth, dir, "gss");
+  const Eval ev = evaluate(dir + "/gss.pos", truth);
   EXPECT_EQ(ev.wrong, 0.0);
   EXPECT_LT(ev.rms3d_m, 0.01);
 
@@ -156,12 +126,12 @@ TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
                 " --seed 1 --quiet --out-dir " + shellQuote(dir)),
             0);
   const std::string common = exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") +
-                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + baseXyz(dir + "/base.xyz") +
+                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + basePosArg(dir + "/base.xyz") +
                              " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
-  const Eval f = evaluate(dir + "/fbkf.pos", dir + "/truth.csv", dir, "fbkf");
-  const Eval g = evaluate(dir + "/gss.pos", dir + "/truth.csv", dir, "gss");
+  const Eval f = evaluate(dir + "/fbkf.pos", dir + "/truth.csv");
+  const Eval g = evaluate(dir + "/gss.pos", dir + "/truth.csv");
   std::printf("urban canyon seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
   // Measured: fbkf 52.6 % / 4 wrong / 0.735 m, gss 54.8 % / 0 / 0.398 m (integer clusters and the
@@ -189,12 +159,12 @@ TEST(GssMode, DegradedSpirentDriveFloatPeriodsFarBetterThanFbkf) {
                 shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") + " --quiet --out-dir " + shellQuote(dir)),
             0);
   const std::string common = exe + " solve --rover " + shellQuote(dir + "/Rover-dynamic_MO_Spirent.obs") + " --base " +
-                             shellQuote(base) + navs + " --base-pos " + baseXyz(bxyz) +
+                             shellQuote(base) + navs + " --base-pos " + basePosArg(bxyz) +
                              " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
-  const Eval f = evaluate(dir + "/fbkf.pos", truth, dir, "fbkf");
-  const Eval g = evaluate(dir + "/gss.pos", truth, dir, "gss");
+  const Eval f = evaluate(dir + "/fbkf.pos", truth);
+  const Eval g = evaluate(dir + "/gss.pos", truth);
   std::printf("degraded Spirent seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
   EXPECT_LT(g.rms3d_m, 0.4 * f.rms3d_m);  // the bound

@@ -21,32 +21,13 @@ namespace {
 
 using gss::test::shellQuote;
 
-struct Eval {
-  double fixPct = NAN, wrong = NAN, rms3d_m = NAN;
-};
-
+using Eval = gss::test::EvalSummary;
 Eval evaluate(const std::string& sol, const std::string& truth) {
-  const gss::test::CommandResult r =
-      gss::test::runCommand(shellQuote(gss::test::gssrtkExe()) + " eval --json --sol " + shellQuote(sol) + " --truth " +
-                                shellQuote(truth),
-                            gss::test::Capture::StdoutOnly);
-  EXPECT_EQ(r.exitCode, 0) << r.output;
-  Eval e;
-  e.fixPct = gss::test::jsonNumber(r.output, {"fix_rate_pct"});
-  e.wrong = gss::test::jsonNumber(r.output, {"wrong_fixes"});
-  e.rms3d_m = gss::test::jsonNumber(r.output, {"all", "spatial", "rms_m"});
+  const Eval e = gss::test::evalAgainstTruth(gss::test::gssrtkExe(), sol, truth);
+  EXPECT_FALSE(std::isnan(e.fixPct)) << "gssrtk eval failed on " << sol;
   return e;
 }
-
-std::string baseXyz(const std::string& file) {
-  std::ifstream f(file);
-  double x = 0, y = 0, z = 0;
-  f >> x >> y >> z;
-  std::ostringstream s;
-  s.precision(12);
-  s << x << "," << y << "," << z;
-  return s.str();
-}
+using gss::test::basePosArg;
 
 }  // namespace
 
@@ -59,7 +40,7 @@ TEST(GssWindowMode, SimulatedUrbanCanyonBeatsTheForwardFilter) {
                 .exitCode,
             0);
   const std::string common = exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") +
-                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + baseXyz(dir + "/base.xyz") +
+                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + basePosArg(dir + "/base.xyz") +
                              " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
   ASSERT_EQ(gss::test::runCommand(common + " --mode forward -q --out " + shellQuote(dir + "/forward.pos")).exitCode, 0);
   const gss::test::CommandResult w10 = gss::test::runCommand(common + " --mode gss-window --window 10 --out " + shellQuote(dir + "/w10.pos"));

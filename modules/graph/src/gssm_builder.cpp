@@ -1,5 +1,7 @@
 #include "gss/graph/gssm_builder.h"
 
+#include "arc_union.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -14,20 +16,6 @@ namespace gss::graph {
 namespace {
 
 constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2;
-
-/** Union-find over arc ids with path halving. */
-class ArcUnion {
- public:
-  explicit ArcUnion(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), 0u); }
-  uint32_t find(uint32_t a) {
-    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
-    return a;
-  }
-  void join(uint32_t a, uint32_t b) { parent_[find(a)] = find(b); }
-
- private:
-  std::vector<uint32_t> parent_;
-};
 
 }  // namespace
 

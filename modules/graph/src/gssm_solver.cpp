@@ -81,6 +81,10 @@ bool GssmSolver::refreshState(Solution& s) {
   report_.components = builder_.updateGauge(state_);
   report_.gauge_s += secondsSince(t0);
   if (state_.role != roles || state_.anchor != anchors) return false;
+  return refreshAndOptimize(s, t0);
+}
+
+bool GssmSolver::refreshAndOptimize(Solution& s, Clock::time_point t0) {
   const auto tPart = Clock::now();
   Optimizer& optimizer = *s.optimizer;
   const bool ok = builder_.refresh(state_, *s.graph, [&optimizer](std::size_t index, std::unique_ptr<Edge> e) {
@@ -117,17 +121,7 @@ bool GssmSolver::pinHeldArcs(Solution& s) {
   report_.gauge_s += secondsSince(t0);
   // The Doppler and motion edges were linearised at the positions of the last build: made again at
   // the solved ones, as a rebuild would (the DD groups are unchanged).
-  const auto tPart = Clock::now();
-  Optimizer& optimizer = *s.optimizer;
-  const bool ok = builder_.refresh(state_, *s.graph, [&optimizer](std::size_t index, std::unique_ptr<Edge> e) {
-    return optimizer.replaceEdge(index, std::move(e));
-  });
-  report_.graph_s += secondsSince(tPart);
-  report_.build_s += secondsSince(t0);
-  if (!ok) return false;
-  ++report_.refreshes;
-  optimizeSolution(s);
-  return true;
+  return refreshAndOptimize(s, t0);
 }
 
 void GssmSolver::optimizeSolution(Solution& s) {

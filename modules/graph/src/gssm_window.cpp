@@ -1,5 +1,7 @@
 #include "gss/graph/gssm_window.h"
 
+#include "arc_union.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,22 +21,6 @@ double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>
 bool held(ArcRole r) { return r == ArcRole::Pivot || r == ArcRole::Fixed; }
 constexpr int kSlots = rtk::kMaxFreqSlots;
 
-/** Union-find over the window's local arc ids with path halving. */
-class LocalUnion {
- public:
-  void reset(std::size_t n) {
-    parent_.resize(n);
-    std::iota(parent_.begin(), parent_.end(), 0u);
-  }
-  uint32_t find(uint32_t a) {
-    while (parent_[a] != a) a = parent_[a] = parent_[parent_[a]];
-    return a;
-  }
-  void join(uint32_t a, uint32_t b) { parent_[find(a)] = find(b); }
-
- private:
-  std::vector<uint32_t> parent_;
-};
 }  // namespace
 
 /** A built window graph, its optimiser and (once asked) its marginals; destroyed in that order. */
@@ -217,7 +203,7 @@ void SlidingWindowSolver::updateGauge() {
   // Components: arcs linked by the window's DD phase groups (one (system, slot) each), and the
   // arcs of one lattice in the prior (the prior couples them).
   const std::size_t numLocal = active_.size() + 1;
-  LocalUnion uf;
+  ArcUnion uf;
   uf.reset(numLocal);
   for (ActiveArc& a : active_) a.inGroups = false;
   for (std::size_t i = 0; i < active_.size(); ++i) state_.role[i + 1] = ArcRole::Free;  // groupMembers: arc exists

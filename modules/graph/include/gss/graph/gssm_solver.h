@@ -7,6 +7,7 @@
  *  worst-determined arcs until ratio and bootstrapped success rate validate, fixing by elimination
  *  (held vertices) and re-solving while new arcs fix. Output sigmas from the selected inversion of
  *  the position blocks. */
+#include <chrono>
 #include <cstddef>
 #include <vector>
 
@@ -54,6 +55,9 @@ class GssmSolver {
   /** The same after an AR round: the newly held arcs' vertices are pinned in the solved graph;
    *  false (nothing solved) when the graph cannot follow: then solveState. */
   bool pinHeldArcs(Solution& s);
+  /** The in-place update both share: builder refresh through Optimizer::replaceEdge, then the
+   *  solve; false (graph to rebuild) when the structure changed. t0: start of the update. */
+  bool refreshAndOptimize(Solution& s, std::chrono::steady_clock::time_point t0);
   /** Optimises the built graph and reads the values back. */
   void optimizeSolution(Solution& s);
   /** Variance factors from the post-fit residuals (pooled over a window) and the post-fit test. */
