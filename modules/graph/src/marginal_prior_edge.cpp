@@ -115,6 +115,11 @@ DensePrior marginalizeVertices(const std::vector<Edge*>& edges, const std::vecto
   // H_mm^-1 H_mk and H_mm^-1 g_m by one factorisation; a singular H_mm (an eliminated arc whose
   // only group was down-weighted to nothing) by the pseudo-inverse: a direction without
   // information passes none on.
+  if (k == 0 || m == 0) {  // nothing kept (or nothing eliminated): no Schur complement to form
+    prior.information = H.bottomRightCorner(k, k);
+    prior.informationVector = -g.tail(k);
+    return prior;
+  }
   Eigen::MatrixXd X;
   Eigen::VectorXd y;
   const Eigen::LLT<Eigen::MatrixXd> llt(H.topLeftCorner(m, m));
