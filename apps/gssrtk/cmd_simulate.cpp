@@ -151,11 +151,11 @@ void printSimulateHelp() {
       "\n"
       "Options:\n"
       "  --scenario FILE   scenario INI (presets: config/scenarios/open-sky, suburban, urban-canyon,\n"
-      "                    severe, long-baseline-20km, static-24h, kinematic-10hz-1h)\n"
+      "                    severe, long-baseline-20km, static-24h, kinematic-10hz-1h, open-sky-glonass)\n"
       "  --out-dir DIR     output folder: rover.obs base.obs nav truth.csv faults.csv base.xyz\n"
       "                    rnx2rtkp.conf summary.txt (degrade: degraded file, faults.csv, faults.json)\n"
       "  --nav FILE...     real RINEX nav file(s): satellites move as they did (default: the built-in\n"
-      "                    nominal GPS/Galileo/BeiDou constellation, written to nav.rnx)\n"
+      "                    nominal GPS/GLONASS/Galileo/BeiDou constellation, written to nav.rnx)\n"
       "  --duration S      duration [s] (overrides scenario.duration_s)\n"
       "  --rate HZ         observation rate (overrides scenario.rate_hz)\n"
       "  --seed K          random seed (overrides scenario.seed)\n"
@@ -168,6 +168,7 @@ void printSimulateHelp() {
       "  gssrtk simulate --scenario config/scenarios/urban-canyon.ini --out-dir /tmp/uc --seed 7\n"
       "  gssrtk simulate --scenario config/scenarios/open-sky.ini --duration 3600 --rate 1 --out-dir /tmp/os\n"
       "  gssrtk simulate --scenario config/scenarios/open-sky.ini --nav RINEX_GN_Spirent.23N --out-dir /tmp/sp\n"
+      "  gssrtk simulate --scenario config/scenarios/open-sky-glonass.ini --set scenario.systems=R --out-dir /tmp/glo\n"
       "  gssrtk simulate --degrade Rover-dynamic_MO_Spirent.obs --truth truth-dynamic.csv \\\n"
       "      --nav RINEX_GN_Spirent.23N RINEX_EN_Spirent.23L --scenario config/scenarios/urban-canyon.ini --out-dir /tmp/deg\n");
 }

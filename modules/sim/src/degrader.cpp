@@ -174,11 +174,14 @@ DegraderStats Degrader::run(const std::string& inObs, const std::string& outObs,
       ss.wasReflected = reflected;
       gnss::SatelliteObservation o = so;
       o.firstSignal = uint16_t(out.signals.size());
+      // GLONASS FDMA wavelength: the header's channel, else the nav file's (RINEX 2 has no header one).
+      int channel = so.glonassChannel;
+      if (so.sat.sys == gnss::GnssSystem::GLONASS && !so.glonassChannelKnown) channel = eph_.glonassChannel(so.sat).value_or(0);
       std::size_t k = 0;
       for (auto* sig = in.begin(so); sig != in.end(so); ++sig, ++k) {
         gnss::SignalObservation s = *sig;
         SignalState& state = signalState(so.sat, s.code);
-        const double lambda = gnss::carrierWavelength_m(so.sat.sys, s.code.band, so.glonassChannel);
+        const double lambda = gnss::carrierWavelength_m(so.sat.sys, s.code.band, channel);
         double codeErr = c.path.extraPath_m, phaseErr_m = c.path.extraPath_m;
         if (canyon) {
           codeErr += s_.errors.codeMultipath_m * state.codeMp.step(noiseRng_, dt, s_.errors.multipathTau_s) +

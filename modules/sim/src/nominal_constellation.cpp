@@ -109,6 +109,7 @@ gnss::NavigationData makeNominalNavigation(const NominalConstellationSettings& s
   for (int64_t t = t0; t <= t1; t += int64_t(step), ++iod)
     for (const Shell& sh : shells)
       for (const Slot& slot : sh.slots) nav.kepler.push_back(makeRecord(sh, slot, s.reference, gnss::GpsTime::fromSeconds(t), s.seed, iod));
+  if (s.systems & gnss::systemBit(GnssSystem::GLONASS)) nav.glonass = makeNominalGlonass(s);
   // A typical broadcast Klobuchar set (moderate solar activity).
   nav.iono.hasGpsKlobuchar = true;
   nav.iono.gpsAlpha = {1.1176e-08, 1.4901e-08, -5.9605e-08, -1.1921e-07};

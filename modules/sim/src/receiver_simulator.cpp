@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "gss/gnss/constants.h"
 #include "gss/gnss/geodesy.h"
@@ -44,6 +45,8 @@ ReceiverSimulator::ReceiverSimulator(const gnss::EphemerisStore& eph, const Sign
       noiseRng_(seed, receiverId * 16 + 1),
       faultRng_(seed, receiverId * 16 + 2),
       ambRng_(seed, receiverId * 16 + 3),
+      glonassNoiseRng_(seed, receiverId * 16 + 4),
+      glonassAmbRng_(seed, receiverId * 16 + 5),
       clockOffset_s_(settings.clock.offset_s),
       clockDrift_sps_(settings.clock.drift_sps) {
   baseEnu_ = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(baseEcef_m));
@@ -54,10 +57,16 @@ ReceiverSimulator::ReceiverSimulator(const gnss::EphemerisStore& eph, const Sign
     ip.gpsBeta = {9.0112e+04, 1.6384e+04, -1.9661e+05, -6.5536e+04};
   }
   iono_ = gnss::BroadcastIonosphere(ip);
-  for (const gnss::SatId& sat : eph.satellites())
-    if ((signals.systems & gnss::systemBit(sat.sys)) && !signals.codes[std::size_t(sat.sys)].empty() &&
-        sat.sys != gnss::GnssSystem::GLONASS)
-      candidates_.push_back(sat);
+  glonassChannel_.assign(std::size_t(gnss::kMaxSatIndex), 0);
+  for (const gnss::SatId& sat : eph.satellites()) {
+    if (!(signals.systems & gnss::systemBit(sat.sys)) || signals.codes[std::size_t(sat.sys)].empty()) continue;
+    if (sat.sys == gnss::GnssSystem::GLONASS) {  // FDMA: no channel, no frequency
+      const std::optional<int> k = eph.glonassChannel(sat);
+      if (!k) continue;
+      glonassChannel_[std::size_t(sat.denseIndex())] = int8_t(*k);
+    }
+    candidates_.push_back(sat);
+  }
   std::sort(candidates_.begin(), candidates_.end());
   slotsPerSat_ = signals.maxPerSystem();
   arcs_.resize(std::size_t(gnss::kMaxSatIndex) * slotsPerSat_);
@@ -158,6 +167,11 @@ bool ReceiverSimulator::simulate(const gnss::GpsTime& tag, double dt_s, const Tr
   lastTracked_.clear();
   for (const gnss::SatId& sat : candidates_) {
     const std::size_t si = std::size_t(sat.denseIndex());
+    // GLONASS draws from its own streams: adding R to a run leaves the other systems' noise as it was.
+    const bool glonass = sat.sys == gnss::GnssSystem::GLONASS;
+    RandomStream& noise = glonass ? glonassNoiseRng_ : noiseRng_;
+    RandomStream& amb = glonass ? glonassAmbRng_ : ambRng_;
+    const int channel = glonassChannel_[si];
     // Emission time: t_tx = t_rx - rho/c, rho with the Sagnac term (converges in 3 steps to < 1 ns).
     gnss::SatelliteState st;
     double rho = 0.075 * kSpeedOfLight_mps;
@@ -174,8 +188,8 @@ bool ReceiverSimulator::simulate(const gnss::GpsTime& tag, double dt_s, const Tr
     if (inCanyon) path = env.canyon->path(azel.az_rad, azel.el_rad, truth.heading_rad, env.alongTrack_m, si);
     if (path.kind == LineOfSight::Blocked) { ++counts_.blocked; endArcs(sat); continue; }
     SatTrack& track = sats_[si];
-    if (lockLossRate > 0 && noiseRng_.chance(lockLossRate * std::max(dt_s, 0.0))) {
-      const double gap = noiseRng_.uniform(s_.faults.reacquireMin_s, s_.faults.reacquireMax_s);
+    if (lockLossRate > 0 && noise.chance(lockLossRate * std::max(dt_s, 0.0))) {
+      const double gap = noise.uniform(s_.faults.reacquireMin_s, s_.faults.reacquireMax_s);
       track.lostUntil_s = elapsed_s_ + gap;
       log.add(tag, s_.name.c_str(), sat.toString(), "*", "lock_loss", gap, true);
     }
@@ -201,19 +215,21 @@ bool ReceiverSimulator::simulate(const gnss::GpsTime& tag, double dt_s, const Tr
     const double f = elevationFactor(azel.el_rad);
     gnss::SatelliteObservation so;
     so.sat = sat;
+    so.glonassChannel = int8_t(channel);
+    so.glonassChannelKnown = glonass;
     so.firstSignal = uint16_t(out.signals.size());
     const auto& codes = signals_.codes[std::size_t(sat.sys)];
     for (std::size_t k = 0; k < codes.size(); ++k) {
-      const double freq = gnss::carrierFrequency_Hz(sat.sys, codes[k].band);
+      const double freq = gnss::carrierFrequency_Hz(sat.sys, codes[k].band, channel);
       if (freq <= 0) continue;
       const double lambda = kSpeedOfLight_mps / freq;
       Arc& arc = arcs_[si * slotsPerSat_ + k];
       if (!arc.active) {
         arc.active = true;
         arc.newArc = true;
-        arc.ambiguity_cyc = double(ambRng_.integer(-200000, 200000));
-        arc.codeMp.reset(noiseRng_);
-        arc.phaseMp.reset(noiseRng_);
+        arc.ambiguity_cyc = double(amb.integer(-200000, 200000));
+        arc.codeMp.reset(noise);
+        arc.phaseMp.reset(noise);
         arc.haveLast = false;
       }
       const double iono = ionosphere_m(sat.sys, freq, geo, rx, azel, tRx);
@@ -227,16 +243,16 @@ bool ReceiverSimulator::simulate(const gnss::GpsTime& tag, double dt_s, const Tr
         codeMp = std::max(codeMp, cy.codeMultipath_m), phaseMp = std::max(phaseMp, cy.phaseMultipath_m);
         dopplerSigma *= cy.dopplerFactor;
       }
-      const double mpC = codeMp * arc.codeMp.step(noiseRng_, std::max(dt_s, 0.0), mpTau);
-      const double mpL = phaseMp * arc.phaseMp.step(noiseRng_, std::max(dt_s, 0.0), mpTau);
+      const double mpC = codeMp * arc.codeMp.step(noise, std::max(dt_s, 0.0), mpTau);
+      const double mpL = phaseMp * arc.phaseMp.step(noise, std::max(dt_s, 0.0), mpTau);
       const double clockTerm = kSpeedOfLight_mps * (clockOffset_s_ - satClock);
       gnss::SignalObservation sig;
       sig.code = codes[k];
       sig.pseudorange_m = rho + clockTerm - kSpeedOfLight_mps * gd + tropo + iono + mpC +
-                          noiseRng_.normal(codeWhite) + path.extraPath_m;
+                          noise.normal(codeWhite) + path.extraPath_m;
       for (const PendingOutlier& o : outliers_)
         if (o.sat == sat && o.signal == k) sig.pseudorange_m += o.offset_m;
-      sig.carrierPhase_cyc = (rho + clockTerm + tropo - iono + mpL + noiseRng_.normal(phaseWhite) + path.extraPath_m) /
+      sig.carrierPhase_cyc = (rho + clockTerm + tropo - iono + mpL + noise.normal(phaseWhite) + path.extraPath_m) /
                                  lambda + arc.ambiguity_cyc;
       // Atmosphere rate from the previous epoch (a backward difference: lags by dt/2).
       const double atmosphere = tropo - iono;
@@ -244,9 +260,9 @@ bool ReceiverSimulator::simulate(const gnss::GpsTime& tag, double dt_s, const Tr
       arc.lastAtmosphere_m = atmosphere;
       arc.haveLast = true;
       sig.doppler_Hz = -(rangeRate + atmosphereRate + kSpeedOfLight_mps * (clockDrift_sps_ - st.clockDrift_sps)) / lambda +
-                       noiseRng_.normal(dopplerSigma);
+                       noise.normal(dopplerSigma);
       double cn0 = n.cn0Horizon_dBHz + (n.cn0Zenith_dBHz - n.cn0Horizon_dBHz) * std::sin(azel.el_rad) -
-                   (k > 0 ? 3.0 : 0.0) + noiseRng_.normal(1.0);
+                   (k > 0 ? 3.0 : 0.0) + noise.normal(1.0);
       if (inCanyon) cn0 -= cy.cn0Drop_dB;
       if (reflected) cn0 -= cy.nlosCn0Drop_dB;
       sig.cn0_dBHz = std::round(std::clamp(cn0, 20.0, 55.0) * 1000.0) / 1000.0;

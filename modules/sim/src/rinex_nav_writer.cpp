@@ -79,6 +79,21 @@ std::string keplerRecord(const gnss::KeplerEphemeris& k) {
   return r;
 }
 
+/** RINEX 3.04 table A10: epoch = toe in UTC, tk in seconds of the UTC week, state in km. */
+std::string glonassRecord(const gnss::GlonassEphemeris& g) {
+  const gnss::CalendarTime c = gnss::gpstToUtc(g.toe);
+  char head[64];
+  std::snprintf(head, sizeof head, "%s %04d %02d %02d %02d %02d %02d", g.sat.toString().c_str(), c.year, c.month,
+                c.day, c.hour, c.minute, int(c.second + 0.5));
+  const gnss::GpsTime frameUtc = g.frameTime - double(gnss::gpsMinusUtc_s(g.frameTime));  // UTC on the GPS grid
+  std::string r = head + fmt19(g.tauN_s) + fmt19(g.gammaN) + fmt19(frameUtc.tow_s()) + "\n";
+  const Eigen::Vector3d p = g.pos_m * 1e-3, v = g.vel_mps * 1e-3, a = g.acc_mps2 * 1e-3;
+  r += orbitLine(p.x(), v.x(), a.x(), double(g.health));
+  r += orbitLine(p.y(), v.y(), a.y(), double(g.frequencyChannel));
+  r += orbitLine(p.z(), v.z(), a.z(), double(g.ageOfOperation_days));
+  return r;
+}
+
 }  // namespace
 
 void writeRinexNav(const std::string& path, const gnss::NavigationData& nav, const std::vector<std::string>& comments) {
@@ -103,6 +118,7 @@ void writeRinexNav(const std::string& path, const gnss::NavigationData& nav, con
   h += headerLine("", "END OF HEADER");
   bool ok = std::fputs(h.c_str(), f) >= 0;
   for (const gnss::KeplerEphemeris& k : nav.kepler) ok = ok && std::fputs(keplerRecord(k).c_str(), f) >= 0;
+  for (const gnss::GlonassEphemeris& g : nav.glonass) ok = ok && std::fputs(glonassRecord(g).c_str(), f) >= 0;
   ok = (std::fclose(f) == 0) && ok;
   if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <optional>
 
 #include "gss/gnss/constants.h"
 #include "gss/gnss/ephemeris_store.h"
@@ -24,8 +26,22 @@ namespace fs = std::filesystem;
 
 namespace {
 
+/** GLONASS COD/PHS/BIS (RINEX 3.04 A1,A3,1X,F8.3 x4): a simulated receiver has no code-phase
+ *  biases, so all four FDMA signals get 0 (the writer copies this record from `lines`). */
+std::string glonassZeroBiasLine() {
+  std::string content;
+  for (const char* type : {"C1C", "C1P", "C2C", "C2P"}) {
+    char b[16];
+    std::snprintf(b, sizeof b, " %s %8.3f", type, 0.0);
+    content += b;
+  }
+  content.resize(60, ' ');
+  return content + "GLONASS COD/PHS/BIS";
+}
+
 gnss::RinexObsHeader makeObsHeader(const SignalSet& signals, const std::string& marker, const Eigen::Vector3d& approx,
-                                   double interval_s, const std::vector<std::string>& comments) {
+                                   double interval_s, const std::vector<std::string>& comments,
+                                   const std::map<gnss::SatId, int>& glonassChannels) {
   gnss::RinexObsHeader h;
   h.version = 3.04;
   h.satelliteSystem = 'M';
@@ -55,7 +71,21 @@ gnss::RinexObsHeader makeObsHeader(const SignalSet& signals, const std::string& 
       h.phaseShifts.push_back(ps);
     }
   }
+  if (signals.systems & gnss::systemBit(gnss::GnssSystem::GLONASS)) {  // mandatory with GLONASS in RINEX 3.04
+    h.glonassChannels = glonassChannels;
+    h.lines.push_back(glonassZeroBiasLine());
+  }
   return h;
+}
+
+/** FDMA channels of the simulated GLONASS satellites (GLONASS SLOT / FRQ #). */
+std::map<gnss::SatId, int> glonassChannels(const gnss::EphemerisStore& store, const SignalSet& signals) {
+  std::map<gnss::SatId, int> out;
+  if (!(signals.systems & gnss::systemBit(gnss::GnssSystem::GLONASS))) return out;
+  for (const gnss::SatId& sat : store.satellites())
+    if (sat.sys == gnss::GnssSystem::GLONASS)
+      if (const std::optional<int> k = store.glonassChannel(sat)) out[sat] = *k;
+  return out;
 }
 
 /** Splits text into COMMENT-sized lines (60 characters). */
@@ -76,6 +106,7 @@ void addComment(std::vector<std::string>& out, const std::string& text) {
 int rtklibNavsys(gnss::SystemMask m) {
   int n = 0;
   if (m & gnss::systemBit(gnss::GnssSystem::GPS)) n |= 1;
+  if (m & gnss::systemBit(gnss::GnssSystem::GLONASS)) n |= 4;
   if (m & gnss::systemBit(gnss::GnssSystem::Galileo)) n |= 8;
   if (m & gnss::systemBit(gnss::GnssSystem::QZSS)) n |= 16;
   if (m & gnss::systemBit(gnss::GnssSystem::BeiDou)) n |= 32;
@@ -101,6 +132,48 @@ struct Setup {
   std::unique_ptr<Trajectory> rover;
 };
 
+bool simulatesGlonass(const SignalSet& signals) { return signals.systems & gnss::systemBit(gnss::GnssSystem::GLONASS); }
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+/** GLONASS asked for with real nav files: the files must hold GLONASS records with a frequency
+ *  number (InputError naming the files otherwise). */
+void checkGlonassRecords(const Setup& s) {
+  const std::string files = joined(s.navInputs);
+  if (s.nav.glonass.empty())
+    throw gnss::InputError(files, 0, "scenario.systems includes GLONASS (R) but the nav file(s) hold no GLONASS record");
+  const bool anyChannel = std::any_of(s.nav.glonass.begin(), s.nav.glonass.end(), [](const gnss::GlonassEphemeris& g) {
+    return g.frequencyChannel >= -7 && g.frequencyChannel <= 13;
+  });
+  if (!anyChannel) throw gnss::InputError(files, 0, "no GLONASS record has a valid frequency number (-7..13): FDMA signals cannot be simulated");
+}
+
+/** ... and at least one of them (or of their sidereal copies) must be valid during the run. */
+void checkGlonassCoverage(const Setup& s) {
+  // The store uses a GLONASS record for +-30 min around its toe (ICD: tb every 30 min).
+  const gnss::GpsTime end = s.start + s.duration_s;
+  const bool covered = std::any_of(s.nav.glonass.begin(), s.nav.glonass.end(), [&](const gnss::GlonassEphemeris& g) {
+    return g.toe - s.start >= -1800.0 && end - g.toe >= -1800.0;
+  });
+  if (covered) return;
+  const auto [lo, hi] = std::minmax_element(s.nav.glonass.begin(), s.nav.glonass.end(),
+                                            [](const auto& a, const auto& b) { return a.toe < b.toe; });
+  const auto calendar = [](const gnss::GpsTime& t) {
+    const gnss::CalendarTime c = t.toCalendar();
+    char b[32];
+    std::snprintf(b, sizeof b, "%04d-%02d-%02d %02d:%02d:%02.0f", c.year, c.month, c.day, c.hour, c.minute, c.second);
+    return std::string(b);
+  };
+  throw gnss::InputError(joined(s.navInputs), 0,
+                         "no GLONASS record is valid during the run (GLONASS records: toe " + calendar(lo->toe) + " to " +
+                             calendar(hi->toe) + " GPST, each valid +-30 min); set scenario.start inside that span or use "
+                             "nav.extend = sidereal");
+}
+
 Setup prepare(const ScenarioConfig& cfg) {
   Setup s;
   s.seed = uint64_t(cfg.number("scenario.seed", 1, 0, 9.0e15));
@@ -111,6 +184,10 @@ Setup prepare(const ScenarioConfig& cfg) {
   s.navInputs = cfg.list("nav.files");
   s.nominal = s.navInputs.empty();
   for (const std::string& f : s.navInputs) gnss::readRinexNav(f, s.nav);
+  // GLONASS records are kept only when GLONASS is simulated: runs without it write (extended)
+  // nav files exactly as before.
+  if (!simulatesGlonass(s.signals)) s.nav.glonass.clear();
+  else if (!s.nominal) checkGlonassRecords(s);
   std::optional<gnss::GpsTime> start = timeFromConfig(cfg, "scenario.start");
   const std::string kind = cfg.text("rover.trajectory", "static");
   if (!start && kind == "csv") {  // start at the first truth sample, on the epoch grid
@@ -123,7 +200,13 @@ Setup prepare(const ScenarioConfig& cfg) {
   if (!start && !s.nominal) {  // first whole minute after the earliest ephemeris of the files
     gnss::GpsTime first = gnss::GpsTime::fromSeconds(int64_t(1) << 40);
     for (const auto& k : s.nav.kepler) first = std::min(first, k.toe);
-    if (s.nav.kepler.empty()) throw gnss::InputError(s.navInputs.front(), 0, "no Keplerian ephemeris in the nav files");
+    if (s.nav.kepler.empty() && s.nav.glonass.empty())
+      throw gnss::InputError(s.navInputs.front(), 0, "no Keplerian ephemeris in the nav files");
+    if (!s.nav.glonass.empty()) {  // GLONASS simulated: not before its first record is valid (toe - 30 min)
+      gnss::GpsTime firstGlonass = s.nav.glonass.front().toe;
+      for (const auto& g : s.nav.glonass) firstGlonass = std::min(firstGlonass, g.toe);
+      first = s.nav.kepler.empty() ? firstGlonass - 1800.0 : std::max(first, firstGlonass - 1800.0);
+    }
     start = gnss::GpsTime::fromSeconds((first.wholeSeconds() + 59) / 60 * 60);
   }
   if (!start) start = gnss::GpsTime::fromCalendar({2023, 1, 8, 10, 0, 0.0});
@@ -143,6 +226,7 @@ Setup prepare(const ScenarioConfig& cfg) {
   if (extend != "off" && extend != "sidereal")
     cfg.fail("nav.extend", "expected off or sidereal");
   if (extend == "sidereal" && !s.nominal) s.extendedRecords = extendBySiderealDays(s.nav, s.start, s.start + s.duration_s);
+  if (simulatesGlonass(s.signals) && !s.nominal) checkGlonassCoverage(s);
   s.rover = trajectoryFromConfig(cfg, s.base_m, s.start, s.duration_s, s.seed);
   return s;
 }
@@ -198,8 +282,9 @@ ScenarioSummary runScenario(const ScenarioConfig& cfg, const std::string& outDir
     addComment(comments, "Orbits: the broadcast ephemerides of the given nav files, EXTENDED by " +
                              std::to_string(su.extendedRecords) + " records shifted by whole sidereal days (86164 s, "
                              "node longitude adjusted): the ground tracks and clocks of the files repeat every day; "
-                             "geometry-realistic, not the real constellation of the other days. Written to nav.rnx "
-                             "(Keplerian records only).");
+                             "geometry-realistic, not the real constellation of the other days. Written to nav.rnx " +
+                             std::string(su.nav.glonass.empty() ? "(Keplerian records only)."
+                                                                : "(Keplerian and GLONASS records)."));
     sum.navFiles.push_back((fs::path(outDir) / "nav.rnx").string());
     writeRinexNav(sum.navFiles.back(), su.nav,
                   {"gssrtk: broadcast records of the input files plus copies shifted by whole sidereal days",
@@ -214,7 +299,11 @@ ScenarioSummary runScenario(const ScenarioConfig& cfg, const std::string& outDir
   }
   addComment(comments, "Truth: antenna at the true reception time (tag - receiver clock).");
   addComment(comments, "Ambiguities: random integers, a new one per arc (LLI set).");
+  if (simulatesGlonass(su.signals))
+    addComment(comments, "GLONASS: FDMA frequencies from the channels of the nav records (listed in the slot/"
+                         "frequency record); no inter-frequency or code-phase biases (all 0 in the bias record).");
   const gnss::EphemerisStore store(su.nav);
+  const std::map<gnss::SatId, int> channels = glonassChannels(store, su.signals);
 
   const double interval = 1.0 / su.rate_Hz;
   sum.roverObs = (fs::path(outDir) / "rover.obs").string();
@@ -223,8 +312,9 @@ ScenarioSummary runScenario(const ScenarioConfig& cfg, const std::string& outDir
   sum.faultsCsv = (fs::path(outDir) / "faults.csv").string();
   std::vector<std::string> roverComments = comments;
   addComment(roverComments, "Rover: " + su.rover->describe());
-  gnss::RinexObsWriter roverOut(sum.roverObs, makeObsHeader(su.signals, "ROVER", su.rover->at(su.start).pos_m, interval, roverComments));
-  gnss::RinexObsWriter baseOut(sum.baseObs, makeObsHeader(su.signals, "BASE", su.base_m, interval, comments));
+  gnss::RinexObsWriter roverOut(sum.roverObs, makeObsHeader(su.signals, "ROVER", su.rover->at(su.start).pos_m, interval,
+                                                            roverComments, channels));
+  gnss::RinexObsWriter baseOut(sum.baseObs, makeObsHeader(su.signals, "BASE", su.base_m, interval, comments, channels));
   TruthCsvWriter truthOut(sum.truthCsv, {"scenario " + name + ", seed " + std::to_string(su.seed),
                                          "rover antenna at the true reception time of each epoch tag"});
   FaultLog faults(sum.faultsCsv);
@@ -311,8 +401,11 @@ ScenarioSummary runScenario(const ScenarioConfig& cfg, const std::string& outDir
                 "# rnx2rtkp (RTKLIB 2.4.3 b34) options for this scenario: no blank after '='\n"
                 "pos1-navsys=%d\npos1-ionoopt=brdc\npos1-tropopt=saas\npos1-elmask=15\npos2-armode=continuous\n",
                 rtklibNavsys(su.signals.systems));
+  std::string confText = conf;
+  // Simulated receivers have no GLONASS inter-frequency biases: rnx2rtkp may fix GLONASS too.
+  if (simulatesGlonass(su.signals)) confText += "pos2-gloarmode=on\n";
   sum.rtklibConf = (fs::path(outDir) / "rnx2rtkp.conf").string();
-  writeText(sum.rtklibConf, conf);
+  writeText(sum.rtklibConf, confText);
   char xyz[128];
   std::snprintf(xyz, sizeof xyz, "%.4f %.4f %.4f\n", su.base_m.x(), su.base_m.y(), su.base_m.z());
   writeText((fs::path(outDir) / "base.xyz").string(), xyz);

@@ -33,12 +33,13 @@ void parseCodes(const ScenarioConfig& cfg, const std::string& key, GnssSystem sy
 SignalSet signalSetFromConfig(const ScenarioConfig& cfg) {
   SignalSet s;
   const std::string sys = cfg.text("scenario.systems", "G,E");
-  if (!gnss::parseSystemMask(sys, s.systems)) cfg.fail("scenario.systems", "expected letters G, E, C, J");
-  if (s.systems & gnss::systemBit(GnssSystem::GLONASS)) cfg.fail("scenario.systems", "GLONASS is not simulated");
+  if (!gnss::parseSystemMask(sys, s.systems)) cfg.fail("scenario.systems", "expected letters G, R, E, C, J");
   parseCodes(cfg, "signals.gps", GnssSystem::GPS, "1C,2W", s);
   parseCodes(cfg, "signals.galileo", GnssSystem::Galileo, "1C,7Q", s);
   parseCodes(cfg, "signals.beidou", GnssSystem::BeiDou, "2I,7I", s);
   parseCodes(cfg, "signals.qzss", GnssSystem::QZSS, "1C,2L", s);
+  // GLONASS G1/G2 are FDMA (frequency from the satellite's channel); 3x is the CDMA G3.
+  parseCodes(cfg, "signals.glonass", GnssSystem::GLONASS, "1C,2C", s);
   return s;
 }
 

@@ -16,7 +16,14 @@
  *  e: white noise, both elevation-dependent, larger inside a canyon. x_nlos: excess path of a
  *  reflected signal (added to code and phase alike). N_b: a random integer per arc; a new arc
  *  starts after every loss of lock (LLI bit 0 set on its first phase). Slips add n cycles to N
- *  (optionally the same n on every band, which widelane and geometry-free tests barely see). */
+ *  (optionally the same n on every band, which widelane and geometry-free tests barely see).
+ *
+ *  GLONASS FDMA: lambda_b and the (f1/f_b)^2 of the ionosphere use the satellite's own frequency
+ *  (G1 = 1602 + 0.5625 k MHz, G2 = 1246 + 0.4375 k MHz, k = frequency channel of its broadcast
+ *  record; a satellite without a channel is not simulated). No inter-frequency (channel) biases:
+ *  a simulated receiver is ideal, so GLONASS ambiguities are integers like the others. GLONASS
+ *  satellites draw noise and ambiguities from their own random streams, so adding R to a run leaves
+ *  the other systems' observations unchanged (faults pick among all tracked satellites, though). */
 #include <array>
 #include <cstdint>
 #include <string>
@@ -166,6 +173,8 @@ class ReceiverSimulator {
   std::vector<gnss::SatId> lastTracked_;
   std::vector<PendingOutlier> outliers_;
   RandomStream noiseRng_, faultRng_, ambRng_;
+  RandomStream glonassNoiseRng_, glonassAmbRng_;  ///< GLONASS noise and ambiguities (own streams)
+  std::vector<int8_t> glonassChannel_;            ///< FDMA channel by SatId::denseIndex
   double clockOffset_s_, clockDrift_sps_;
   double elapsed_s_ = 0;
   EpochCounts counts_;

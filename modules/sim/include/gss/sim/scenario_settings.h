@@ -18,7 +18,7 @@ struct OutageSettings {
   double mean_s = 5;    ///< mean duration (exponential, at least 1 s)
 };
 
-/** [scenario] systems + [signals] gps/galileo/beidou/qzss. */
+/** [scenario] systems + [signals] gps/galileo/beidou/qzss/glonass. */
 SignalSet signalSetFromConfig(const ScenarioConfig& cfg);
 NoiseSettings noiseFromConfig(const ScenarioConfig& cfg);
 CanyonSettings canyonFromConfig(const ScenarioConfig& cfg);

@@ -1,0 +1,176 @@
+// GLONASS simulated (`gssrtk simulate`) and solved by Debian's rnx2rtkp (RTKLIB 2.4.3, with the
+// rnx2rtkp.conf the simulator writes: navsys incl. GLONASS, pos2-gloarmode=on) and by our
+// `gssrtk solve --mode fbkf`: on the nominal constellation (G+R and R alone) and on the real
+// broadcast GLONASS records of static-1m-nagoya-2024/base.nav, fixes > 99 % of the epochs at
+// < 1 cm (GLONASS alone: < 1.5 cm, fewer satellites) against the simulator's truth. Our filter keeps
+// GLONASS out of AR unless rtk.glonass_ar = on: GLONASS alone then never fixes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "gss/gnss/time.h"
+#include "test_paths.h"
+#include "test_process.h"
+
+namespace {
+
+using gss::test::shellQuote;
+
+int run(const std::string& cmd) { return gss::test::runCommand(cmd).exitCode; }
+
+/** Fix rate [0, 1] of the truth epochs and 3-D RMS of the fixed ones [m]. */
+struct Score {
+  double fix = 0, rms_m = 0;
+};
+
+std::map<long long, Eigen::Vector3d> readTruth(const std::string& path) {
+  std::map<long long, Eigen::Vector3d> out;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    int w = 0;
+    double tow = 0, x = 0, y = 0, z = 0;
+    if (std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf", &w, &tow, &x, &y, &z) == 5)
+      out[std::llround((w * 604800.0 + tow) * 1000)] = Eigen::Vector3d(x, y, z);
+  }
+  return out;
+}
+
+/** rnx2rtkp -e output "yyyy/mm/dd hh:mm:ss.sss x y z Q ns ..." against the truth. */
+Score scoreRtklib(const std::string& pos, const std::string& truthCsv) {
+  const auto truth = readTruth(truthCsv);
+  std::ifstream f(pos);
+  std::string line;
+  std::size_t fixed = 0;
+  double sum2 = 0;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '%') continue;
+    gss::gnss::CalendarTime c;
+    double x = 0, y = 0, z = 0;
+    int q = 0;
+    if (std::sscanf(line.c_str(), "%d/%d/%d %d:%d:%lf %lf %lf %lf %d", &c.year, &c.month, &c.day, &c.hour, &c.minute,
+                    &c.second, &x, &y, &z, &q) != 10)
+      continue;
+    const auto it = truth.find(std::llround(gss::gnss::GpsTime::fromCalendar(c).toSecondsDouble() * 1000));
+    if (q != 1 || it == truth.end()) continue;
+    ++fixed;
+    sum2 += (Eigen::Vector3d(x, y, z) - it->second).squaredNorm();
+  }
+  return {truth.empty() ? 0 : double(fixed) / double(truth.size()), fixed ? std::sqrt(sum2 / double(fixed)) : 1e9};
+}
+
+std::string baseXyz(const std::string& dir) {
+  std::ifstream f(dir + "/base.xyz");
+  double x = 0, y = 0, z = 0;
+  f >> x >> y >> z;
+  char b[128];
+  std::snprintf(b, sizeof b, "%.4f %.4f %.4f", x, y, z);
+  return b;
+}
+
+/** Simulates into a fresh folder; `extra` are further `gssrtk simulate` options. */
+std::string simulate(const std::string& name, const std::string& extra) {
+  const std::string d = gss::test::freshDir("gss_sim_glonass_it", name);
+  const std::string cmd = shellQuote(gss::test::gssrtkExe()) + " simulate --scenario " +
+                          shellQuote(gss::test::sourceDir() + "/config/scenarios/open-sky-glonass.ini") +
+                          " --duration 300 --seed 1 --quiet --out-dir " + shellQuote(d) + " " + extra;
+  EXPECT_EQ(run(cmd), 0) << cmd;
+  return d;
+}
+
+Score rtklib(const std::string& d, const std::string& nav) {
+  const std::string cmd = "rnx2rtkp -k " + shellQuote(d + "/rnx2rtkp.conf") + " -p 2 -f 2 -m 15 -v 3 -e -r " + baseXyz(d) +
+                          " -c -o " + shellQuote(d + "/rtklib.pos") + " " + shellQuote(d + "/rover.obs") + " " +
+                          shellQuote(d + "/base.obs") + " " + shellQuote(nav) + " 2>/dev/null";
+  EXPECT_EQ(run(cmd), 0) << cmd;
+  return scoreRtklib(d + "/rtklib.pos", d + "/truth.csv");
+}
+
+Score ours(const std::string& d, const std::string& nav, const std::string& systems, bool glonassAr) {
+  const std::string out = d + "/ours_" + (glonassAr ? "ar" : "noar") + ".pos";
+  const std::string cmd = shellQuote(gss::test::gssrtkExe()) + " solve --mode fbkf --rover " + shellQuote(d + "/rover.obs") +
+                          " --base " + shellQuote(d + "/base.obs") + " --nav " + shellQuote(nav) + " --base-pos " +
+                          gss::test::basePosArg(d + "/base.xyz") + " --systems " + systems +
+                          " --freqs 2 --elmask 15 --ratio 3 --set rtk.glonass_ar=" + (glonassAr ? "on" : "off") +
+                          " --out " + shellQuote(out) + " >/dev/null 2>&1";
+  EXPECT_EQ(run(cmd), 0) << cmd;
+  const gss::test::EvalSummary e = gss::test::evalAgainstTruth(gss::test::gssrtkExe(), out, d + "/truth.csv");
+  return {e.fixPct / 100.0, e.rms3d_m};
+}
+
+void report(const char* what, const Score& s) {
+  std::printf("[ sim-glonass ] %-40s fix %6.2f %%  3-D RMS %.1f mm\n", what, 100 * s.fix, 1000 * s.rms_m);
+}
+
+}  // namespace
+
+TEST(SimGlonassRnx2rtkp, NominalGpsGlonassFixesWithBothSolvers) {
+  GSS_REQUIRE_RNX2RTKP();
+  const std::string d = simulate("nominal_gr", "");
+  const Score r = rtklib(d, d + "/nav.rnx");
+  report("nominal G+R rnx2rtkp -c", r);
+  EXPECT_GT(r.fix, 0.99);
+  EXPECT_LT(r.rms_m, 0.01);
+  for (bool ar : {false, true}) {
+    const Score o = ours(d, d + "/nav.rnx", "G,R", ar);
+    report(ar ? "nominal G+R gssrtk fbkf glonass_ar=on" : "nominal G+R gssrtk fbkf glonass_ar=off", o);
+    EXPECT_GT(o.fix, 0.99);
+    EXPECT_LT(o.rms_m, 0.01);
+  }
+}
+
+TEST(SimGlonassRnx2rtkp, NominalGlonassAloneFixesWithGlonassAr) {
+  GSS_REQUIRE_RNX2RTKP();
+  const std::string d = simulate("nominal_r", "--set scenario.systems=R");
+  const Score r = rtklib(d, d + "/nav.rnx");
+  report("nominal R rnx2rtkp -c", r);
+  EXPECT_GT(r.fix, 0.99);
+  EXPECT_LT(r.rms_m, 0.015);
+  const Score on = ours(d, d + "/nav.rnx", "R", true);
+  report("nominal R gssrtk fbkf glonass_ar=on", on);
+  EXPECT_GT(on.fix, 0.99);
+  EXPECT_LT(on.rms_m, 0.015);
+  const Score off = ours(d, d + "/nav.rnx", "R", false);  // the default keeps GLONASS float
+  report("nominal R gssrtk fbkf glonass_ar=off", off);
+  EXPECT_EQ(off.fix, 0.0);
+}
+
+TEST(SimGlonassRnx2rtkp, RealBroadcastGlonassRecordsFix) {
+  GSS_REQUIRE_RNX2RTKP();
+  GSS_REQUIRE_DATASET(nav, "static-1m-nagoya-2024/base.nav");
+  // The file's GLONASS records (tb 08:15 and 08:45 UTC) and GPS records overlap 08:00-09:15 GPST.
+  const std::string where = "--nav " + shellQuote(nav) + " --set base.llh=35.1,136.9,50 --set 'scenario.start=2024-06-24 08:20:00'";
+  for (const char* systems : {"G,R", "R"}) {
+    SCOPED_TRACE(systems);
+    const bool alone = std::string(systems) == "R";
+    const std::string d = simulate(alone ? "nagoya_r" : "nagoya_gr", where + " --set scenario.systems=" + systems);
+    const double tol_m = alone ? 0.015 : 0.01;
+    const Score r = rtklib(d, nav);
+    report(alone ? "Nagoya nav R rnx2rtkp -c" : "Nagoya nav G+R rnx2rtkp -c", r);
+    EXPECT_GT(r.fix, 0.99);
+    EXPECT_LT(r.rms_m, tol_m);
+    const Score o = ours(d, nav, systems, true);
+    report(alone ? "Nagoya nav R gssrtk fbkf glonass_ar=on" : "Nagoya nav G+R gssrtk fbkf glonass_ar=on", o);
+    EXPECT_GT(o.fix, 0.99);
+    EXPECT_LT(o.rms_m, tol_m);
+  }
+}
+
+TEST(SimGlonassRnx2rtkp, CliRejectsNavWithoutGlonass) {
+  GSS_REQUIRE_DATASET(nav, "sim-spirent-stuttgart-2023/RINEX_GN_Spirent.23N");
+  const std::string d = gss::test::freshDir("gss_sim_glonass_it", "no_glonass");
+  const gss::test::CommandResult r = gss::test::runCommand(
+      shellQuote(gss::test::gssrtkExe()) + " simulate --scenario " +
+      shellQuote(gss::test::sourceDir() + "/config/scenarios/open-sky-glonass.ini") + " --nav " + shellQuote(nav) +
+      " --quiet --out-dir " + shellQuote(d));
+  EXPECT_EQ(r.exitCode, 3) << r.output;
+  EXPECT_NE(r.output.find(nav), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no GLONASS record"), std::string::npos) << r.output;
+}
