@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "gss/gnss/ephemeris_store.h"
 #include "gss/gnss/geodesy.h"
@@ -21,7 +22,9 @@ constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2;
 
 GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
                          const rtk::MeasurementStore& store)
-    : rtkOptions_(rtkOptions), options_(options), store_(store) {}
+    : rtkOptions_(rtkOptions), options_(options), store_(store) {
+  static_assert(rtk::kMaxFreqSlots <= 8, "GssmMember keeps the slot in 3 bits");
+}
 
 bool GssmBuilder::usable(gnss::GnssSystem sys) const {
   // GLONASS FDMA: one wavelength per satellite does not fit a group edge with one lambda, and the
@@ -30,6 +33,8 @@ bool GssmBuilder::usable(gnss::GnssSystem sys) const {
 }
 
 GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs) const {
+  if (store_.sats.size() > GssmMember::kMaxStoreSat)
+    throw std::length_error("GssmBuilder: more satellite records than GssmMember indexes (2^29)");
   GssmState st;
   for (const rtk::TrajectoryEpoch& te : forward.epochs) {
     if (te.status == rtk::EpochStatus::None || te.storeEpoch >= store_.size()) continue;

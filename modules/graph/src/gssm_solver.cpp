@@ -60,6 +60,17 @@ void GssmSolver::solveState(Solution& s) {
   oo.ordering = options_.ordering;
   oo.maxIterations = options_.maxIterations;
   oo.absoluteStepTolerance = 1e-6;  // m and cycles: far below the noise
+  // Start at Gauss-Newton: the problem is nearly linear from the filter's start (and re-solves
+  // start at the last optimum); the default lambda_0 = 1e-6 max diag(H) damps the weak directions
+  // (epochs held by the prior and motion alone) into extra iterations and rejected steps. A bad
+  // step is still rejected and lambda raised (Nielsen: x2, x4, x8 ...: ~6 rejections to 1e-6).
+  // Measured: open-sky 1 h identical .pos with 9 instead of 13 factorisations; canyon / severe
+  // (seeds 1, 2) 10-20 % fewer iterations, positions within 0.45 mm, same fix status and
+  // statistics; 24 h unchanged (its iterations are paced by the robust kernels: chord steps).
+  oo.initialLambdaFactor = 1e-12;
+  // Chord steps (OptimizerOptions::chordStepMax) below 1 mm / 1e-3 cycles: 24 h open sky 14
+  // instead of 21 factorisations over its 4 solves, .pos identical.
+  oo.chordStepMax = 1e-3;
   s.optimizer = std::make_unique<Optimizer>(s.graph->graph, oo);
   // Re-solves change little (weights, a few SDs, held arcs): the previous solve's fill-reducing
   // ordering, restricted to this graph's unknowns, spares the nested dissection (1.7 s per solve

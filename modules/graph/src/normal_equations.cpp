@@ -151,41 +151,51 @@ double NormalEquations::assemble() {
   return cost;
 }
 
-// H_ab += w J_a^T J_b (upper blocks only), g_a += w J_a^T r, into the precomputed slots.
+// H_ab += w J_a^T J_b (upper blocks only), g_a += w J_a^T r, into the precomputed slots. The
+// blocks are m x d column-major (d = 1 or 3, m a few tens at most): plain dot products over their
+// columns, without Eigen's dynamic-size GEMV dispatch per vertex pair (a phase group of m DDs has
+// (m + 2)(m + 3) / 2 pairs; at 24 h of 1 Hz that overhead was most of an assembly).
 void NormalEquations::addEdge(const Edge& e, const Linearization& lin) {
   const auto& ev = e.vertices();
   const double w = e.weight_;
   const int* outer = hessian_.outerIndexPtr();
   double* values = hessian_.valuePtr();
+  double* gradient = gradient_.data();
+  const int m = static_cast<int>(lin.residual.size());
+  const double* residual = lin.residual.data();
+  const auto dot = [m](const double* a, const double* b) {
+    double sum = 0.0;
+    for (int r = 0; r < m; ++r) sum += a[r] * b[r];
+    return sum;
+  };
   const int nv = static_cast<int>(ev.size());
   for (int j = 0; j < nv; ++j) {
-    if (ev[j]->fixed()) continue;
-    const Eigen::MatrixXd& jj = lin.jacobians[static_cast<size_t>(j)];
-    const int oj = ev[j]->stateOffset();
-    const int dj = ev[j]->dimension();
-    gradient_.segment(oj, dj).noalias() += w * (jj.transpose() * lin.residual);
+    const Vertex* vj = ev[static_cast<size_t>(j)];
+    if (vj->fixed()) continue;
+    const double* jj = lin.jacobians[static_cast<size_t>(j)].data();
+    const int oj = vj->stateOffset();
+    const int dj = vj->dimension();
+    for (int k = 0; k < dj; ++k) gradient[oj + k] += w * dot(jj + k * m, residual);
     for (int i = 0; i <= j; ++i) {
-      if (ev[i]->fixed()) continue;
+      const Vertex* vi = ev[static_cast<size_t>(i)];
+      if (vi->fixed()) continue;
       const int slot = e.hessianSlots_[static_cast<size_t>(pairIndex(i, j))];
       if (i == j) {
         for (int k = 0; k < dj; ++k) {
           double* column = values + outer[oj + k] + slot;
-          for (int r = 0; r <= k; ++r) column[r] += w * jj.col(r).dot(jj.col(k));
+          for (int r = 0; r <= k; ++r) column[r] += w * dot(jj + r * m, jj + k * m);
         }
         continue;
       }
-      const bool iLower = ev[i]->id() < ev[j]->id();
-      const Eigen::MatrixXd& jLo = iLower ? lin.jacobians[static_cast<size_t>(i)] : jj;
-      const Eigen::MatrixXd& jHi = iLower ? jj : lin.jacobians[static_cast<size_t>(i)];
-      const Vertex* hi = iLower ? ev[j] : ev[i];
-      const int dLo = static_cast<int>(jLo.cols());
+      const bool iLower = vi->id() < vj->id();
+      const Vertex* lo = iLower ? vi : vj;
+      const Vertex* hi = iLower ? vj : vi;
+      const double* jLo = lin.jacobians[static_cast<size_t>(iLower ? i : j)].data();
+      const double* jHi = lin.jacobians[static_cast<size_t>(iLower ? j : i)].data();
+      const int dLo = lo->dimension();
       for (int k = 0; k < hi->dimension(); ++k) {
         double* column = values + outer[hi->stateOffset() + k] + slot;
-        if (dLo == 1) {
-          column[0] += w * jLo.col(0).dot(jHi.col(k));
-        } else {
-          Eigen::Map<Eigen::VectorXd>(column, dLo).noalias() += w * (jLo.transpose() * jHi.col(k));
-        }
+        for (int r = 0; r < dLo; ++r) column[r] += w * dot(jLo + r * m, jHi + k * m);
       }
     }
   }

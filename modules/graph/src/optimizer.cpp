@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace gss::graph {
 
@@ -54,6 +55,9 @@ OptimizationReport Optimizer::optimize() {
   double lambda = lm ? options_.initialLambdaFactor * diag.maxCoeff() : 0.0;
   double nu = 2.0;
   double assemble_s = firstAssemble_s;
+  bool polished = false;
+  bool chordFactor = false;  // a factorisation of this solve is there to take a chord step with
+  double factorLambda = lambda, lastStepMax = std::numeric_limits<double>::infinity();
   report.termination = "iteration limit";
   for (int it = 1; it <= options_.maxIterations; ++it) {
     const auto tIteration = Clock::now();
@@ -63,7 +67,14 @@ OptimizationReport Optimizer::optimize() {
     bool accepted = false, stop = false;
     while (!accepted) {
       auto t = Clock::now();
-      const bool ok = factorize(lambda);
+      // Chord step: once the accepted steps are small, H barely moves between iterations (what
+      // still changes is mostly the robust kernels' weights in g), so the last factor of this
+      // solve serves again; a chord step that does not decrease the cost is retried with a fresh
+      // factorisation, so it never counts as a rejection.
+      const bool chord = lm && options_.chordStepMax > 0.0 && chordFactor && lastStepMax <= options_.chordStepMax;
+      const bool ok = chord || factorize(lambda);
+      if (!chord) factorLambda = lambda;
+      chordFactor = ok;
       ir.factorize_s += secondsSince(t);
       if (!ok) {
         if (!lm) {
@@ -95,12 +106,24 @@ OptimizationReport Optimizer::optimize() {
         report.converged = true;
         report.termination = "step below tolerance";
         stop = true;
+        // This step is the polishing's first one but for the damping (negligible once no step was
+        // rejected: lambda_0 is a tiny fraction of diag(H)), and below tolerance, so the polishing
+        // would stop after it: take it as the polishing step, sparing an undamped factorisation.
+        if (lm && ir.rejectedSteps == 0 && options_.polishingSteps > 0) {
+          polished = true;
+          takePolishingStep(report, cost);
+        }
         break;
       }
       xBackup_ = x_;
       equations_.applyStep(dx_);
-      const double newCost = equations_.graph().cost();
-      const double predicted = 0.5 * dx_.dot(lambda * dx_ + rhs_);
+      // The cost at the new values comes with their normal equations: an accepted step (nearly
+      // all of them from a Gauss-Newton start) needs those next, a rejected one re-assembles at
+      // the restored values (one pass over the edges per accepted step instead of two).
+      t = Clock::now();
+      const double newCost = lm ? assemble() : equations_.graph().cost();
+      const double stepAssemble_s = secondsSince(t);
+      const double predicted = 0.5 * dx_.dot(factorLambda * dx_ + rhs_);
       const double gain = predicted > 0.0 ? (cost - newCost) / predicted : -1.0;
       if (!lm && !(newCost <= cost)) {
         // Gauss-Newton at the rounding floor of the cost (or diverging): keep the better state.
@@ -112,15 +135,21 @@ OptimizationReport Optimizer::optimize() {
       }
       if (!lm || (std::isfinite(newCost) && gain > 0.0)) {
         accepted = true;
-        ir.lambda = lambda;
-        if (lm) {
+        ir.lambda = factorLambda;
+        lastStepMax = dx_.lpNorm<Eigen::Infinity>();
+        if (lm && !chord) {
           lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
           nu = 2.0;
         }
         const double relativeDecrease = cost > 0.0 ? (cost - newCost) / cost : 0.0;
-        t = Clock::now();
-        cost = assemble();
-        assemble_s = secondsSince(t);
+        if (lm) {
+          cost = newCost;
+          assemble_s = stepAssemble_s;
+        } else {
+          t = Clock::now();
+          cost = assemble();
+          assemble_s = secondsSince(t);
+        }
         if (std::abs(relativeDecrease) < options_.relativeCostTolerance) {
           report.converged = true;
           report.termination = "relative cost decrease below tolerance";
@@ -128,6 +157,11 @@ OptimizationReport Optimizer::optimize() {
         }
       } else {
         equations_.setState(xBackup_);
+        t = Clock::now();
+        assemble();  // H, g at the restored values again (bitwise the previous assembly)
+        ir.assemble_s += stepAssemble_s + secondsSince(t);
+        chordFactor = false;  // the retry factorises (with more damping unless it was a chord step)
+        if (chord) continue;  // the old factor did not carry: a fresh one, no rejection
         lambda *= nu;
         nu *= 2.0;
         if (++ir.rejectedSteps > options_.maxRejectedSteps) {
@@ -143,8 +177,8 @@ OptimizationReport Optimizer::optimize() {
     report.iterations.push_back(ir);
     if (stop) break;
   }
-  if (lm && report.converged) polish(report);
-  report.finalCost = equations_.graph().cost();
+  if (lm && report.converged && !polished) polish(report);
+  report.finalCost = assembledAtCurrentValues() ? assembledCost_ : equations_.graph().cost();
   report.analyzeCount = solver_.analyzeCount();
   return report;
 }
@@ -166,22 +200,30 @@ void Optimizer::polish(OptimizationReport& report) {
     solver_.solve(rhs_, dx_);
     ir.solve_s = secondsSince(t);
     equations_.getState(x_);
-    if (!dx_.allFinite()) return;
-    xBackup_ = x_;
-    equations_.applyStep(dx_);
-    const double newCost = equations_.graph().cost();
-    // Rounding floor of the cost: r_w carries ~1e-14 m / sigma of noise per residual, so
-    // F = 1/2 sum r_w^2 is only known to ~1e-10 relative (measured on the small test graph).
-    if (!(newCost <= cost * (1.0 + 1e-9))) {
-      equations_.setState(xBackup_);
-      return;
-    }
-    ir.iteration = static_cast<int>(report.iterations.size()) + 1;
-    ir.cost = newCost;
-    ir.stepNorm = dx_.norm();
-    report.iterations.push_back(ir);
+    if (!dx_.allFinite() || !takePolishingStep(report, cost, &ir)) return;
     if (stepConverged(dx_, x_)) return;
   }
+}
+
+bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, IterationReport* timings) {
+  xBackup_ = x_;
+  equations_.applyStep(dx_);
+  // Assembled with its cost: the marginals (or a further polishing step) then find H current.
+  const double newCost = assemble();
+  // Rounding floor of the cost: r_w carries ~1e-14 m / sigma of noise per residual, so
+  // F = 1/2 sum r_w^2 is only known to ~1e-10 relative (measured on the small test graph).
+  if (!(newCost <= cost * (1.0 + 1e-9))) {
+    equations_.setState(xBackup_);
+    return false;
+  }
+  IterationReport ir = timings ? *timings : IterationReport{};
+  ir.iteration = static_cast<int>(report.iterations.size()) + 1;
+  ir.cost = newCost;
+  ir.stepNorm = dx_.norm();
+  ir.rejectedSteps = 0;
+  ir.lambda = 0.0;
+  report.iterations.push_back(ir);
+  return true;
 }
 
 Marginals Optimizer::marginals() {

@@ -22,9 +22,9 @@ class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::
  public:
   explicit Impl(Factorization kind) {
     cholmod_common& c = cholmod();
-    c.supernodal = kind == Factorization::Simplicial ? CHOLMOD_SIMPLICIAL
-                   : kind == Factorization::Supernodal ? CHOLMOD_SUPERNODAL
-                                                       : CHOLMOD_AUTO;
+    c.supernodal = kind == Factorization::Supernodal ? CHOLMOD_SUPERNODAL
+                   : kind == Factorization::Auto     ? CHOLMOD_AUTO
+                                                     : CHOLMOD_SIMPLICIAL;  // BySize: set per analysis (guessBySize)
     // Always LL^T in the end (Marginals reads L's columns / supernodes), packed and monotonic;
     // a supernodal factor stays supernodal.
     c.final_asis = 0;
@@ -56,8 +56,11 @@ class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::
   }
 };
 
-SparseCholesky::SparseCholesky(Ordering ordering, Factorization kind)
-    : impl_(std::make_unique<Impl>(kind)), ordering_(ordering) {
+SparseCholesky::SparseCholesky(Ordering ordering, Factorization kind, double supernodalMinFactorNonZeros)
+    : impl_(std::make_unique<Impl>(kind)),
+      ordering_(ordering),
+      kind_(kind),
+      supernodalMinFactorNonZeros_(supernodalMinFactorNonZeros) {
   cholmod_common& c = impl_->cholmod();
   c.print = 0;  // "not positive definite" is reported through factorize()'s result, not stderr
   if (ordering == Ordering::CholmodDefault) return;
@@ -75,8 +78,10 @@ SparseCholesky::SparseCholesky(Ordering ordering, Factorization kind)
 SparseCholesky::~SparseCholesky() = default;
 
 void SparseCholesky::analyze(const SparseMatrix& upperH) {
+  guessBySize(upperH);
   impl_->analyzePattern(upperH);
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
+  chooseBySize(upperH);
   analyzed_ = true;
   ++analyzeCount_;
 }
@@ -91,11 +96,36 @@ void SparseCholesky::analyze(const SparseMatrix& upperH, std::vector<int> permut
     if (valid) seen[static_cast<size_t>(u)] = 1;
   }
   if (!valid) throw std::invalid_argument("SparseCholesky::analyze: not a permutation of the unknowns");
+  guessBySize(upperH);
   impl_->analyzeGiven(upperH, permutation);
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
+  chooseBySize(upperH);
   analyzed_ = true;
   ++analyzeCount_;
 }
+
+void SparseCholesky::guessBySize(const SparseMatrix& upperH) {
+  if (kind_ != Factorization::BySize) return;
+  // nnz(L) is known only after an analysis; these graphs fill little (24 h: nnz(L) = 1.3 nnz(H)),
+  // so nnz(H) guesses the kind, and chooseBySize redoes the analysis (with its permutation) only
+  // when the guess was wrong.
+  impl_->common()->supernodal =
+      double(upperH.nonZeros()) >= 0.25 * supernodalMinFactorNonZeros_ ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+}
+
+void SparseCholesky::chooseBySize(const SparseMatrix& upperH) {
+  if (kind_ != Factorization::BySize) return;
+  const bool super = impl_->common()->lnz >= supernodalMinFactorNonZeros_;
+  if (super == supernodal()) return;
+  // A symbolic analysis with a given permutation is cheap (0.14 s simplicial, 0.23 s supernodal at
+  // nnz(L) 10.6M): no second ordering is computed.
+  std::vector<int> p = permutation();
+  impl_->common()->supernodal = super ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+  impl_->analyzeGiven(upperH, p);
+  if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
+}
+
+bool SparseCholesky::supernodal() const { return impl_->factor() != nullptr && impl_->factor()->is_super != 0; }
 
 std::vector<int> SparseCholesky::permutation() const {
   const cholmod_factor* f = impl_->factor();

@@ -155,6 +155,33 @@ TEST(GraphOptimizer, RobustKernelsDownWeightAnOutlier) {
   }
 }
 
+TEST(GraphOptimizer, ChordStepsReachTheSameMinimumWithFewerFactorisations) {
+  // Huber priors with an outlier: after the first step only the IRLS weights move (g, not H much),
+  // which chord steps (the last factor reused) follow as well as fresh factorisations do.
+  auto solve = [](double chordStepMax, Eigen::Vector3d& x, int& factorizations) {
+    const Eigen::Vector3d truth(1.0, 2.0, 3.0);
+    Graph g;
+    auto* v = g.addVertex<PositionVertex>(Eigen::Vector3d::Zero());
+    for (double d : {0.3, -0.2, 0.1, -0.4, 0.25, -0.15, 0.05, -0.05, 0.2})
+      g.addEdge<PositionPriorEdge>(v, truth + Eigen::Vector3d(d, -d, 0.5 * d), NoiseModel::isotropic(3, 0.3), RobustKernel::huber(1.345));
+    g.addEdge<PositionPriorEdge>(v, truth + Eigen::Vector3d(20, 0, 0), NoiseModel::isotropic(3, 0.3), RobustKernel::huber(1.345));
+    OptimizerOptions o;
+    o.chordStepMax = chordStepMax;
+    o.absoluteStepTolerance = 1e-12;
+    Optimizer opt(g, o);
+    const OptimizationReport rep = opt.optimize();
+    EXPECT_TRUE(rep.converged) << rep.termination;
+    x = v->value();
+    factorizations = opt.solver().factorizeCount();
+  };
+  Eigen::Vector3d plain, chord;
+  int plainCount = 0, chordCount = 0;
+  solve(0.0, plain, plainCount);
+  solve(1e3, chord, chordCount);
+  EXPECT_LT((plain - chord).lpNorm<Eigen::Infinity>(), 1e-9);
+  EXPECT_LT(chordCount, plainCount);
+}
+
 TEST(GraphOptimizer, GivenOrderingAndBothFactorisationsGiveTheSameSolution) {
   // The reference: NESDIS ordering computed, simplicial factor (the default).
   auto ref = makeSmallProblem();
@@ -189,6 +216,40 @@ TEST(GraphOptimizer, GivenOrderingAndBothFactorisationsGiveTheSameSolution) {
   twice[1] = twice[0];
   badOpt.useOrdering(twice);
   EXPECT_THROW(badOpt.optimize(), std::invalid_argument);
+}
+
+TEST(GraphOptimizer, FactorisationChosenBySizeOfL) {
+  // BySize: simplicial below the threshold on nnz(L), supernodal from it on, with the simplicial
+  // analysis's permutation (no second ordering) and the same solution either way.
+  auto p = makeSmallProblem();
+  NormalEquations ne(p->graph);
+  ne.assemble();
+  const NormalEquations::SparseMatrix& h = ne.hessian();
+  SparseCholesky small(Ordering::Nesdis, Factorization::BySize, 1e12), large(Ordering::Nesdis, Factorization::BySize, 1.0);
+  small.analyze(h);
+  large.analyze(h);
+  EXPECT_FALSE(small.supernodal());
+  EXPECT_TRUE(large.supernodal());
+  EXPECT_EQ(small.analyzeCount(), 1);
+  EXPECT_EQ(large.analyzeCount(), 1);
+  ASSERT_TRUE(small.factorize(h, 1e-3));
+  ASSERT_TRUE(large.factorize(h, 1e-3));
+  Eigen::VectorXd xs, xl;
+  small.solve(-ne.gradient(), xs);
+  large.solve(-ne.gradient(), xl);
+  EXPECT_LT((xs - xl).lpNorm<Eigen::Infinity>(), 1e-9 * (1.0 + xs.lpNorm<Eigen::Infinity>()));
+  // A threshold between nnz(H) / 4 and what L turns out to be: the kind follows nnz(L) either way.
+  const double mid = 4.0 * double(h.nonZeros());
+  SparseCholesky between(Ordering::Nesdis, Factorization::BySize, mid);
+  between.analyze(h);
+  EXPECT_EQ(between.supernodal(), between.factorNonZeros() >= mid);
+  // With a given permutation as well; and the Optimizer's default picks by size (small: simplicial).
+  SparseCholesky given(Ordering::Nesdis, Factorization::BySize, 1.0);
+  given.analyze(h, small.permutation());
+  EXPECT_TRUE(given.supernodal());
+  Optimizer opt(p->graph);
+  opt.optimize();
+  EXPECT_FALSE(opt.solver().supernodal());
 }
 
 TEST(GraphOptimizer, MarginalsRightAfterASolveReuseItsFactorisation) {

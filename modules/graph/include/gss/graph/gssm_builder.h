@@ -116,13 +116,20 @@ struct GssmState {
   std::size_t excludedIndex(std::size_t storeSat, int slot) const { return storeSat * rtk::kMaxFreqSlots + std::size_t(slot); }
 };
 
-/** One SD member of a DD group (index 0 of a group = its reference). */
+/** One SD member of a DD group (index 0 of a group = its reference). 16 bytes: a day of 1 Hz G,E
+ *  L1+L2 holds ~5M of them (phase, code and Doppler); the slot (< rtk::kMaxFreqSlots) shares a
+ *  word with the store record index (29 bits: 5e8 records). */
 struct GssmMember {
-  uint32_t storeSat = 0;
-  uint8_t slot = 0;
+  static constexpr uint32_t kMaxStoreSat = (1u << 29) - 1;
+  uint32_t storeSat : 29;
+  uint32_t slot : 3;
   uint32_t arcId = 0;
   double sigma_m = 0;  ///< SD sigma used (variance factor included)
+  GssmMember() : storeSat(0), slot(0) {}
+  GssmMember(uint32_t storeSat_, uint32_t slot_, uint32_t arcId_, double sigma)
+      : storeSat(storeSat_ & kMaxStoreSat), slot(slot_ & 7u), arcId(arcId_), sigma_m(sigma) {}
 };
+static_assert(sizeof(GssmMember) == 16, "GssmMember: keep it at 16 bytes");
 
 /** One DD group edge of the built graph (phase, code, or Doppler between positions - 1 and this). */
 struct GssmGroup {

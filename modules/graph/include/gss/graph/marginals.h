@@ -9,7 +9,8 @@
  *    (measured: 24 h of 1 Hz, 259k unknowns, 90 sets of 40 arcs: 56 s of dense solves).
  *  - blockDiagonal(vertices): the diagonal blocks of many vertices at once (position sigmas of a
  *    whole trajectory) by the Takahashi recursion on the pattern of L (selected inversion; on the
- *    solver's simplicial factor in place, else on a simplicial copy), or for a few vertices
+ *    solver's simplicial factor in place; a supernodal LL^T factor is converted to simplicial in
+ *    place, which leaves the same factorisation in the solver; else on a simplicial copy), or for a few vertices
  *    (<= 2 % of the unknowns) by their forward paths as above:
  *    Z = (L L^T)^-1, for j = n-1..0 and i in struct(j):
  *      Z_ij = -(1/L_jj) sum_{k in struct(j)} L_kj Z_ki,   Z_jj = 1/L_jj^2 - (1/L_jj) sum_k L_kj Z_kj,

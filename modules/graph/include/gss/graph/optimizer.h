@@ -18,7 +18,7 @@ struct OptimizerOptions {
   enum class Method { LevenbergMarquardt, GaussNewton };
   Method method = Method::LevenbergMarquardt;
   Ordering ordering = Ordering::Nesdis;
-  Factorization factorization = Factorization::Simplicial;
+  Factorization factorization = Factorization::BySize;
   int maxIterations = 50;
   /** Stop when (F_old - F_new) / F_old < this after an accepted step. The cost of ECEF-scale
    *  ranges has a rounding floor near 1e-9 m / sigma per residual, so do not ask for much less. */
@@ -36,6 +36,11 @@ struct OptimizerOptions {
    *  floor (steps of ~1e-8 m change the cost by ~1e-12, its noise is ~1e-10); the quadratic
    *  model is not. */
   int polishingSteps = 2;
+  /** LM: after an accepted step with max |dx_i| <= this, the next step reuses the last factor of
+   *  H + lambda I (a chord step: assembly and triangular solves, no factorisation) while it
+   *  decreases the cost; 0 disables. Near the minimum the iterations are paced by the robust
+   *  kernels' weights, not by H. */
+  double chordStepMax = 0.0;
 };
 
 struct IterationReport {
@@ -80,6 +85,9 @@ class Optimizer {
  private:
   bool stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& x) const;
   void polish(OptimizationReport& report);
+  /** Applies dx_ (x_ = the values before it) as a polishing step: kept, and recorded in `report`
+   *  with `timings`, when the cost stays within its rounding floor of `cost`; else undone. */
+  bool takePolishingStep(OptimizationReport& report, double cost, IterationReport* timings = nullptr);
   /** Assembles H, g at the current values and remembers those values (xAssembled_). */
   double assemble();
   /** Factorises H + lambda I; tracks whether the factor is of the undamped H at the current values. */

@@ -1,7 +1,8 @@
 #pragma once
 /** @file sparse_cholesky.h
  *  Sparse Cholesky of the normal equations: CHOLMOD's LL^T through Eigen
- *  (Eigen::CholmodDecomposition), simplicial (default, see Factorization) or supernodal, with a
+ *  (Eigen::CholmodDecomposition), simplicial (default, see Factorization), supernodal, or chosen
+ *  by the size of L (the Optimizer's default), with a
  *  configurable fill-reducing ordering. The symbolic analysis
  *  (ordering + elimination tree + supernodes) is done once per pattern and reused by every numeric
  *  factorisation; a later pattern of the same unknowns may reuse the ordering (analyze with a
@@ -35,13 +36,24 @@ enum class Factorization {
   Simplicial,
   Supernodal,
   Auto,  ///< CHOLMOD's choice per analysis: supernodal when flops / nnz(L) >= 40
+  /** Simplicial unless the analysis predicts nnz(L) >= SparseCholesky::supernodalMinFactorNonZeros:
+   *  24 h of 1 Hz open sky (259k unknowns, nnz(L) 10.6M, 454 Mflop) factorises in 0.50 s
+   *  supernodal vs 0.57 s simplicial, with one transposed copy of H instead of two and no growth of
+   *  L during the factorisation (-70 MB peak RSS); at 1 h (nnz(L) 0.44M) both take 27-30 ms, and
+   *  canyon-size graphs are 4x faster simplicial. CHOLMOD's Auto rule (flops / nnz(L)) sees no
+   *  size: it gives 40.5 at 1 h and 43 at 24 h. */
+  BySize,
 };
 
 class SparseCholesky {
  public:
   using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
-  explicit SparseCholesky(Ordering ordering = Ordering::Nesdis, Factorization kind = Factorization::Simplicial);
+  /** Factorization::BySize switches to supernodal from this many entries of L. */
+  static constexpr double kSupernodalMinFactorNonZeros = 2e6;
+
+  explicit SparseCholesky(Ordering ordering = Ordering::Nesdis, Factorization kind = Factorization::Simplicial,
+                          double supernodalMinFactorNonZeros = kSupernodalMinFactorNonZeros);
   ~SparseCholesky();
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
@@ -61,6 +73,8 @@ class SparseCholesky {
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
 
   bool analyzed() const { return analyzed_; }
+  /** The last analysis made a supernodal factor (Supernodal, or Auto / BySize chose it). */
+  bool supernodal() const;
   int analyzeCount() const { return analyzeCount_; }
   int factorizeCount() const { return factorizeCount_; }
   /** Entries of L of the last factorisation (CHOLMOD's count), and the fill-in flops. */
@@ -76,8 +90,15 @@ class SparseCholesky {
 
  private:
   class Impl;
+  /** BySize: the kind for the next analysis from nnz(H), and redoing an analysis of the wrong kind
+   *  for its nnz(L) (same permutation). */
+  void guessBySize(const SparseMatrix& upperH);
+  void chooseBySize(const SparseMatrix& upperH);
+
   std::unique_ptr<Impl> impl_;
   Ordering ordering_;
+  Factorization kind_;
+  double supernodalMinFactorNonZeros_;
   bool analyzed_ = false;
   int analyzeCount_ = 0;
   int factorizeCount_ = 0;
