@@ -21,6 +21,8 @@ const Table::Table& setters() {
   static const Table::Table s = {
       {"code_ratio", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatio = d; })},
       {"code_ratio_without_doppler", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatioWithoutDoppler = d; })},
+      {"code_ratio_redundant", number(1, 1e6, [](Opt& o, double d) { o.codePhaseRatioRedundant = d; })},
+      {"code_redundant_min_sats", number(0, 200, [](Opt& o, double d) { o.codeRedundantMinSatellites = int(d); })},
       {"code_huber_k", number(0, 1e3, [](Opt& o, double d) { o.codeHuberK = d; })},
       {"phase_huber_k", number(0, 1e3, [](Opt& o, double d) { o.phaseHuberK = d; })},
       {"filter_rejections", flag([](Opt& o, bool b) { o.useFilterRejections = b; })},
@@ -114,7 +116,7 @@ graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
 
 const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
-         "    code_ratio code_ratio_without_doppler code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
+         "    code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
          "    reweight_passes reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n"
          "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"

@@ -193,15 +193,18 @@ run_datasets() {
   fi
   if sel fujisawa-degraded; then
     # Issue 6's real float-heavy case: the drive made urban-canyon by `gssrtk degrade`, against the
-    # strongest configuration's fixed epochs on the clean drive (rnx2rtkp -c, G,E,J, 100 % fixed).
+    # strongest configuration's fixed epochs on the clean drive: our fbkf G,E,J (100 % fixed; its
+    # fixed epochs agree with rnx2rtkp -c's to 0.0 / 0.001 m H / V RMS, but rnx2rtkp -c fixes only
+    # 49 of the 356 epochs, too few for a reference).
     navs=("$FK/SEPT2650.21P") rtknavs=("${navs[@]}") c_sys=G,E,J c_conf=$(conf 25)
     c_rover="$FK/SEPT265G.21O" c_base="$FK/3034265G.21O"; read -r -a c_bxyz < "$FK/base.xyz"
-    truth_from_rtklib fujisawa-clean
-    fixed_epochs_to_truth_csv "$c_truth" "$tmp/fujisawa-reference.csv"
+    "$gss" solve --mode fbkf --rover "$c_rover" --base "$c_base" --nav "${navs[@]}" --base-pos "${c_bxyz[0]},${c_bxyz[1]},${c_bxyz[2]}" \
+      --systems G,E,J --elmask 15 --ratio 3 --freqs 2 --armode continuous --out "$tmp/fujisawa-clean-fbkf.pos" --quiet
+    fixed_epochs_to_truth_csv "$tmp/fujisawa-clean-fbkf.pos" "$tmp/fujisawa-reference.csv"
     "$gss" degrade "$FK/SEPT265G.21O" --truth "$tmp/fujisawa-reference.csv" --nav "${navs[@]}" --seed "$SEED" \
       --scenario "$here/config/scenarios/urban-canyon.ini" --out-dir "$tmp/fujisawa-degraded" --quiet
     c_rover="$tmp/fujisawa-degraded/SEPT265G.21O" c_truth="$tmp/fujisawa-reference.csv"
-    dataset_case fujisawa-degraded "Fujisawa drive made urban-canyon by \`gssrtk degrade\` (seed $SEED); reference = rnx2rtkp -c fixed epochs on the clean drive"
+    dataset_case fujisawa-degraded "Fujisawa drive made urban-canyon by \`gssrtk degrade\` (seed $SEED); reference = our fbkf's fixed epochs (G,E,J, 100 %) on the clean drive"
   fi
   if sel geonet-2005; then
     navs=("$GE/07590920.05n") rtknavs=("${navs[@]}") c_sys=G c_conf=$(conf 1)
@@ -225,7 +228,9 @@ preset_case() {
 
 # ---- scaling ----------------------------------------------------------------------------------
 scaling() {
-  local points=("1000:10") ; [ $quick -eq 0 ] && points+=("10000:10" "100000:10"); [ $full -eq 1 ] && points+=("86400:1")
+  # --full: the 24 h 1 Hz point is the static-24h case just run (a second 24 h simulation and
+  # eight more 24 h solves would add ~7 minutes for the same growth figure).
+  local points=("1000:10") ; [ $quick -eq 0 ] && points+=("10000:10" "100000:10")
   {
     echo
     echo "### Scaling: time and peak memory per mode (simulated open-sky, seed $SEED; whole process, one run)"
@@ -258,13 +263,26 @@ scaling() {
     echo "$row" | emit
     rm -rf "$d"
   done
+  [ $full -eq 1 ] && scaling_row_of_case static-24h "86400 (static-24h case above)" 1
+  return 0
+}
+
+# scaling_row_of_case CASE LABEL RATE: a scaling row from the time / peak MB columns of a case already run.
+scaling_row_of_case() {
+  grep -q "^$1	" "$results" || return 0
+  local row="| $2 | $3 |" s
+  for s in $(for m in $MODES_OK; do echo "gssrtk-$m"; done) rnx2rtkp rnx2rtkp-c; do
+    row="$row $(awk -F'\t' -v c="$1" -v s="$s" '$1 == c && $2 == s { if ($3 == "ok") printf "%.2f / %.0f", $16, $17; else printf "failed"; f = 1 }
+                                                  END { if (!f) printf "-" }' "$results") |"
+  done
+  echo "$row" | emit
 }
 
 # ---- floors -----------------------------------------------------------------------------------
 # value CASE SOLVER METRIC from results.tsv ("" if missing)
 value_of() {
   awk -F'\t' -v c="$1" -v s="$2" -v m="$3" '$1 == c && $2 == s && $3 == "ok" {
-    if (m == "fix_pct") print $4; else if (m == "h_rms_m") print $6; else if (m == "v_rms_m") print $8; else if (m == "avail_pct") print $5 }' "$results"
+    if (m == "fix_pct") print $4; else if (m == "h_rms_m") print $6; else if (m == "v_rms_m") print $8; else if (m == "avail_pct") print $5; else if (m == "wrong_fixes") print $15 }' "$results"
 }
 check_floors() {
   local c ours metric op f o peer a b ok

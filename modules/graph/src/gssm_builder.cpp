@@ -96,10 +96,18 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
 
 double GssmBuilder::codePhaseRatioAt(const GssmState& state, std::size_t position) const {
   // Without Doppler the code is all that holds the trajectory between phase arcs.
+  // With many satellites a biased pseudorange stands out in the residuals (reweighting, post-fit
+  // test), so code may carry its real weight; with few it cannot be seen and stays de-weighted.
   const std::size_t e = state.storeEpochs[position];
-  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s)
-    if (s->slot[0].roverDoppler_Hz != 0) return options_.codePhaseRatio;
-  return options_.codePhaseRatioWithoutDoppler;
+  bool doppler = false;
+  int withCode = 0;
+  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) {
+    doppler = doppler || s->slot[0].roverDoppler_Hz != 0;
+    withCode += s->slot[0].hasCode();
+  }
+  if (options_.codeRedundantMinSatellites > 0 && withCode >= options_.codeRedundantMinSatellites)
+    return options_.codePhaseRatioRedundant;
+  return doppler ? options_.codePhaseRatio : options_.codePhaseRatioWithoutDoppler;
 }
 
 void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,

@@ -178,6 +178,31 @@ TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
   EXPECT_EQ(solver.report().arcsFixed, 0u);
 }
 
+TEST(GssmSolver, EnoughSatellitesGiveTheCodeItsRedundantWeight) {
+  // The marginal session above (code as weak as with Doppler: nothing fixed) has 7 satellites: with
+  // code_redundant_min_sats 7 its code takes code_ratio_redundant and the session resolves to the
+  // true integers; with 8 (more than it has) it stays float.
+  for (const int minSats : {7, 8}) {
+    Prepared p;
+    prepare(p, 150, true);
+    graph::GssmOptions go;
+    go.codePhaseRatioWithoutDoppler = go.codePhaseRatio;
+    go.codeRedundantMinSatellites = minSats;
+    ASSERT_LT(go.codePhaseRatioRedundant, go.codePhaseRatio);
+    graph::GssmSolver solver(filterOptions(), go, p.s.store);
+    const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+    ASSERT_EQ(sol.size(), 140u);
+    if (minSats == 8) {
+      EXPECT_EQ(solver.report().fixedEpochs, 0u);
+      continue;
+    }
+    EXPECT_GT(solver.report().fixedEpochs, 100u);
+    EXPECT_GT(checkFixedIntegers(p, solver.state()), 0);
+    for (const rtk::CombinedEpoch& c : sol)
+      if (c.status == rtk::EpochStatus::Fixed) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+  }
+}
+
 TEST(GssmSolver, WithoutDopplerTheCodeCarriesTheSessionToCorrectFixes) {
   // No Doppler: the code keeps its weight (code_ratio_without_doppler) and the same marginal
   // session resolves, every fixed epoch within 1 cm of the truth.

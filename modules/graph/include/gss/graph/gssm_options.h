@@ -20,6 +20,13 @@ struct GssmOptions {
    *  trajectory there, so code must (the Fujisawa drive degraded by the canyon preset, no Doppler
    *  in its files: 3-D RMS 4.9 / 1.1 m at 300 vs 8.5 / 2.5 m at 3000, seeds 1 / 2). */
   double codePhaseRatioWithoutDoppler = 300.0;
+  /** The ratio of an epoch with at least codeRedundantMinSatellites satellites with code (above the
+   *  mask, any system), Doppler or not: there an NLOS or multipath pseudorange stands out in the
+   *  residuals and is de-weighted by the reweighting and the post-fit test, so code keeps the
+   *  filter's weight and lets the graph fix open stretches between canyons (the filter fixes them
+   *  from their second epoch; at 3000 their arcs kept 2-5 cycle sigmas). 0 satellites: off. */
+  double codePhaseRatioRedundant = 100.0;
+  int codeRedundantMinSatellites = 10;
   /** Huber threshold of a code group on its whitened norm: sqrt(m) + k for m DDs (<= 0: no kernel). */
   double codeHuberK = 2.0;
   /** Huber threshold of a phase group, as for code (<= 0: no kernel; phase outliers are removed by
@@ -135,7 +142,7 @@ struct GssmOptions {
   /** Q=1: an epoch needs phase DDs between fixed arcs (the pivot counts as fixed) to this many
    *  satellites (an L1 and an L2 DD of one satellite are one direction: 4 DDs of 2 satellites left
    *  13 cm errors labelled fixed) ... */
-  int minFixedDds = 4;
+  int minFixedDds = 5;
   /** ... and at least this fraction of its phase DDs between fixed arcs ... */
   double minFixedDdFraction = 0.7;
   /** ... and a 3-D marginal position sigma below this [m]. */
