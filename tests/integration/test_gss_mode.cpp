@@ -23,17 +23,14 @@
 #include <Eigen/Core>
 
 #include "test_paths.h"
+#include "test_pos.h"
 #include "test_process.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Epoch {
-  Eigen::Vector3d pos = Eigen::Vector3d::Zero();
-  int q = 0;
-};
-using Track = std::map<long long, Epoch>;  // key: week * 604800000 + tow in ms
+using Track = gss::test::PosTrack;
 
 using gss::test::shellQuote;
 
@@ -45,28 +42,8 @@ std::string workDir(const std::string& name) {
   return d.string();
 }
 
-Track readPos(const std::string& path) {
-  Track t;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    std::istringstream in(line);
-    long long week = 0;
-    double tow = 0;
-    Epoch e;
-    in >> week >> tow >> e.pos.x() >> e.pos.y() >> e.pos.z() >> e.q;
-    if (in) t[week * 604800000LL + std::llround(tow * 1000.0)] = e;
-  }
-  return t;
-}
-
 using Eval = gss::test::EvalSummary;
-Eval evaluate(const std::string& sol, const std::string& truth) {
-  const Eval e = gss::test::evalAgainstTruth(gss::test::gssrtkExe(), sol, truth);
-  EXPECT_FALSE(std::isnan(e.fixPct)) << "gssrtk eval failed on " << sol;
-  return e;
-}
+using gss::test::evaluateSolution;
 using gss::test::basePosArg;
 
 }  // namespace
@@ -83,7 +60,7 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
                              " --systems G,E,J --elmask 15 --ratio 3 --freqs 2";
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
-  const Track f = readPos(dir + "/fbkf.pos"), g = readPos(dir + "/gss.pos");
+  const Track f = gss::test::readGssPos(dir + "/fbkf.pos"), g = gss::test::readGssPos(dir + "/gss.pos");
   ASSERT_GT(g.size(), 250u);
   EXPECT_EQ(g.size(), f.size());
   std::size_t both = 0, gFixed = 0, fFixed = 0;
@@ -94,7 +71,7 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
     if (it == f.end()) continue;
     fFixed += it->second.q == 1;
     if (e.q != 1 || it->second.q != 1) continue;
-    const double d = (e.pos - it->second.pos).norm();
+    const double d = (e.pos_m - it->second.pos_m).norm();
     sum2 += d * d;
     worst = std::max(worst, d);
     ++both;
@@ -103,7 +80,7 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   ASSERT_GT(both, 250u);
   EXPECT_LT(std::sqrt(sum2 / double(both)), 0.002) << "gss vs fbkf fixed epochs, 3-D RMS difference";
   EXPECT_LT(worst, 0.005);
-  const Eval ev = evaluate(dir + "/gss.pos", truth);
+  const Eval ev = evaluateSolution(dir + "/gss.pos", truth);
   EXPECT_EQ(ev.wrong, 0.0);
   EXPECT_LT(ev.rms3d_m, 0.01);
 
@@ -130,8 +107,8 @@ TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
                              " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
-  const Eval f = evaluate(dir + "/fbkf.pos", dir + "/truth.csv");
-  const Eval g = evaluate(dir + "/gss.pos", dir + "/truth.csv");
+  const Eval f = evaluateSolution(dir + "/fbkf.pos", dir + "/truth.csv");
+  const Eval g = evaluateSolution(dir + "/gss.pos", dir + "/truth.csv");
   std::printf("urban canyon seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
   // Measured: fbkf 52.6 % / 4 wrong / 0.735 m, gss 54.8 % / 0 / 0.398 m (integer clusters and the
@@ -163,8 +140,8 @@ TEST(GssMode, DegradedSpirentDriveFloatPeriodsFarBetterThanFbkf) {
                              " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
-  const Eval f = evaluate(dir + "/fbkf.pos", truth);
-  const Eval g = evaluate(dir + "/gss.pos", truth);
+  const Eval f = evaluateSolution(dir + "/fbkf.pos", truth);
+  const Eval g = evaluateSolution(dir + "/gss.pos", truth);
   std::printf("degraded Spirent seed 1: fbkf fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, g.fixPct, g.wrong, g.rms3d_m);
   EXPECT_LT(g.rms3d_m, 0.4 * f.rms3d_m);  // the bound

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "test_paths.h"
+#include "test_pos.h"
 #include "test_process.h"
 
 namespace {
@@ -22,11 +23,7 @@ namespace {
 using gss::test::shellQuote;
 
 using Eval = gss::test::EvalSummary;
-Eval evaluate(const std::string& sol, const std::string& truth) {
-  const Eval e = gss::test::evalAgainstTruth(gss::test::gssrtkExe(), sol, truth);
-  EXPECT_FALSE(std::isnan(e.fixPct)) << "gssrtk eval failed on " << sol;
-  return e;
-}
+using gss::test::evaluateSolution;
 using gss::test::basePosArg;
 
 }  // namespace
@@ -48,9 +45,9 @@ TEST(GssWindowMode, SimulatedUrbanCanyonBeatsTheForwardFilter) {
   EXPECT_NE(w10.output.find("gssrtk solve: gss-window: window 10 epochs"), std::string::npos) << w10.output;
   EXPECT_NE(w10.output.find("gssrtk solve: gss-window: 892 epochs"), std::string::npos) << w10.output;
   ASSERT_EQ(gss::test::runCommand(common + " --mode gss-window --window 30 -q --out " + shellQuote(dir + "/w30.pos")).exitCode, 0);
-  const Eval f = evaluate(dir + "/forward.pos", dir + "/truth.csv");
-  const Eval a = evaluate(dir + "/w10.pos", dir + "/truth.csv");
-  const Eval b = evaluate(dir + "/w30.pos", dir + "/truth.csv");
+  const Eval f = evaluateSolution(dir + "/forward.pos", dir + "/truth.csv");
+  const Eval a = evaluateSolution(dir + "/w10.pos", dir + "/truth.csv");
+  const Eval b = evaluateSolution(dir + "/w30.pos", dir + "/truth.csv");
   std::printf("urban canyon seed 1: forward fix %.1f %% wrong %.0f 3-D RMS %.3f m; gss-window 10: %.1f %% / %.0f / %.3f m; "
               "30: %.1f %% / %.0f / %.3f m\n",
               f.fixPct, f.wrong, f.rms3d_m, a.fixPct, a.wrong, a.rms3d_m, b.fixPct, b.wrong, b.rms3d_m);

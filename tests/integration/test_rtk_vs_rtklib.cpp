@@ -21,6 +21,7 @@
 #include "gss/gnss/geodesy.h"
 #include "gss/gnss/time.h"
 #include "test_paths.h"
+#include "test_pos.h"
 #include "test_process.h"
 
 namespace fs = std::filesystem;
@@ -28,11 +29,9 @@ using gss::gnss::GpsTime;
 
 namespace {
 
-struct Epoch {
-  Eigen::Vector3d pos;
-  int q = 0;
-};
-using Track = std::map<long long, Epoch>;  // key: GPST milliseconds
+using Track = gss::test::PosTrack;  // key: GPST milliseconds
+using gss::test::readGssPos;
+using gss::test::readRtklibPos;
 
 std::string quote(const std::string& s) { return gss::test::shellQuote(s); }
 
@@ -42,38 +41,6 @@ std::string workDir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("gss_rtk_it_" + std::to_string(::getpid())) / name;
   fs::create_directories(d);
   return d.string();
-}
-
-long long keyOf(const GpsTime& t) { return std::llround(t.toSecondsDouble() * 1000.0); }
-
-Track readGssPos(const std::string& path) {
-  Track t;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    std::istringstream in(line);
-    int week = 0;
-    double tow = 0;
-    Epoch e;
-    if (in >> week >> tow >> e.pos.x() >> e.pos.y() >> e.pos.z() >> e.q) t[keyOf(GpsTime::fromWeekTow(week, tow))] = e;
-  }
-  return t;
-}
-
-Track readRtklibPos(const std::string& path) {
-  Track t;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    gss::gnss::CalendarTime c;
-    Epoch e;
-    if (std::sscanf(line.c_str(), "%d/%d/%d %d:%d:%lf %lf %lf %lf %d", &c.year, &c.month, &c.day, &c.hour, &c.minute,
-                    &c.second, &e.pos.x(), &e.pos.y(), &e.pos.z(), &e.q) == 10)
-      t[keyOf(GpsTime::fromCalendar(c))] = e;
-  }
-  return t;
 }
 
 double fixRate(const Track& t) {
@@ -138,7 +105,7 @@ Rms fixedRms(const Track& ours, RefFn ref) {
   for (const auto& [k, e] : ours) {
     Eigen::Vector3d t;
     if (e.q != 1 || !ref(k, t)) continue;
-    const Eigen::Vector3d enu = gss::gnss::ecefToEnu(e.pos, t);
+    const Eigen::Vector3d enu = gss::gnss::ecefToEnu(e.pos_m, t);
     sh += enu.x() * enu.x() + enu.y() * enu.y();
     sv += enu.z() * enu.z();
     ++r.n;
@@ -225,7 +192,7 @@ void check(const Dataset& d, bool combined) {
     rms = fixedRms(o.ours, [&](long long k, Eigen::Vector3d& t) {
       const auto it = o.rtklib.find(k);
       if (it == o.rtklib.end() || it->second.q != 1) return false;
-      t = it->second.pos;
+      t = it->second.pos_m;
       return true;
     });
   }
