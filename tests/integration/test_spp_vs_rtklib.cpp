@@ -20,6 +20,7 @@
 #include "gss/gnss/geodesy.h"
 #include "gss/gnss/time.h"
 #include "test_paths.h"
+#include "test_pos.h"
 
 namespace fs = std::filesystem;
 using gss::gnss::GpsTime;
@@ -54,40 +55,10 @@ std::string makeWorkDir(const std::string& name) {
   return d.string();
 }
 
-/** Solution epochs: GPST seconds (as double) -> ECEF. */
-using Track = std::map<double, Eigen::Vector3d>;
-
-/** gssrtk .pos: "week tow x y z ...". */
-Track readGssPos(const std::string& path) {
-  Track t;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    std::istringstream in(line);
-    int week = 0;
-    double tow = 0;
-    Eigen::Vector3d p;
-    if (in >> week >> tow >> p.x() >> p.y() >> p.z()) t[GpsTime::fromWeekTow(week, tow).toSecondsDouble()] = p;
-  }
-  return t;
-}
-
-/** rnx2rtkp -e .pos: "yyyy/mm/dd hh:mm:ss.sss x y z ...". */
-Track readRtklibPos(const std::string& path) {
-  Track t;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    gss::gnss::CalendarTime c;
-    Eigen::Vector3d p;
-    if (std::sscanf(line.c_str(), "%d/%d/%d %d:%d:%lf %lf %lf %lf", &c.year, &c.month, &c.day, &c.hour, &c.minute,
-                    &c.second, &p.x(), &p.y(), &p.z()) == 9)
-      t[GpsTime::fromCalendar(c).toSecondsDouble()] = p;
-  }
-  return t;
-}
+/** Solution epochs: GPST milliseconds -> ECEF and Q. */
+using Track = gss::test::PosTrack;
+using gss::test::readGssPos;
+using gss::test::readRtklibPos;
 
 struct AzElDeg {
   double az = 0, el = 0;
@@ -249,10 +220,10 @@ TEST_P(SppVsRtklib, PositionsAzElAndTruth) {
   const Track theirs = readRtklibPos(rtkPos), mine = readGssPos(gssPos);
   ASSERT_GT(theirs.size(), 10u);
   std::vector<double> diff3d;
-  for (const auto& [t, p] : theirs) {
-    auto it = mine.lower_bound(t - 0.01);
-    if (it == mine.end() || std::fabs(it->first - t) > 0.01) continue;
-    diff3d.push_back((it->second - p).norm());
+  for (const auto& [t_ms, e] : theirs) {
+    auto it = mine.lower_bound(t_ms - 10);
+    if (it == mine.end() || std::llabs(it->first - t_ms) > 10) continue;
+    diff3d.push_back((it->second.pos_m - e.pos_m).norm());
   }
   const double median = quantile(diff3d, 0.5), p95 = quantile(diff3d, 0.95);
   std::printf("[%s] epochs: rtklib %zu, gssrtk %zu, common %zu; 3-D diff median %.3f m, p95 %.3f m; "
@@ -288,8 +259,8 @@ TEST_P(SppVsRtklib, PositionsAzElAndTruth) {
     const Eigen::Vector3d truth = readXyz(truthFile);
     const Eigen::Matrix3d R = gss::gnss::ecefToEnuRotation(gss::gnss::ecefToGeodetic(truth));
     double ss = 0, ssUp = 0;
-    for (const auto& [t, p] : mine) {
-      const Eigen::Vector3d enu = R * (p - truth);
+    for (const auto& [t_ms, e] : mine) {
+      const Eigen::Vector3d enu = R * (e.pos_m - truth);
       ss += enu.head<2>().squaredNorm();
       ssUp += enu.z() * enu.z();
     }
@@ -324,7 +295,7 @@ TEST(SppCli, SpirentWithGalileoMeetsTruth) {
   const Eigen::Vector3d truth = readXyz(truthFile);
   const Eigen::Matrix3d R = gss::gnss::ecefToEnuRotation(gss::gnss::ecefToGeodetic(truth));
   double ss = 0;
-  for (const auto& [t, p] : mine) ss += (R * (p - truth)).head<2>().squaredNorm();
+  for (const auto& [t_ms, e] : mine) ss += (R * (e.pos_m - truth)).head<2>().squaredNorm();
   const double rmsH = std::sqrt(ss / double(mine.size()));
   std::printf("[spirent_static G+E] horizontal RMS against truth %.3f m\n", rmsH);
   EXPECT_LT(rmsH, 3.0);
