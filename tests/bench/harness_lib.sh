@@ -330,7 +330,7 @@ harness_main() {
   {
     echo "### Accuracy and cost per case: every \`gssrtk solve\` mode and rnx2rtkp vs truth (\`gssrtk eval\`)"
     echo
-    echo "\`tests/bench/run_benchmarks.sh\` ($set set), $(date -u +%Y-%m-%d), $(nproc) cores. Both sides: kinematic,"
+    echo "\`tests/bench/run_benchmarks.sh\` ($set set), $(date -u +%Y-%m-%d), commit $(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)$(git -C "$here" diff --quiet HEAD 2>/dev/null || echo ' with local changes'), $(nproc) cores, load average $(cut -d' ' -f1 /proc/loadavg) at the start. Both sides: kinematic,"
     echo "L1+L2, elevation mask 15 deg, ratio 3, continuous AR, same systems, base position given. fix %: Q=1 /"
     echo "reference epochs; avail %: reference epochs with a solution; H/V: horizontal / vertical error of all"
     echo "epochs and of float (Q=2) epochs only (RMS and 95th percentile, m); wrong fixes: Q=1 > 10 cm 3-D;"
@@ -355,7 +355,7 @@ harness_main() {
   [ -n "$skipped" ] && echo -e "\nNot yet implemented, skipped: --mode$skipped." | emit
   scaling
   check_floors
-  echo -e "\nHarness wall time: $(( $(date +%s) - t0 )) s." | emit
+  echo -e "\nHarness wall time: $(( $(date +%s) - t0 )) s; load average $(cut -d' ' -f1-3 /proc/loadavg | tr ' ' '/') (1/5/15 min) at the end." | emit
   [ $write_doc -eq 1 ] && write_doc_section
   if [ -s "$failures" ]; then
     echo "run_benchmarks.sh: problems:" >&2; cat "$failures" >&2
