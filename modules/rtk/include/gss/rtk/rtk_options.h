@@ -84,7 +84,7 @@ struct RtkOptions {
   // ---- cycle slips
   double slipGeometryFree_m = 0.05;   ///< jump of the SD geometry-free phase (per-epoch median removed)
   double slipMelbourneWubbena_cyc = 5.0;  ///< MW deviation from the arc mean (widelane cycles)
-  double slipDoppler_cyc = 5.0;       ///< |phase step + mean Doppler * dt| per second of dt; 0 = off
+  double slipDoppler_cyc = 1.0;       ///< |phase step + mean Doppler * dt| per second of dt; 0 = off
 
   // ---- ambiguity resolution
   ArMode arMode = ArMode::FixAndHold;
