@@ -585,7 +585,9 @@ std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
   for (std::size_t i = 0; i < hyp.size();) {
     std::size_t e = i + 1;
     bool conflict = false;
-    while (e < hyp.size() && hyp[e].a == hyp[i].a && hyp[e].b == hyp[i].b) conflict = conflict || hyp[e++].value != hyp[i].value;
+    // (e advances outside the ||: once a conflict is seen the right operand is not evaluated, and
+    // an e++ there hung the loop on the first pair with three hypotheses and a conflict.)
+    for (; e < hyp.size() && hyp[e].a == hyp[i].a && hyp[e].b == hyp[i].b; ++e) conflict = conflict || hyp[e].value != hyp[i].value;
     const Hypothesis h = hyp[i];
     i = e;
     if (conflict || state_.sameCluster(h.a, h.b)) continue;  // the filter changed its mind: no hypothesis

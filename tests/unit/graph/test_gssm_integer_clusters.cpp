@@ -45,6 +45,22 @@ TEST(GssmIntegerClusters, RelationsComposeThroughTheRoots) {
   EXPECT_FALSE(st.sameCluster(6, 5));
 }
 
+TEST(GssmIntegerClusters, ALongChainIsCompressedWithItsOffsets) {
+  // N_i = N_{i+1} + i joined as a chain 1 -> 2 -> ... -> n (each root hung under the next arc):
+  // finds compress the paths (a second find takes one step) and every difference stays exact.
+  const uint32_t n = 2000;
+  GssmState st = stateWithArcs(int(n));
+  for (uint32_t i = 1; i < n; ++i) ASSERT_TRUE(st.joinClusters(i, i + 1, int64_t(i)));
+  int64_t o1 = 0;
+  const uint32_t root = st.clusterRoot(1, o1);
+  EXPECT_EQ(o1, int64_t(n - 1) * int64_t(n) / 2);  // N_1 - N_n = 1 + 2 + ... + (n - 1)
+  for (uint32_t i = 1; i <= n; ++i) EXPECT_EQ(st.clusterParent[i], i == root ? i : root) << i;
+  EXPECT_EQ(difference(st, 1, 2), 1);
+  EXPECT_EQ(difference(st, 1000, 1001), 1000);
+  EXPECT_EQ(difference(st, 10, 5), -(5 + 6 + 7 + 8 + 9));
+  EXPECT_FALSE(st.joinClusters(7, 1500, 0));
+}
+
 TEST(GssmIntegerClusters, DifferenceEdgeHoldsTheIntegerInASolve) {
   // Two floats that disagree by 3.4 cycles, tied to differ by exactly 3: both move by the
   // weighted compromise and the difference is 3 to the constraint's precision.

@@ -64,8 +64,9 @@ struct GssmState {
    *  satellite-frequency, or of one (system, slot) seen as a DD, differ by integers; a validated
    *  integer difference joins their clusters. Held arcs (the pivot and the arcs fixed against it)
    *  form their anchor's cluster; other clusters are tied by AmbiguityCombinationEdges (N_a - N_root = offset). */
-  std::vector<uint32_t> clusterParent;
-  std::vector<int32_t> clusterOffset_cyc;
+  /** Mutable: clusterRoot() compresses the paths it walks (roots and offsets to them unchanged). */
+  mutable std::vector<uint32_t> clusterParent;
+  mutable std::vector<int32_t> clusterOffset_cyc;
   /** Validated integer combinations of more arcs (LAMBDA's decorrelated combinations neither
    *  resolving an arc nor a difference of two): sum_i c_i N_i = value over the arcs and
    *  coefficients [first, first + size) of combinationArcs / combinationCoefficients. */
@@ -77,14 +78,25 @@ struct GssmState {
   std::vector<IntegerCombination> combinations;
   std::vector<uint32_t> combinationArcs;
   std::vector<int32_t> combinationCoefficients;
-  /** Root of a's cluster and N_a - N_root [cycles]. */
+  /** Root of a's cluster and N_a - N_root [cycles]. Every arc on the way is re-linked to the root
+   *  (path compression: the joins do not balance, and a long session chains thousands of arcs). */
   uint32_t clusterRoot(uint32_t a, int64_t& offset_cyc) const {
     offset_cyc = 0;
-    while (a < clusterParent.size() && clusterParent[a] != a) {
-      offset_cyc += clusterOffset_cyc[a];
-      a = clusterParent[a];
+    uint32_t root = a;
+    while (root < clusterParent.size() && clusterParent[root] != root) {
+      offset_cyc += clusterOffset_cyc[root];
+      root = clusterParent[root];
     }
-    return a;
+    // Second walk: each node's offset to the root is what is left of the total.
+    for (int64_t left = offset_cyc; a != root && a < clusterParent.size();) {
+      const uint32_t next = clusterParent[a];
+      const int64_t own = clusterOffset_cyc[a];
+      clusterParent[a] = root;
+      clusterOffset_cyc[a] = int32_t(left);
+      left -= own;
+      a = next;
+    }
+    return root;
   }
   bool sameCluster(uint32_t a, uint32_t b) const {
     int64_t oa, ob;
