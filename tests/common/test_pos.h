@@ -61,6 +61,21 @@ inline PosTrack readRtklibPos(const std::string& path) {
   return t;
 }
 
+/** The simulator's truth CSV "gps_week,tow_s,x,y,z" ('#' comments): GPST ms -> ECEF. */
+inline std::map<long long, Eigen::Vector3d> readTruthCsv(const std::string& path) {
+  std::map<long long, Eigen::Vector3d> out;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    int w = 0;
+    double tow = 0, x = 0, y = 0, z = 0;
+    if (std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf", &w, &tow, &x, &y, &z) == 5)
+      out[gpstKey_ms(gnss::GpsTime::fromWeekTow(w, tow))] = Eigen::Vector3d(x, y, z);
+  }
+  return out;
+}
+
 /** `gssrtk eval` of `sol` against `truth` (the built CLI); a failed evaluation fails the test. */
 inline EvalSummary evaluateSolution(const std::string& sol, const std::string& truth) {
   const EvalSummary e = evalAgainstTruth(gssrtkExe(), sol, truth);

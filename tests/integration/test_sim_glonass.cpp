@@ -16,6 +16,7 @@
 
 #include "gss/gnss/time.h"
 #include "test_paths.h"
+#include "test_pos.h"
 #include "test_process.h"
 
 namespace {
@@ -29,39 +30,16 @@ struct Score {
   double fix = 0, rms_m = 0;
 };
 
-std::map<long long, Eigen::Vector3d> readTruth(const std::string& path) {
-  std::map<long long, Eigen::Vector3d> out;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    int w = 0;
-    double tow = 0, x = 0, y = 0, z = 0;
-    if (std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf", &w, &tow, &x, &y, &z) == 5)
-      out[std::llround((w * 604800.0 + tow) * 1000)] = Eigen::Vector3d(x, y, z);
-  }
-  return out;
-}
-
-/** rnx2rtkp -e output "yyyy/mm/dd hh:mm:ss.sss x y z Q ns ..." against the truth. */
+/** rnx2rtkp -e output against the truth: fixed share of the truth epochs, 3-D RMS of the fixed. */
 Score scoreRtklib(const std::string& pos, const std::string& truthCsv) {
-  const auto truth = readTruth(truthCsv);
-  std::ifstream f(pos);
-  std::string line;
+  const auto truth = gss::test::readTruthCsv(truthCsv);
   std::size_t fixed = 0;
   double sum2 = 0;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    gss::gnss::CalendarTime c;
-    double x = 0, y = 0, z = 0;
-    int q = 0;
-    if (std::sscanf(line.c_str(), "%d/%d/%d %d:%d:%lf %lf %lf %lf %d", &c.year, &c.month, &c.day, &c.hour, &c.minute,
-                    &c.second, &x, &y, &z, &q) != 10)
-      continue;
-    const auto it = truth.find(std::llround(gss::gnss::GpsTime::fromCalendar(c).toSecondsDouble() * 1000));
-    if (q != 1 || it == truth.end()) continue;
+  for (const auto& [t_ms, e] : gss::test::readRtklibPos(pos)) {
+    const auto it = truth.find(t_ms);
+    if (e.q != 1 || it == truth.end()) continue;
     ++fixed;
-    sum2 += (Eigen::Vector3d(x, y, z) - it->second).squaredNorm();
+    sum2 += (e.pos_m - it->second).squaredNorm();
   }
   return {truth.empty() ? 0 : double(fixed) / double(truth.size()), fixed ? std::sqrt(sum2 / double(fixed)) : 1e9};
 }

@@ -19,6 +19,7 @@
 #include "gss/gnss/rinex_obs.h"
 #include "gss/gnss/time.h"
 #include "test_paths.h"
+#include "test_pos.h"
 #include "test_process.h"
 
 namespace fs = std::filesystem;
@@ -29,42 +30,8 @@ int run(const std::string& cmd) { return gss::test::runCommand(cmd).exitCode; }
 
 std::string workDir(const std::string& name) { return gss::test::freshDir("gss_sim_it", name); }
 
-/** Truth or solution: GPST ms -> (ECEF, Q). */
-struct Point {
-  Eigen::Vector3d p;
-  int q = 0;
-};
-std::map<long long, Point> readTruth(const std::string& path) {
-  std::map<long long, Point> out;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    int w = 0;
-    double tow = 0, x = 0, y = 0, z = 0;
-    if (std::sscanf(line.c_str(), "%d,%lf,%lf,%lf,%lf", &w, &tow, &x, &y, &z) == 5)
-      out[std::llround((w * 604800.0 + tow) * 1000)] = {Eigen::Vector3d(x, y, z), 0};
-  }
-  return out;
-}
-/** rnx2rtkp -e output: "yyyy/mm/dd hh:mm:ss.sss x y z Q ns ...". */
-std::map<long long, Point> readPos(const std::string& path) {
-  std::map<long long, Point> out;
-  std::ifstream f(path);
-  std::string line;
-  while (std::getline(f, line)) {
-    if (line.empty() || line[0] == '%') continue;
-    gss::gnss::CalendarTime c;
-    double x = 0, y = 0, z = 0;
-    int q = 0;
-    if (std::sscanf(line.c_str(), "%d/%d/%d %d:%d:%lf %lf %lf %lf %d", &c.year, &c.month, &c.day, &c.hour, &c.minute,
-                    &c.second, &x, &y, &z, &q) != 10)
-      continue;
-    const gss::gnss::GpsTime t = gss::gnss::GpsTime::fromCalendar(c);
-    out[std::llround(t.toSecondsDouble() * 1000)] = {Eigen::Vector3d(x, y, z), q};
-  }
-  return out;
-}
+using gss::test::readRtklibPos;
+using gss::test::readTruthCsv;
 
 std::string simulate() { return gss::test::gssrtkExe() + " simulate"; }
 bool simulateAvailable() { return run(simulate() + " --help") == 0; }
@@ -85,16 +52,16 @@ TEST(SimRnx2rtkp, OpenSkySppAndRtk) {
   ASSERT_TRUE(simulateAvailable()) << "gssrtk simulate is not available (main.cpp wiring)";
   const std::string d = workDir("open_sky");
   ASSERT_EQ(run(simulate() + " --scenario " + gss::test::sourceDir() + "/config/scenarios/open-sky.ini --duration 600 --seed 3 --quiet --out-dir " + d), 0);
-  const auto truth = readTruth(d + "/truth.csv");
+  const auto truth = readTruthCsv(d + "/truth.csv");
   ASSERT_EQ(truth.size(), 601u);
   // SPP: broadcast atmosphere (which is the simulated truth here) and our 0.25 m code noise.
   ASSERT_EQ(run("rnx2rtkp -k " + d + "/rnx2rtkp.conf -p 0 -m 15 -e -o " + d + "/spp.pos " + d + "/rover.obs " + d + "/nav.rnx"), 0);
-  const auto spp = readPos(d + "/spp.pos");
+  const auto spp = readRtklibPos(d + "/spp.pos");
   ASSERT_GT(spp.size(), 590u);
   double sum2 = 0, worst = 0;
   for (const auto& [t, s] : spp) {
     ASSERT_TRUE(truth.count(t)) << t;
-    const double e = (s.p - truth.at(t).p).norm();
+    const double e = (s.pos_m - truth.at(t)).norm();
     sum2 += e * e, worst = std::max(worst, e);
   }
   EXPECT_LT(std::sqrt(sum2 / double(spp.size())), 2.0);
@@ -103,13 +70,13 @@ TEST(SimRnx2rtkp, OpenSkySppAndRtk) {
   ASSERT_EQ(run("rnx2rtkp -k " + d + "/rnx2rtkp.conf -p 2 -f 2 -m 15 -v 3 -e -r " + baseArg(d) + " -c -o " + d + "/rtk.pos " +
                 d + "/rover.obs " + d + "/base.obs " + d + "/nav.rnx"),
             0);
-  const auto rtk = readPos(d + "/rtk.pos");
+  const auto rtk = readRtklibPos(d + "/rtk.pos");
   std::size_t fixed = 0;
   double fixSum2 = 0;
   for (const auto& [t, s] : rtk) {
     if (s.q != 1 || !truth.count(t)) continue;
     ++fixed;
-    fixSum2 += (s.p - truth.at(t).p).squaredNorm();
+    fixSum2 += (s.pos_m - truth.at(t)).squaredNorm();
   }
   EXPECT_GT(double(fixed) / double(truth.size()), 0.95);
   ASSERT_GT(fixed, 0u);
