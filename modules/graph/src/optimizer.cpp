@@ -161,6 +161,14 @@ OptimizationReport Optimizer::optimize() {
         assemble();  // H, g at the restored values again (bitwise the previous assembly)
         ir.assemble_s += stepAssemble_s + secondsSince(t);
         chordFactor = false;  // the retry factorises (with more damping unless it was a chord step)
+        if (predicted < options_.costRoundingFloor * cost) {
+          // The model promised less than the cost can resolve: the gain ratio is rounding noise,
+          // and more damping only repeats factorisations until the step is below tolerance.
+          report.converged = true;
+          report.termination = "predicted decrease below the cost's rounding floor";
+          stop = true;
+          break;
+        }
         if (chord) continue;  // the old factor did not carry: a fresh one, no rejection
         lambda *= nu;
         nu *= 2.0;

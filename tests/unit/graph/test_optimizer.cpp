@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -353,4 +354,56 @@ TEST(GraphOptimizer, PinningWithoutMovingTheValueStillReassembles) {
   EXPECT_EQ(opt.solver().factorizeCount(), factorizations + 1);
   EXPECT_THROW(m.jointCovariance({p->ambiguities[2]}), std::invalid_argument);
   EXPECT_GT(m.jointCovariance({p->ambiguities[1]})(0, 0), 0.0);
+}
+
+namespace {
+/** A prior whose cost carries a ripple far below its noise (1e-9 m on a 1 m sigma), as rounding
+ *  does on ECEF-scale ranges; its Jacobian is the smooth part's. */
+class RippledPriorEdge : public Edge {
+ public:
+  RippledPriorEdge(PositionVertex* x, const Eigen::Vector3d& prior_m)
+      : Edge({x}, 3, NoiseModel::isotropic(3, 1.0)), prior_m_(prior_m) {}
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override {
+    const Eigen::Vector3d& x = static_cast<const PositionVertex*>(vertices()[0])->value();
+    for (int i = 0; i < 3; ++i) r(i) = x(i) - prior_m_(i) + 1e-9 * std::sin(1e9 * x(i));
+    if (J) (*J)[0].setIdentity();
+  }
+  const char* typeName() const override { return "RippledPrior"; }
+
+ private:
+  Eigen::Vector3d prior_m_;
+};
+}  // namespace
+
+TEST(GraphOptimizer, RejectionsBelowTheCostRoundingFloorEndTheSolve) {
+  // At the minimum of a rippled cost the gain ratio of every further step is noise: without the
+  // floor LM raises lambda and refactorises until the step is below tolerance.
+  auto solve = [](double floor, Eigen::Vector3d& x, int& factorizations, std::string& termination) {
+    Graph g;
+    auto* v = g.addVertex<PositionVertex>(Eigen::Vector3d(3.0, -2.0, 5.0));
+    g.addEdge<RippledPriorEdge>(v, Eigen::Vector3d(0.0, 0.0, 0.0));
+    g.addEdge<RippledPriorEdge>(v, Eigen::Vector3d(2.0, 2.0, 2.0));
+    OptimizerOptions o;
+    o.costRoundingFloor = floor;
+    o.relativeCostTolerance = 0.0;  // only the step and the floor end it
+    o.relativeStepTolerance = 0.0;
+    o.absoluteStepTolerance = 1e-13;
+    o.polishingSteps = 0;
+    Optimizer opt(g, o);
+    const OptimizationReport rep = opt.optimize();
+    EXPECT_TRUE(rep.converged) << rep.termination;
+    x = v->value();
+    factorizations = opt.solver().factorizeCount();
+    termination = rep.termination;
+  };
+  Eigen::Vector3d withFloor, without;
+  int withCount = 0, withoutCount = 0;
+  std::string withWhy, withoutWhy;
+  solve(1e-8, withFloor, withCount, withWhy);
+  solve(0.0, without, withoutCount, withoutWhy);
+  EXPECT_EQ(withWhy, "predicted decrease below the cost's rounding floor");
+  EXPECT_NE(withoutWhy, withWhy);
+  EXPECT_LT((withFloor - Eigen::Vector3d::Ones()).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_LT((without - Eigen::Vector3d::Ones()).lpNorm<Eigen::Infinity>(), 1e-8);
+  EXPECT_LT(withCount + 3, withoutCount);
 }

@@ -29,6 +29,13 @@ struct OptimizerOptions {
   double absoluteStepTolerance = 0.0;
   /** LM: lambda_0 = tau * max diag(H). */
   double initialLambdaFactor = 1e-6;
+  /** LM: a rejected step whose predicted decrease L(0) - L(dx) is below this x F ends the
+   *  iterations as converged. The cost of ECEF-scale ranges carries rounding noise of about
+   *  sqrt(2F) x 1e-6 (whitened residuals of ~2e7 m ranges at mm sigmas), 1e-9-1e-8 x F on RTK
+   *  graphs (measured: a 1 h 10 Hz graph at F = 2.4e4 rose by 4e-5..3e-4 on steps predicted to
+   *  lower it by 2.6e-5); below that the gain ratio is noise and each further rejection is a
+   *  wasted factorisation. 0 disables. */
+  double costRoundingFloor = 1e-8;
   /** LM: consecutive rejected steps before giving up. */
   int maxRejectedSteps = 20;
   /** LM: undamped polishing steps after convergence, accepted while the cost stays within its
