@@ -3,7 +3,8 @@
 // `gssrtk solve --mode fbkf`: on the nominal constellation (G+R and R alone) and on the real
 // broadcast GLONASS records of static-1m-nagoya-2024/base.nav, fixes > 99 % of the epochs at
 // < 1 cm (GLONASS alone: < 1.5 cm, fewer satellites) against the simulator's truth. Our filter keeps
-// GLONASS out of AR unless rtk.glonass_ar = on: GLONASS alone then never fixes.
+// GLONASS out of AR unless rtk.glonass_ar = on: GLONASS alone then never fixes. The graph (`--mode
+// gss`, `gss-window`) with rtk.glonass_ar = on fixes the G+R case as the filter does.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -71,16 +72,26 @@ Score rtklib(const std::string& d, const std::string& nav) {
   return scoreRtklib(d + "/rtklib.pos", d + "/truth.csv");
 }
 
-Score ours(const std::string& d, const std::string& nav, const std::string& systems, bool glonassAr) {
-  const std::string out = d + "/ours_" + (glonassAr ? "ar" : "noar") + ".pos";
-  const std::string cmd = shellQuote(gss::test::gssrtkExe()) + " solve --mode fbkf --rover " + shellQuote(d + "/rover.obs") +
+/** Wrong fixes counted too (gssrtk eval). */
+struct OurScore : Score {
+  double wrong = 0;
+};
+
+OurScore ours(const std::string& d, const std::string& nav, const std::string& systems, bool glonassAr,
+              const std::string& mode = "fbkf") {
+  const std::string out = d + "/ours_" + mode + "_" + (glonassAr ? "ar" : "noar") + ".pos";
+  const std::string cmd = shellQuote(gss::test::gssrtkExe()) + " solve --mode " + mode + " --rover " + shellQuote(d + "/rover.obs") +
                           " --base " + shellQuote(d + "/base.obs") + " --nav " + shellQuote(nav) + " --base-pos " +
                           gss::test::basePosArg(d + "/base.xyz") + " --systems " + systems +
                           " --freqs 2 --elmask 15 --ratio 3 --set rtk.glonass_ar=" + (glonassAr ? "on" : "off") +
                           " --out " + shellQuote(out) + " >/dev/null 2>&1";
   EXPECT_EQ(run(cmd), 0) << cmd;
   const gss::test::EvalSummary e = gss::test::evalAgainstTruth(gss::test::gssrtkExe(), out, d + "/truth.csv");
-  return {e.fixPct / 100.0, e.rms3d_m};
+  OurScore o;
+  o.fix = e.fixPct / 100.0;
+  o.rms_m = e.rms3d_m;
+  o.wrong = e.wrong;
+  return o;
 }
 
 void report(const char* what, const Score& s) {
@@ -138,6 +149,25 @@ TEST(SimGlonassRnx2rtkp, RealBroadcastGlonassRecordsFix) {
     report(alone ? "Nagoya nav R gssrtk fbkf glonass_ar=on" : "Nagoya nav G+R gssrtk fbkf glonass_ar=on", o);
     EXPECT_GT(o.fix, 0.99);
     EXPECT_LT(o.rms_m, tol_m);
+  }
+}
+
+TEST(SimGlonassGraph, GraphFixesGpsGlonassAsTheFilterWithGlonassAr) {
+  // Open sky G+R leaves ~5 GPS satellites above 15 deg: the graph's Q=1 rule (fixed DDs to >= 5
+  // satellites) fixes nothing on GPS alone; with rtk.glonass_ar = on its GLONASS arcs (one
+  // wavelength per satellite in the DD groups) resolve and it must fix as the filter does.
+  const std::string d = simulate("nominal_gr_graph", "");
+  const OurScore f = ours(d, d + "/nav.rnx", "G,R", true, "fbkf");
+  report("nominal G+R gssrtk fbkf glonass_ar=on", f);
+  for (const char* mode : {"gss", "gss-window"}) {
+    SCOPED_TRACE(mode);
+    const OurScore g = ours(d, d + "/nav.rnx", "G,R", true, mode);
+    report((std::string("nominal G+R gssrtk ") + mode + " glonass_ar=on").c_str(), g);
+    EXPECT_GE(g.fix, f.fix - 0.01);
+    EXPECT_GT(g.fix, 0.99);
+    EXPECT_EQ(g.wrong, 0.0);
+    // gss-window's first epoch leaves the window float (~0.5 m, as before GLONASS was used).
+    EXPECT_LT(g.rms_m, std::string(mode) == "gss" ? 0.01 : 0.05);
   }
 }
 

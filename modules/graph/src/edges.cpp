@@ -2,6 +2,7 @@
 
 #include <gss/gnss/constants.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -187,11 +188,23 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, Ambiguit
                                                      const std::vector<DoubleDifferenceRange>& ranges, double wavelength_m,
                                                      const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m,
                                                      NoiseModel noise, RobustKernel kernel)
+    : DoubleDifferenceGroupEdge(x, nRef, nOthers, ranges, wavelength_m, std::vector<double>{}, dd_m, corrections_m,
+                                std::move(noise), kernel) {}
+
+DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
+                                                     const std::vector<AmbiguityVertex*>& nOthers,
+                                                     const std::vector<DoubleDifferenceRange>& ranges, double refWavelength_m,
+                                                     const std::vector<double>& otherWavelengths_m, const Eigen::VectorXd& dd_m,
+                                                     const Eigen::VectorXd& corrections_m, NoiseModel noise, RobustKernel kernel)
     : Edge(groupVertices(x, nRef, nOthers), static_cast<int>(nOthers.size()), std::move(noise), kernel),
-      wavelength_m_(wavelength_m) {
-  if (ranges.size() != nOthers.size())
-    throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
+      wavelength_m_(refWavelength_m) {
+  if (ranges.size() != nOthers.size() || (!otherWavelengths_m.empty() && otherWavelengths_m.size() != nOthers.size()))
+    throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections/wavelengths differ");
   setMembers(ranges, dd_m, corrections_m);
+  if (std::any_of(otherWavelengths_m.begin(), otherWavelengths_m.end(), [&](double l) { return l != refWavelength_m; })) {
+    otherWavelengths_m_ = std::make_unique<double[]>(otherWavelengths_m.size());
+    std::copy(otherWavelengths_m.begin(), otherWavelengths_m.end(), otherWavelengths_m_.get());
+  }
 }
 
 DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, const std::vector<DoubleDifferenceRange>& ranges,
@@ -231,8 +244,17 @@ void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jac
   }
   if (hasAmbiguities()) {
     const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
-    for (int k = 0; k < m; ++k)
-      r(k) += wavelength_m_ * (nRef - static_cast<const AmbiguityVertex*>(vertices()[2 + k])->cycles());
+    auto n = [&](int k) { return static_cast<const AmbiguityVertex*>(vertices()[2 + k])->cycles(); };
+    if (!otherWavelengths_m_) {
+      for (int k = 0; k < m; ++k) r(k) += wavelength_m_ * (nRef - n(k));
+    } else {
+      // lambda_ref N_ref - lambda_k N_k as lambda_k (N_ref - N_k) + (lambda_ref - lambda_k) N_ref:
+      // the products of ~1e7-cycle SD values do not cancel in the small DD.
+      for (int k = 0; k < m; ++k) {
+        const double lk = otherWavelengths_m_[std::size_t(k)];
+        r(k) += lk * (nRef - n(k)) + (wavelength_m_ - lk) * nRef;
+      }
+    }
   }
   if (!J) return;
   const Eigen::RowVector3d refGradient = geometricRangeGradient(refSat_m_, x);
@@ -240,9 +262,9 @@ void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jac
   if (!hasAmbiguities()) return;
   for (int k = 0; k < m; ++k) {
     (*J)[2 + k].setZero();
-    (*J)[2 + k](k, 0) = -wavelength_m_;
+    (*J)[2 + k](k, 0) = -otherWavelength_m(k);
   }
-  (*J)[1].setConstant(wavelength_m_);
+  (*J)[1].setConstant(wavelength_m_);  // d r_k / d N_ref = lambda_ref for every k
 }
 
 DopplerDisplacementGroupEdge::DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s,

@@ -26,10 +26,12 @@ GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& o
   static_assert(rtk::kMaxFreqSlots <= 8, "GssmMember keeps the slot in 3 bits");
 }
 
-bool GssmBuilder::usable(gnss::GnssSystem sys) const {
-  // GLONASS FDMA: one wavelength per satellite does not fit a group edge with one lambda, and the
-  // filter keeps it out of AR; the graph leaves it out.
-  return sys != gnss::GnssSystem::GLONASS && (rtkOptions_.systems & gnss::systemBit(sys)) != 0;
+bool graphUsesSystem(const rtk::RtkOptions& rtkOptions, gnss::GnssSystem sys) {
+  return (rtkOptions.systems & gnss::systemBit(sys)) != 0;
+}
+
+bool arEligibleSystem(const rtk::RtkOptions& rtkOptions, gnss::GnssSystem sys) {
+  return graphUsesSystem(rtkOptions, sys) && (sys != gnss::GnssSystem::GLONASS || rtkOptions.glonassAr);
 }
 
 GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs) const {
@@ -147,7 +149,7 @@ std::size_t GssmBuilder::updateGauge(GssmState& st) const {
   std::vector<GssmMember> members;
   for (std::size_t p = 0; p < st.storeEpochs.size(); ++p)
     for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
-      if (!usable(gnss::GnssSystem(sys))) continue;
+      if (!graphUsesSystem(rtkOptions_, gnss::GnssSystem(sys))) continue;
       for (int f = 0; f < store_.numFrequencies; ++f) {
         groupMembers(st, p, gnss::GnssSystem(sys), f, true, members);
         if (members.size() < 2) continue;
@@ -200,7 +202,7 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
   std::size_t sats = 0;
   for (std::size_t p = 0; p < n; ++p) sats += std::size_t(store_.end(st.storeEpochs[p]) - store_.begin(st.storeEpochs[p]));
   std::size_t systems = 0;
-  for (int sys = 0; sys < gnss::kNumSystems; ++sys) systems += usable(gnss::GnssSystem(sys));
+  for (int sys = 0; sys < gnss::kNumSystems; ++sys) systems += graphUsesSystem(rtkOptions_, gnss::GnssSystem(sys));
   const std::size_t groupsPerPosition = 2 * systems * std::size_t(std::max(store_.numFrequencies, 1));
   const std::size_t slots = std::size_t(std::max(store_.numFrequencies, 1));
   g.graph.reserve(n + st.numArcs(), n * (3 + groupsPerPosition));
@@ -246,7 +248,7 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
   EdgeScratch scratch;
   for (std::size_t p = 0; p < n; ++p)
     for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
-      if (!usable(gnss::GnssSystem(sys))) continue;
+      if (!graphUsesSystem(rtkOptions_, gnss::GnssSystem(sys))) continue;
       for (int f = 0; f < store_.numFrequencies; ++f)
         for (int type = 0; type < 2; ++type) {
           const bool phase = type == 0;
@@ -350,19 +352,23 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
   const rtk::SatelliteRecord& ref = store_.sats[members.front().storeSat];
   const SatelliteGeometry refGeometry{ref.satPos_m, ref.satPos_m};
   Eigen::VectorXd dd(m);
+  scratch.wavelengths_m.clear();
   for (int k = 1; k <= m; ++k) {
     const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(k)].storeSat];
     scratch.ranges.emplace_back(refGeometry, SatelliteGeometry{s.satPos_m, s.satPos_m}, base);
     dd(k - 1) = scratch.sd_m.front() - scratch.sd_m[std::size_t(k)];
-    if (phase) scratch.others.push_back(g.ambiguities[members[std::size_t(k)].arcId]);
+    if (phase) {
+      scratch.others.push_back(g.ambiguities[members[std::size_t(k)].arcId]);
+      scratch.wavelengths_m.push_back(s.wavelength_m(f));  // GLONASS FDMA: each its own (stored only then)
+    }
   }
   NoiseModel noise = NoiseModel::doubleDifference(sigmas);  // Sigma = diag(s_k^2) + s_ref^2 1 1^T
   const double huberK = phase ? options_.phaseHuberK : options_.codeHuberK;
   const RobustKernel kernel = huberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + huberK) : RobustKernel::none();
   if (phase)
     return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], g.ambiguities[members.front().arcId], scratch.others,
-                                                       scratch.ranges, ref.wavelength_m(f), dd, Eigen::VectorXd::Zero(m),
-                                                       std::move(noise), kernel);
+                                                       scratch.ranges, ref.wavelength_m(f), scratch.wavelengths_m, dd,
+                                                       Eigen::VectorXd::Zero(m), std::move(noise), kernel);
   return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], scratch.ranges, dd, Eigen::VectorXd::Zero(m),
                                                      std::move(noise), kernel);
 }
@@ -410,7 +416,9 @@ std::unique_ptr<Edge> GssmBuilder::makeDopplerEdge(const GssmState& st, const Gs
   members.clear();
   for (const rtk::SatelliteRecord* s1 = store_.begin(e1); s1 != store_.end(e1); ++s1) {
     const std::size_t k1 = std::size_t(s1 - store_.sats.data());
-    if (!usable(s1->sat.sys) || s1->slot[0].roverDoppler_Hz == 0 || (st.excluded[st.excludedIndex(k1, 0)] & 4)) continue;
+    if (!graphUsesSystem(rtkOptions_, s1->sat.sys) || s1->slot[0].roverDoppler_Hz == 0 ||
+        (st.excluded[st.excludedIndex(k1, 0)] & 4))
+      continue;
     const rtk::SatelliteRecord* s0 = store_.begin(e0);
     while (s0 != store_.end(e0) && !(s0->sat == s1->sat)) ++s0;
     if (s0 == store_.end(e0) || s0->slot[0].roverDoppler_Hz == 0) continue;

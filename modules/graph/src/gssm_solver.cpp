@@ -363,19 +363,22 @@ std::size_t GssmSolver::splitArcs(const Solution& s) {
 std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   const GssmGraph& g = *s.graph;
   const Marginals marginals = s.optimizer->marginals();
-  // Candidates: free arcs, in order of their first epoch in the graph.
+  // Candidates: free arcs of AR-eligible systems (GLONASS only with rtk.glonass_ar: else float),
+  // in order of their first epoch in the graph.
   std::vector<uint32_t> firstPosition(state_.numArcs(), UINT32_MAX), lastPosition(state_.numArcs(), 0);
+  std::vector<char> eligible(state_.numArcs(), 0);
   for (const GssmGroup& grp : g.groups)
     if (grp.phase)
       for (std::size_t i = 0; i < grp.numMembers; ++i) {
         const uint32_t a = g.members[grp.firstMember + i].arcId;
         firstPosition[a] = std::min(firstPosition[a], grp.position);
         lastPosition[a] = std::max(lastPosition[a], grp.position);
+        eligible[a] = arEligibleSystem(rtkOptions_, gnss::GnssSystem(grp.system));
       }
   std::vector<uint32_t> free;
   std::vector<const Vertex*> freeVertices;
   for (uint32_t a = 1; a < state_.numArcs(); ++a)
-    if (state_.role[a] == ArcRole::Free && g.ambiguities[a]) {
+    if (state_.role[a] == ArcRole::Free && g.ambiguities[a] && eligible[a]) {
       free.push_back(a);
       freeVertices.push_back(g.ambiguities[a]);
     }
@@ -565,6 +568,7 @@ std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
     if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
     for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
       const rtk::FixedAmbiguity& f = forward_->fixes[k];
+      if (!arEligibleSystem(rtkOptions_, f.sat.sys)) continue;
       uint32_t a = 0, b = 0;
       for (const rtk::SatelliteRecord* sr = store_.begin(te.storeEpoch); sr != store_.end(te.storeEpoch); ++sr) {
         const uint32_t arc = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f.slot)];
@@ -644,13 +648,15 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   std::vector<std::vector<gnss::SatId>> sats(n);
   for (const GssmGroup& grp : g.groups) {
     if (!grp.phase) continue;
+    // Float-only systems (GLONASS without rtk.glonass_ar) count neither as fixed nor as phase DDs.
+    const bool countsForQ1 = arEligibleSystem(rtkOptions_, gnss::GnssSystem(grp.system));
     const GssmMember& ref = g.members[grp.firstMember];
     for (std::size_t i = 0; i < grp.numMembers; ++i) {
       const GssmMember& m = g.members[grp.firstMember + i];
       const gnss::SatId sat = store_.sats[m.storeSat].sat;
       if (std::find(sats[grp.position].begin(), sats[grp.position].end(), sat) == sats[grp.position].end())
         sats[grp.position].push_back(sat);
-      if (i == 0) continue;
+      if (i == 0 || !countsForQ1) continue;
       ++phaseDds[grp.position];
       // A fixed DD: both arcs held, or one integer cluster (their difference validated).
       if (!(held(state_.role[m.arcId]) && held(state_.role[ref.arcId])) && !state_.sameCluster(m.arcId, ref.arcId)) continue;

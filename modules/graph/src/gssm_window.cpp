@@ -148,7 +148,7 @@ void SlidingWindowSolver::prepareState() {
     const rtk::SatelliteRecord* first = store_.begin(w.storeEpoch);
     for (const rtk::SatelliteRecord* s = first; s != store_.end(w.storeEpoch); ++s) {
       local_.sats.push_back(*s);
-      const bool usable = s->sat.sys != gnss::GnssSystem::GLONASS && (rtkOptions_.systems & gnss::systemBit(s->sat.sys));
+      const bool usable = arEligibleSystem(rtkOptions_, s->sat.sys);  // the window's AR fixes every arc it holds
       for (int f = 0; f < kSlots; ++f) {
         state_.excluded.push_back(w.excluded[std::size_t(s - first) * kSlots + std::size_t(f)]);
         const rtk::SlotObservation& o = s->slot[f];
@@ -210,7 +210,7 @@ void SlidingWindowSolver::updateGauge() {
   for (std::size_t p = 0; p < count_; ++p)
     for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
       const auto s = gnss::GnssSystem(sys);
-      if (s == gnss::GnssSystem::GLONASS || !(rtkOptions_.systems & gnss::systemBit(s))) continue;
+      if (!arEligibleSystem(rtkOptions_, s)) continue;
       for (int f = 0; f < store_.numFrequencies; ++f) {
         builder_.groupMembers(state_, p, s, f, true, members_);
         if (members_.size() < 2) continue;

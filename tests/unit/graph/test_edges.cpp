@@ -105,6 +105,56 @@ TEST(GraphEdges, DoubleDifferencePhaseGroup) {
   EXPECT_LT((e.noise().information() * cov - Eigen::MatrixXd::Identity(3, 3)).norm(), 1e-9);
 }
 
+TEST(GraphEdges, DoubleDifferencePhaseGroupWithPerSatelliteWavelengths) {
+  // GLONASS FDMA G1: 1602 + 0.5625 k MHz, a different wavelength per satellite (channels 1, -7, 6, 0).
+  auto g1 = [](int k) { return 299792458.0 / (1602e6 + 0.5625e6 * k); };
+  Scene s;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  auto* nRef = g.addVertex<AmbiguityVertex>(1.2e6 + 0.3);  // SD values of real size: the products must not cancel badly
+  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0e5), g.addVertex<AmbiguityVertex>(4.4e6),
+                                       g.addVertex<AmbiguityVertex>(7.5)};
+  const SatelliteGeometry ref = s.sat(-12e6, 21e6, 9e6);
+  const std::vector<DoubleDifferenceRange> ranges{{ref, s.sat(-20e6, 5e6, 16e6), s.base_m},
+                                                  {ref, s.sat(-2e6, 15e6, 21e6), s.base_m},
+                                                  {ref, s.sat(-16e6, 18e6, -4e6), s.base_m}};
+  const std::vector<double> lambdas{g1(-7), g1(6), g1(0)};
+  const Eigen::Vector3d dd(10, 20, 30), corr(0.01, -0.02, 0.03);
+  const NoiseModel noise = NoiseModel::doubleDifference(Eigen::Vector4d(0.003, 0.004, 0.005, 0.008));
+  DoubleDifferenceGroupEdge e(x, nRef, others, ranges, g1(1), lambdas, dd, corr, noise);
+  expectJacobiansMatch(e, 0.5, 1e-8);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(e.otherWavelength_m(k), lambdas[std::size_t(k)]);
+  // r_k = lambda_ref N_ref - lambda_k N_k + DD range + corrections - measurement.
+  Eigen::VectorXd r(3);
+  e.evaluateError(r, nullptr);
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t i = std::size_t(k);
+    const double expected = g1(1) * nRef->cycles() - lambdas[i] * others[i]->cycles() + ranges[i].value_m(s.rover_m) +
+                            corr(k) - dd(k);
+    EXPECT_NEAR(r(k), expected, 1e-8) << k;
+  }
+  // The common shift of the SD ambiguities (the gauge) is seen, weakly: r_k moves by (lambda_ref - lambda_k) c.
+  const double c = 1000.0;
+  nRef->setValue(AmbiguityVertex::Value::Constant(nRef->cycles() + c));
+  for (AmbiguityVertex* n : others) n->setValue(AmbiguityVertex::Value::Constant(n->cycles() + c));
+  Eigen::VectorXd shifted(3);
+  e.evaluateError(shifted, nullptr);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(shifted(k) - r(k), (g1(1) - lambdas[std::size_t(k)]) * c, 1e-7) << k;
+    EXPECT_GT(std::fabs(shifted(k) - r(k)), 1e-3) << k;  // ~1e-4 m per cycle and channel
+  }
+  // Equal wavelengths: nothing stored, and the same bits as the single-wavelength edge.
+  DoubleDifferenceGroupEdge same(x, nRef, others, ranges, 0.19, std::vector<double>(3, 0.19), dd, corr, noise);
+  DoubleDifferenceGroupEdge single(x, nRef, others, ranges, 0.19, dd, corr, noise);
+  Eigen::VectorXd rs(3), r1(3);
+  same.evaluateError(rs, nullptr);
+  single.evaluateError(r1, nullptr);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(rs(k), r1(k)) << k;
+  EXPECT_EQ(same.otherWavelength_m(2), 0.19);
+  EXPECT_THROW(DoubleDifferenceGroupEdge(x, nRef, others, ranges, 0.19, std::vector<double>(2, 0.19), dd, corr, noise),
+               std::invalid_argument);
+}
+
 TEST(GraphEdges, WhiteJerkAndConstantVelocity) {
   Graph g;
   std::mt19937 rng(3);

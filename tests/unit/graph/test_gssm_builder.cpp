@@ -34,13 +34,55 @@ struct Prepared {
   rtk::FilterTrajectory forward;
 };
 
+/** GLONASS satellites (PRN, FDMA channel) added to the synthetic session: PRNs distinct from its
+ *  GPS ones, so that SyntheticSession::ddInteger still names each satellite's integers. */
+constexpr int kGlonass[4][2] = {{2, 1}, {5, -7}, {9, 6}, {16, -2}};
+
+void addGlonassSatellites(SyntheticSession& s) {
+  s.sats.push_back({2, 110, 60, 0.01, 4321, -1234, 12, 3});
+  s.sats.push_back({5, 290, 50, 0.01, -777, 555, -9, 20});
+  s.sats.push_back({9, 20, 40, 0.01, 150, 42, 3, -5});
+  s.sats.push_back({16, 230, 28, 0.01, 60, -300, -1, 8});
+}
+
+/** Turns the built records of the kGlonass PRNs into GLONASS G1/G2 on their channels: the same
+ *  ranges, clocks and integers, each phase in cycles of the satellite's own wavelength. */
+void makeGlonass(SyntheticSession& s) {
+  for (rtk::SatelliteRecord& r : s.store.sats)
+    for (const auto& [prn, channel] : kGlonass) {
+      if (r.sat.prn != prn) continue;
+      const rtk::test::SyntheticSat* sat = nullptr;
+      for (const auto& x : s.sats)
+        if (x.prn == prn) sat = &x;
+      const double gpsWavelength_m[2] = {r.wavelength_m(0), r.wavelength_m(1)};
+      r.sat = gnss::SatId(gnss::GnssSystem::GLONASS, prn);
+      r.glonassChannel = int8_t(channel);
+      const long nr[2] = {sat->n1r, sat->n2r}, nb[2] = {sat->n1b, sat->n2b};
+      for (int k = 0; k < 2; ++k) {
+        rtk::SlotObservation& o = r.slot[k];
+        const double lambda = r.wavelength_m(k);
+        ASSERT_NE(lambda, gpsWavelength_m[k]);
+        o.roverPhase_cyc = (o.roverPhase_cyc - double(nr[k])) * gpsWavelength_m[k] / lambda + double(nr[k]);
+        o.basePhaseResidual_m += (lambda - gpsWavelength_m[k]) * double(nb[k]);
+      }
+    }
+}
+
 /** G24 (index 5) is lost for epochs [40, 50): its second arc starts at 50. With `holeForAll` every
- *  satellite is lost for [70, 80) (a gap longer than maxOutage: new arcs, a second gauge component). */
+ *  satellite is lost for [70, 80) (a gap longer than maxOutage: new arcs, a second gauge component).
+ *  With `glonass` four GLONASS satellites are added (kGlonass), R02 lost for [20, 30). */
 void prepare(Prepared& p, int epochs, bool holeForAll, double codeNoise_m = 0.3, double phaseNoise_m = 0.002,
-             const rtk::RtkOptions& o = filterOptions()) {
+             const rtk::RtkOptions& o = filterOptions(), bool glonass = false) {
   p.s.codeNoise_m = codeNoise_m;
   p.s.phaseNoise_m = phaseNoise_m;
-  p.s.build(epochs, [&](int e, int i) { return !(i == 5 && e >= 40 && e < 50) && !(holeForAll && e >= 70 && e < 80); });
+  if (glonass) addGlonassSatellites(p.s);
+  // With GLONASS, its highest satellite (R02, index 7) is lost for [20, 30): the GLONASS groups
+  // change reference there (a float arc absorbs a wrong wavelength only under one reference).
+  p.s.build(epochs, [&](int e, int i) {
+    return !(i == 5 && e >= 40 && e < 50) && !(holeForAll && e >= 70 && e < 80) &&
+           !(glonass && i == 7 && e >= 20 && e < 30);
+  });
+  if (glonass) makeGlonass(p.s);
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
   p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
@@ -329,4 +371,123 @@ TEST(GssmBuilder, RefreshInPlaceEqualsARebuild) {
     g.graph.replaceEdge(index, std::move(e));
     return true;
   }));
+}
+
+namespace {
+
+rtk::RtkOptions glonassOptions(bool glonassAr) {
+  rtk::RtkOptions o = filterOptions();
+  o.systems |= gnss::systemBit(gnss::GnssSystem::GLONASS);
+  o.glonassAr = glonassAr;
+  return o;
+}
+
+bool isGlonassArc(const Prepared& p, std::size_t arc) { return p.arcs[arc - 1].sat.sys == gnss::GnssSystem::GLONASS; }
+
+}  // namespace
+
+TEST(GssmGlonass, PhaseGroupsCarryEachSatellitesWavelength) {
+  // The GLONASS satellites get their own phase and code groups per slot, their own gauge components,
+  // and phase edges with one wavelength per satellite.
+  Prepared p;
+  const rtk::RtkOptions o = glonassOptions(false);
+  prepare(p, 100, true, 0.3, 0.002, o, true);
+  const graph::GssmOptions go;
+  graph::GssmBuilder b(o, go, p.s.store);
+  graph::GssmState st = b.initialState(p.forward, p.arcs);
+  EXPECT_EQ(b.updateGauge(st), 8u);  // (GPS, GLONASS) x two slots x two time blocks
+  std::size_t glonassArcs = 0;
+  for (std::size_t a = 1; a < st.numArcs(); ++a)
+    glonassArcs += isGlonassArc(p, a) && st.role[a] != graph::ArcRole::Unused;
+  EXPECT_EQ(glonassArcs, (4u * 2u + 1u) * 2u);  // 4 satellites x 2 time blocks, R02's gap, x 2 slots
+  graph::GssmGraph g;
+  b.build(st, g);
+  std::size_t phaseGroups = 0, codeGroups = 0;
+  for (const graph::GssmGroup& grp : g.groups) {
+    if (grp.system != uint8_t(gnss::GnssSystem::GLONASS)) continue;
+    ++(grp.type == graph::GssmGroup::Phase ? phaseGroups : codeGroups);
+    ASSERT_EQ(grp.numMembers, st.storeEpochs[grp.position] >= 20 && st.storeEpochs[grp.position] < 30 ? 3u : 4u);
+    if (grp.type != graph::GssmGroup::Phase) continue;
+    const auto* e = dynamic_cast<const graph::DoubleDifferenceGroupEdge*>(grp.edge);
+    ASSERT_NE(e, nullptr);
+    for (int k = 0; k + 1 < grp.numMembers; ++k)
+      EXPECT_EQ(e->otherWavelength_m(k),
+                p.s.store.sats[g.members[grp.firstMember + 1 + std::size_t(k)].storeSat].wavelength_m(grp.slot));
+    EXPECT_NE(e->otherWavelength_m(0), e->otherWavelength_m(1));
+  }
+  EXPECT_EQ(phaseGroups, 90u * 2u);
+  EXPECT_EQ(codeGroups, 90u * 2u);
+}
+
+TEST(GssmGlonass, FloatSolutionRecoversTruthOnNoiseFreeData) {
+  // Noise-free G+R: the float graph must land on the truth. With one wavelength per group a float
+  // arc would absorb (lambda_ref - lambda_k) N_k under one reference, but not across R02's gap,
+  // where the GLONASS reference changes.
+  Prepared p;
+  const rtk::RtkOptions o = glonassOptions(false);
+  prepare(p, 100, false, 0.0, 0.0, o, true);
+  graph::GssmOptions go;
+  go.ambiguityResolution = false;
+  go.positionPriorSigma_m = 0;
+  graph::GssmSolver solver(o, go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 100u);
+  for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 1e-4);
+  EXPECT_LT(solver.report().finalCost, 1e-6);
+}
+
+TEST(GssmGlonass, ArcsStayFloatAndOutOfQ1WithoutGlonassAr) {
+  // rtk.glonass_ar off: the GLONASS arcs are in the graph but never fixed, and their DDs do not
+  // count for Q=1 (12 fixed GPS DDs of 18 phase DDs would fail min_fixed_dd_fraction 0.7).
+  Prepared p;
+  const rtk::RtkOptions o = glonassOptions(false);
+  prepare(p, 150, true, 0.3, 0.002, o, true);
+  graph::GssmOptions go;
+  go.arCovarianceScale = 1.0;  // white synthetic noise (see ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed)
+  ASSERT_GT(go.minFixedDdFraction, 12.0 / 18.0);
+  graph::GssmSolver solver(o, go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 140u);
+  const graph::GssmState& st = solver.state();
+  std::size_t glonassInGraph = 0, gpsFixed = 0;
+  for (std::size_t a = 1; a < st.numArcs() && a <= p.arcs.size(); ++a) {
+    if (st.role[a] == graph::ArcRole::Unused) continue;
+    if (isGlonassArc(p, a)) {
+      ++glonassInGraph;
+      EXPECT_NE(st.role[a], graph::ArcRole::Fixed) << p.arcs[a - 1].sat.toString();
+    } else {
+      gpsFixed += st.role[a] == graph::ArcRole::Fixed;
+    }
+  }
+  EXPECT_EQ(glonassInGraph, 18u);
+  EXPECT_GT(gpsFixed, 0u);
+  checkFixedIntegers(p, st);
+  EXPECT_EQ(solver.report().fixedEpochs, 140u);
+  for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+}
+
+TEST(GssmGlonass, ArcsFixToTheTrueIntegersWithGlonassAr) {
+  // rtk.glonass_ar on: the GLONASS arcs resolve too, relative to their own pivot (a common integer
+  // shift of a GLONASS component is its gauge, not an integer to resolve), to the true DD integers.
+  Prepared p;
+  const rtk::RtkOptions o = glonassOptions(true);
+  prepare(p, 150, true, 0.3, 0.002, o, true);
+  graph::GssmOptions go;
+  go.arCovarianceScale = 1.0;
+  graph::GssmSolver solver(o, go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 140u);
+  const graph::GssmState& st = solver.state();
+  std::size_t glonassFixed = 0;
+  for (std::size_t a = 1; a < st.numArcs() && a <= p.arcs.size(); ++a)
+    if (isGlonassArc(p, a)) {
+      glonassFixed += st.role[a] == graph::ArcRole::Fixed;
+      if (st.role[a] != graph::ArcRole::Unused && st.anchor[a] <= p.arcs.size()) {
+        EXPECT_TRUE(isGlonassArc(p, st.anchor[a]));
+      }
+    }
+  EXPECT_GE(glonassFixed, 10u);  // 18 arcs less 4 pivots, partial AR may leave a short one
+  EXPECT_GT(checkFixedIntegers(p, st), 20);
+  EXPECT_EQ(solver.report().fixedEpochs, 140u);
+  for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
 }

@@ -6,6 +6,7 @@
 #include <gss/graph/edge.h>
 
 #include <Eigen/Core>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -138,6 +139,9 @@ Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m);
  *  covariance (whitened by its Cholesky factor); one implementation for phase and code.
  *  Phase (vertices x, N_ref, N_1..N_m):  r_k = lambda (N_ref - N_k) + DDrho_k(x) + corr_k - DD_k;
  *  code  (vertex x only):                r_k = DDrho_k(x) + corr_k - DD_k,  k = 1..m [m].
+ *  GLONASS FDMA (every satellite its own wavelength; eq. 19-23's C_b = lambda D becomes
+ *  D diag(lambda_j)):  r_k = lambda_ref N_ref - lambda_k N_k + DDrho_k(x) + corr_k - DD_k, so a
+ *  common shift c of the SD ambiguities moves r_k by (lambda_ref - lambda_k) c: weakly observable.
  *  The ranges must share the reference satellite and the base (std::invalid_argument otherwise):
  *  they are kept once, with 5 doubles per member, and the reference's range change is evaluated
  *  once per evaluation instead of m times. */
@@ -158,12 +162,22 @@ class DoubleDifferenceGroupEdge : public Edge {
                             const std::vector<DoubleDifferenceRange>& ranges, double wavelength_m,
                             const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m, NoiseModel noise,
                             RobustKernel kernel = RobustKernel::none());
+  /** Phase group with per-member wavelengths (FDMA): `refWavelength_m` the reference's,
+   *  `otherWavelengths_m` one per other member (empty: all the reference's). Stored only when
+   *  some differ (m doubles; nothing extra for a CDMA group). */
+  DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
+                            const std::vector<DoubleDifferenceRange>& ranges, double refWavelength_m,
+                            const std::vector<double>& otherWavelengths_m, const Eigen::VectorXd& dd_m,
+                            const Eigen::VectorXd& corrections_m, NoiseModel noise,
+                            RobustKernel kernel = RobustKernel::none());
   DoubleDifferenceGroupEdge(PositionVertex* x, const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
                             const Eigen::VectorXd& corrections_m, NoiseModel noise,
                             RobustKernel kernel = RobustKernel::none());
   void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
   const char* typeName() const override { return hasAmbiguities() ? "DoubleDifferencePhaseGroup" : "DoubleDifferenceCodeGroup"; }
   bool hasAmbiguities() const { return vertices().size() > 1; }
+  /** Wavelength of the ambiguity of DD k's other satellite (phase groups) [m]. */
+  double otherWavelength_m(int k) const { return otherWavelengths_m_ ? otherWavelengths_m_[std::size_t(k)] : wavelength_m_; }
 
  private:
   /** DD k: the other satellite of the range, |s_k - b|, and constant_k + corr_k - DD_k in one
@@ -176,8 +190,10 @@ class DoubleDifferenceGroupEdge : public Edge {
                   const Eigen::VectorXd& corrections_m);
   Eigen::Vector3d refSat_m_, base_m_;
   double refSatToBase_m_ = 0.0;
-  double wavelength_m_;
+  double wavelength_m_;  ///< the reference's (and every member's unless otherWavelengths_m_)
   std::vector<Member> members_;
+  /** FDMA only: lambda_k per DD (nullptr: all lambda_ref; 8 bytes per edge instead of 8 per member). */
+  std::unique_ptr<double[]> otherWavelengths_m_;
 };
 
 /** The phase form of DoubleDifferenceGroupEdge (name kept for its callers). */

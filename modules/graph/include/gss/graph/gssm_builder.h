@@ -6,8 +6,9 @@
  *  arc, per epoch and (system, slot) one DD phase group and one DD code group against the graph's
  *  own reference (highest elevation) with the full covariance D R_sd D^T, white-jerk motion edges
  *  on consecutive positions and an optional weak position prior. Gauge: the SD ambiguities of a
- *  (system, slot) are seen only as differences, so in every connected component of arcs (arcs
- *  linked by sharing a DD group) one arc is held fixed (the pivot, the longest arc).
+ *  (system, slot) are seen only as differences (GLONASS FDMA: their common shift c only weakly,
+ *  through (lambda_ref - lambda_k) c, < 1 mm per cycle), so in every connected component of arcs
+ *  (arcs linked by sharing a DD group) one arc is held fixed (the pivot, the longest arc).
  *
  *  The graph's structure is frozen once an Optimizer is built on it, so the solver keeps what
  *  changes between solves (values, fixed integers, variance factors, excluded measurements) in a
@@ -29,6 +30,14 @@
 #include "gss/rtk/slip_detector.h"
 
 namespace gss::graph {
+
+/** Systems the graph uses (phase, code and Doppler groups): those of rtk.systems. GLONASS FDMA
+ *  too: its phase groups carry one wavelength per satellite (DoubleDifferenceGroupEdge). */
+bool graphUsesSystem(const rtk::RtkOptions& rtkOptions, gnss::GnssSystem sys);
+/** Systems whose arcs take part in integer AR and whose DDs count for Q=1 (GssmOptions::minFixedDds):
+ *  GLONASS only with rtk.glonass_ar, exactly as the filter (inter-frequency phase biases of mixed
+ *  receivers are not integer; float, an arc's ambiguity absorbs them). */
+bool arEligibleSystem(const rtk::RtkOptions& rtkOptions, gnss::GnssSystem sys);
 
 /** Role of an arc's ambiguity in the graph. */
 enum class ArcRole : uint8_t {
@@ -223,10 +232,10 @@ class GssmBuilder {
     std::vector<DoubleDifferenceRange> ranges;
     std::vector<AmbiguityVertex*> others;
     std::vector<double> sd_m;  // SD measurement minus rho(s, b), per member
+    std::vector<double> wavelengths_m;  // phase: per non-reference member (FDMA)
     std::vector<DopplerMember> doppler;
   };
 
-  bool usable(gnss::GnssSystem sys) const;
   /** The DD group edge of scratch.members (groupMembers of position p, slot f); nullptr when fewer
    *  than two members or a phase member's arc has no vertex. */
   std::unique_ptr<Edge> makeGroupEdge(const GssmGraph& g, std::size_t p, int f, bool phase, EdgeScratch& scratch) const;
