@@ -12,6 +12,7 @@ results="$tmp/results.tsv"   # case solver status fix avail hrms hp95 vrms vp95 
 failures="$tmp/failures.txt"
 : > "$md"; : > "$results"; : > "$failures"
 SEED="${SEED:-1}"
+c_extra=()  # per-case solve flags for the gssrtk modes (preset_case: GLONASS AR where rnx2rtkp has gloarmode on)
 emit() { tee -a "$md"; }
 
 # Modes the CLI lists ("[--mode spp|forward|...]"); a mode answering "not yet implemented" is skipped.
@@ -54,13 +55,13 @@ record() {
 }
 
 # run_case CASE: solves with $c_rover $c_base $c_bxyz (array) $c_sys $c_conf $c_truth, navs / rtknavs arrays.
-run_case() {
+run_case() {  # c_extra: more solve flags for the gssrtk modes but spp (equivalent settings)
   local case=$1 w="$tmp/case-$1" m
   mkdir -p "$w"
   local navargs=() n; for n in "${navs[@]}"; do navargs+=(--nav "$n"); done
   local base_pos="${c_bxyz[0]},${c_bxyz[1]},${c_bxyz[2]}"
   for m in $MODES; do
-    local extra=(--ratio 3 --freqs 2 --armode continuous)
+    local extra=(--ratio 3 --freqs 2 --armode continuous "${c_extra[@]}")
     [ "$m" = spp ] && extra=()
     if timed "$w/$m.time" "$gss" solve --mode "$m" --rover "$c_rover" --base "$c_base" "${navargs[@]}" \
          --base-pos "$base_pos" --systems "$c_sys" --elmask 15 "${extra[@]}" --out "$w/$m.pos" >/dev/null 2>"$w/$m.err"; then
@@ -222,7 +223,10 @@ preset_case() {
   c_rover="$d/rover.obs" c_base="$d/base.obs" c_truth="$d/truth.csv"; read -r -a c_bxyz < "$d/base.xyz"
   # the simulator writes pos1-navsys for rnx2rtkp; our --systems says the same
   c_sys=$(awk -F= '/^pos1-navsys=/{m=$2; s=""; if (m%2) s="G"; if (int(m/4)%2) s=s",R"; if (int(m/8)%2) s=s",E"; if (int(m/16)%2) s=s",J"; if (int(m/32)%2) s=s",C"; sub(/^,/, "", s); print s}' "$c_conf")
+  # equivalent settings: GLONASS AR where the preset turns rnx2rtkp's gloarmode on
+  c_extra=(); grep -q '^pos2-gloarmode=on' "$c_conf" && c_extra=(--set rtk.glonass_ar=on)
   run_case "$p"
+  c_extra=()
   case_table "$p" "simulated preset config/scenarios/$p.ini, seed $SEED, $(grep -c '^>' "$c_rover") epochs, systems $c_sys"
 }
 
