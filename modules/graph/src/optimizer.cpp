@@ -35,11 +35,37 @@ bool Optimizer::stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& 
 OptimizationReport Optimizer::optimize() {
   OptimizationReport report;
   report.unknowns = equations_.size();
-  const bool lm = options_.method == OptimizerOptions::Method::LevenbergMarquardt;
+  LmState st;
+  st.lm = options_.method == OptimizerOptions::Method::LevenbergMarquardt;
+  st.cost = startSolve(report, st.assemble_s);
+  st.lambda = st.lm ? options_.initialLambdaFactor * equations_.hessian().diagonal().maxCoeff() : 0.0;
+  st.factorLambda = st.lambda;
+  report.termination = "iteration limit";
+  for (int it = 1; it <= options_.maxIterations; ++it) {
+    const auto tIteration = Clock::now();
+    IterationReport ir;
+    ir.iteration = it;
+    ir.assemble_s = st.assemble_s;
+    StepOutcome outcome = StepOutcome::Retry;
+    while (outcome == StepOutcome::Retry) {
+      outcome = solveDampedSystem(st, ir, report);
+      if (outcome == StepOutcome::Accepted) outcome = evaluateStep(st, ir, report);
+    }
+    ir.cost = st.cost;
+    ir.total_s = secondsSince(tIteration);
+    report.iterations.push_back(ir);
+    if (outcome == StepOutcome::Stop) break;
+  }
+  if (st.lm && report.converged && !st.polished) polish(report);
+  report.finalCost = assembledAtCurrentValues() ? assembledCost_ : equations_.graph().cost();
+  report.analyzeCount = solver_.analyzeCount();
+  return report;
+}
 
+double Optimizer::startSolve(OptimizationReport& report, double& assemble_s) {
   auto t0 = Clock::now();
-  double cost = assemble();
-  const double firstAssemble_s = secondsSince(t0);
+  const double cost = assemble();
+  assemble_s = secondsSince(t0);
   report.initialCost = cost;
   if (!solver_.analyzed()) {
     t0 = Clock::now();
@@ -50,145 +76,102 @@ OptimizationReport Optimizer::optimize() {
     givenOrdering_.clear();
     report.analyze_s = secondsSince(t0);
   }
+  return cost;
+}
 
-  const Eigen::VectorXd diag = equations_.hessian().diagonal();
-  double lambda = lm ? options_.initialLambdaFactor * diag.maxCoeff() : 0.0;
-  double nu = 2.0;
-  double assemble_s = firstAssemble_s;
-  bool polished = false;
-  bool chordFactor = false;  // a factorisation of this solve is there to take a chord step with
-  double factorLambda = lambda, lastStepMax = std::numeric_limits<double>::infinity();
-  report.termination = "iteration limit";
-  for (int it = 1; it <= options_.maxIterations; ++it) {
-    const auto tIteration = Clock::now();
-    IterationReport ir;
-    ir.iteration = it;
-    ir.assemble_s = assemble_s;
-    bool accepted = false, stop = false;
-    while (!accepted) {
-      auto t = Clock::now();
-      // Chord step: once the accepted steps are small, H barely moves between iterations (what
-      // still changes is mostly the robust kernels' weights in g), so the last factor of this
-      // solve serves again; a chord step that does not decrease the cost is retried with a fresh
-      // factorisation, so it never counts as a rejection.
-      const bool chord = lm && options_.chordStepMax > 0.0 && chordFactor && lastStepMax <= options_.chordStepMax;
-      const bool ok = chord || factorize(lambda);
-      if (!chord) factorLambda = lambda;
-      chordFactor = ok;
-      ir.factorize_s += secondsSince(t);
-      if (!ok) {
-        if (!lm) {
-          report.termination = "H not positive definite";
-          stop = true;
-          break;
-        }
-        lambda = std::max(lambda, 1e-12) * nu;
-        nu *= 2.0;
-        if (++ir.rejectedSteps > options_.maxRejectedSteps) {
-          report.termination = "factorisation failed repeatedly";
-          stop = true;
-          break;
-        }
-        continue;
-      }
-      t = Clock::now();
-      rhs_ = -equations_.gradient();
-      solver_.solve(rhs_, dx_);
-      ir.solve_s += secondsSince(t);
-      ir.stepNorm = dx_.norm();
-      equations_.getState(x_);
-      if (!dx_.allFinite()) {
-        report.termination = "non-finite step";
-        stop = true;
-        break;
-      }
-      if (stepConverged(dx_, x_)) {
-        report.converged = true;
-        report.termination = "step below tolerance";
-        stop = true;
-        // This step is the polishing's first one but for the damping (negligible once no step was
-        // rejected: lambda_0 is a tiny fraction of diag(H)), and below tolerance, so the polishing
-        // would stop after it: take it as the polishing step, sparing an undamped factorisation.
-        if (lm && ir.rejectedSteps == 0 && options_.polishingSteps > 0) {
-          polished = true;
-          takePolishingStep(report, cost);
-        }
-        break;
-      }
-      xBackup_ = x_;
-      equations_.applyStep(dx_);
-      // The cost at the new values comes with their normal equations: an accepted step (nearly
-      // all of them from a Gauss-Newton start) needs those next, a rejected one re-assembles at
-      // the restored values (one pass over the edges per accepted step instead of two).
-      t = Clock::now();
-      const double newCost = lm ? assemble() : equations_.graph().cost();
-      const double stepAssemble_s = secondsSince(t);
-      const double predicted = 0.5 * dx_.dot(factorLambda * dx_ + rhs_);
-      const double gain = predicted > 0.0 ? (cost - newCost) / predicted : -1.0;
-      if (!lm && !(newCost <= cost)) {
-        // Gauss-Newton at the rounding floor of the cost (or diverging): keep the better state.
-        equations_.setState(xBackup_);
-        report.converged = std::isfinite(newCost) && newCost - cost <= 1e-6 * cost;
-        report.termination = "cost stopped decreasing";
-        stop = true;
-        break;
-      }
-      if (!lm || (std::isfinite(newCost) && gain > 0.0)) {
-        accepted = true;
-        ir.lambda = factorLambda;
-        lastStepMax = dx_.lpNorm<Eigen::Infinity>();
-        if (lm && !chord) {
-          lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
-          nu = 2.0;
-        }
-        const double relativeDecrease = cost > 0.0 ? (cost - newCost) / cost : 0.0;
-        if (lm) {
-          cost = newCost;
-          assemble_s = stepAssemble_s;
-        } else {
-          t = Clock::now();
-          cost = assemble();
-          assemble_s = secondsSince(t);
-        }
-        if (std::abs(relativeDecrease) < options_.relativeCostTolerance) {
-          report.converged = true;
-          report.termination = "relative cost decrease below tolerance";
-          stop = true;
-        }
-      } else {
-        equations_.setState(xBackup_);
-        t = Clock::now();
-        assemble();  // H, g at the restored values again (bitwise the previous assembly)
-        ir.assemble_s += stepAssemble_s + secondsSince(t);
-        chordFactor = false;  // the retry factorises (with more damping unless it was a chord step)
-        if (predicted < options_.costRoundingFloor * cost) {
-          // The model promised less than the cost can resolve: the gain ratio is rounding noise,
-          // and more damping only repeats factorisations until the step is below tolerance.
-          report.converged = true;
-          report.termination = "predicted decrease below the cost's rounding floor";
-          stop = true;
-          break;
-        }
-        if (chord) continue;  // the old factor did not carry: a fresh one, no rejection
-        lambda *= nu;
-        nu *= 2.0;
-        if (++ir.rejectedSteps > options_.maxRejectedSteps) {
-          report.termination = "no cost decrease";
-          report.converged = true;  // at a minimum to the damping's resolution
-          stop = true;
-          break;
-        }
-      }
-    }
-    ir.cost = cost;
-    ir.total_s = secondsSince(tIteration);
-    report.iterations.push_back(ir);
-    if (stop) break;
+Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport& ir, OptimizationReport& report) {
+  auto t = Clock::now();
+  // Chord step: once the accepted steps are small, H barely moves between iterations (what still
+  // changes is mostly the robust kernels' weights in g), so the last factor of this solve serves
+  // again; a chord step that does not decrease the cost is retried with a fresh factorisation, so
+  // it never counts as a rejection.
+  st.chord = st.lm && options_.chordStepMax > 0.0 && st.chordFactor && st.lastStepMax <= options_.chordStepMax;
+  const bool ok = st.chord || factorize(st.lambda);
+  if (!st.chord) st.factorLambda = st.lambda;
+  st.chordFactor = ok;
+  ir.factorize_s += secondsSince(t);
+  if (!ok) {
+    if (!st.lm) return stop(report, false, "H not positive definite");
+    st.lambda = std::max(st.lambda, 1e-12) * st.nu;
+    st.nu *= 2.0;
+    if (++ir.rejectedSteps > options_.maxRejectedSteps) return stop(report, false, "factorisation failed repeatedly");
+    return StepOutcome::Retry;
   }
-  if (lm && report.converged && !polished) polish(report);
-  report.finalCost = assembledAtCurrentValues() ? assembledCost_ : equations_.graph().cost();
-  report.analyzeCount = solver_.analyzeCount();
-  return report;
+  t = Clock::now();
+  rhs_ = -equations_.gradient();
+  solver_.solve(rhs_, dx_);
+  ir.solve_s += secondsSince(t);
+  ir.stepNorm = dx_.norm();
+  equations_.getState(x_);
+  if (!dx_.allFinite()) return stop(report, false, "non-finite step");
+  if (stepConverged(dx_, x_)) {
+    // This step is the polishing's first one but for the damping (negligible once no step was
+    // rejected: lambda_0 is a tiny fraction of diag(H)), and below tolerance, so the polishing
+    // would stop after it: take it as the polishing step, sparing an undamped factorisation.
+    if (st.lm && ir.rejectedSteps == 0 && options_.polishingSteps > 0) {
+      st.polished = true;
+      takePolishingStep(report, st.cost);
+    }
+    return stop(report, true, "step below tolerance");
+  }
+  return StepOutcome::Accepted;  // a step to evaluate
+}
+
+Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir, OptimizationReport& report) {
+  xBackup_ = x_;
+  equations_.applyStep(dx_);
+  // The cost at the new values comes with their normal equations: an accepted step (nearly all of
+  // them from a Gauss-Newton start) needs those next, a rejected one re-assembles at the restored
+  // values (one pass over the edges per accepted step instead of two).
+  auto t = Clock::now();
+  const double newCost = st.lm ? assemble() : equations_.graph().cost();
+  const double stepAssemble_s = secondsSince(t);
+  const double predicted = 0.5 * dx_.dot(st.factorLambda * dx_ + rhs_);
+  const double gain = predicted > 0.0 ? (st.cost - newCost) / predicted : -1.0;
+  if (!st.lm && !(newCost <= st.cost)) {
+    // Gauss-Newton at the rounding floor of the cost (or diverging): keep the better state.
+    equations_.setState(xBackup_);
+    return stop(report, std::isfinite(newCost) && newCost - st.cost <= 1e-6 * st.cost, "cost stopped decreasing");
+  }
+  if (!st.lm || (std::isfinite(newCost) && gain > 0.0)) {
+    ir.lambda = st.factorLambda;
+    st.lastStepMax = dx_.lpNorm<Eigen::Infinity>();
+    if (st.lm && !st.chord) {
+      st.lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
+      st.nu = 2.0;
+    }
+    const double relativeDecrease = st.cost > 0.0 ? (st.cost - newCost) / st.cost : 0.0;
+    if (st.lm) {
+      st.cost = newCost;
+      st.assemble_s = stepAssemble_s;
+    } else {
+      t = Clock::now();
+      st.cost = assemble();
+      st.assemble_s = secondsSince(t);
+    }
+    if (std::abs(relativeDecrease) < options_.relativeCostTolerance)
+      return stop(report, true, "relative cost decrease below tolerance");
+    return StepOutcome::Accepted;
+  }
+  equations_.setState(xBackup_);
+  t = Clock::now();
+  assemble();  // H, g at the restored values again (bitwise the previous assembly)
+  ir.assemble_s += stepAssemble_s + secondsSince(t);
+  st.chordFactor = false;  // the retry factorises (with more damping unless it was a chord step)
+  // The model promised less than the cost can resolve: the gain ratio is rounding noise, and more
+  // damping only repeats factorisations until the step is below tolerance.
+  if (predicted < options_.costRoundingFloor * st.cost) return stop(report, true, "predicted decrease below the cost's rounding floor");
+  if (st.chord) return StepOutcome::Retry;  // the old factor did not carry: a fresh one, no rejection
+  st.lambda *= st.nu;
+  st.nu *= 2.0;
+  if (++ir.rejectedSteps > options_.maxRejectedSteps) return stop(report, true, "no cost decrease");  // at a minimum to the damping's resolution
+  return StepOutcome::Retry;
+}
+
+Optimizer::StepOutcome Optimizer::stop(OptimizationReport& report, bool converged, const char* why) {
+  report.converged = converged;
+  report.termination = why;
+  return StepOutcome::Stop;
 }
 
 void Optimizer::polish(OptimizationReport& report) {

@@ -8,6 +8,7 @@
 #include <gss/graph/normal_equations.h>
 #include <gss/graph/sparse_cholesky.h>
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -90,6 +91,27 @@ class Optimizer {
   const SparseCholesky& solver() const { return solver_; }
 
  private:
+  /** The damping and step bookkeeping of one optimize() call. */
+  struct LmState {
+    bool lm = true;
+    double cost = 0.0, lambda = 0.0, nu = 2.0;
+    double factorLambda = 0.0;  ///< damping of the factor the step was solved with
+    double lastStepMax = std::numeric_limits<double>::infinity();  ///< max |dx_i| of the last accepted step
+    bool chordFactor = false;   ///< a factorisation of this solve is there to take a chord step with
+    bool chord = false;         ///< the current step is a chord step
+    bool polished = false;
+    double assemble_s = 0.0;    ///< time of the assembly the next iteration starts from
+  };
+  /** Accepted: a step to evaluate (from solveDampedSystem) or taken (from evaluateStep); Retry:
+   *  solve again with the damping raised or a fresh factor; Stop: report.termination says why. */
+  enum class StepOutcome { Accepted, Retry, Stop };
+  /** Assembles H, g at the start values and analyses H (once per optimiser); returns the cost. */
+  double startSolve(OptimizationReport& report, double& assemble_s);
+  /** Factorises H + lambda I (or reuses the factor: chord step) and solves for dx_. */
+  StepOutcome solveDampedSystem(LmState& st, IterationReport& ir, OptimizationReport& report);
+  /** Applies dx_ and accepts it by the gain ratio (LM) or the cost (GN), or undoes it. */
+  StepOutcome evaluateStep(LmState& st, IterationReport& ir, OptimizationReport& report);
+  static StepOutcome stop(OptimizationReport& report, bool converged, const char* why);
   bool stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& x) const;
   void polish(OptimizationReport& report);
   /** Applies dx_ (x_ = the values before it) as a polishing step: kept, and recorded in `report`
