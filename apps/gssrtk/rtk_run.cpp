@@ -10,7 +10,7 @@
 #include "gss/gnss/rinex_nav.h"
 #include "gss/gnss/rinex_obs.h"
 #include "gss/graph/gssm_solver.h"
-#include "gss/graph/gssm_window.h"
+#include "gss/graph/gssm_window_stream.h"
 #include "gss/io/pos_writer.h"
 #include "gss/rtk/fbkf_combiner.h"
 #include "gss/rtk/measurement_builder.h"
@@ -79,32 +79,91 @@ io::PosHeader makeHeader(const SolveArgs& a, const SolveInputs& in, const rtk::R
   return h;
 }
 
-/** Writes every --out from the same records; commits them all only when there is a solution. */
-std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vector<rtk::CombinedEpoch>& sol,
-                     const Eigen::Vector3d& basePos) {
-  io::SolutionOutputSet out = openSolutionOutputs(a, h, basePos);
-  for (const rtk::CombinedEpoch& c : sol) {
-    if (c.status == rtk::EpochStatus::None) continue;
-    io::PosRecord r;
-    r.time = c.time;
-    r.position_m = c.position_m;
-    r.covariance_m2 = c.covariance_m2;
-    r.quality = c.status == rtk::EpochStatus::Fixed ? io::SolutionQuality::Fix : io::SolutionQuality::Float;
-    r.numSatellites = c.numSats;
-    r.ratio = c.ratio;
-    out.write(r);
+/** What the solutions of a run counted (closing summary). */
+struct SolutionCounts {
+  std::size_t written = 0, fixed = 0, floats = 0, disagree = 0;
+  void add(const rtk::CombinedEpoch& c) {
+    fixed += c.status == rtk::EpochStatus::Fixed;
+    floats += c.status == rtk::EpochStatus::Float;
+    disagree += c.disagreement;
   }
+};
+
+/** Writes one solution to every --out (epochs without a solution are not written). */
+void writeSolution(io::SolutionOutputSet& out, const rtk::CombinedEpoch& c) {
+  if (c.status == rtk::EpochStatus::None) return;
+  io::PosRecord r;
+  r.time = c.time;
+  r.position_m = c.position_m;
+  r.covariance_m2 = c.covariance_m2;
+  r.quality = c.status == rtk::EpochStatus::Fixed ? io::SolutionQuality::Fix : io::SolutionQuality::Float;
+  r.numSatellites = c.numSats;
+  r.ratio = c.ratio;
+  out.write(r);
+}
+
+/** Commits every --out only when there is a solution; returns the records written. */
+std::size_t commitOutputs(io::SolutionOutputSet& out) {
   if (out.recordsWritten() > 0) out.commitAll();
   return out.recordsWritten();
 }
 
-void printPass(const SolveArgs& a, const char* name, const rtk::FilterTrajectory& t, const rtk::FilterStats& s) {
+/** Writes every --out from the same records; commits them all only when there is a solution. */
+std::size_t writePos(const SolveArgs& a, const io::PosHeader& h, const std::vector<rtk::CombinedEpoch>& sol,
+                     const Eigen::Vector3d& basePos) {
+  io::SolutionOutputSet out = openSolutionOutputs(a, h, basePos);
+  for (const rtk::CombinedEpoch& c : sol) writeSolution(out, c);
+  return commitOutputs(out);
+}
+
+void printPass(const SolveArgs& a, const char* name, const rtk::FilterStats& s) {
+  // Fix rate among the epochs with a solution (FilterStats::floatEpochs counts the fixed ones too).
+  const double fixPct = s.floatEpochs ? 100.0 * double(s.fixedEpochs) / double(s.floatEpochs) : 0.0;
   info(a,
                "gssrtk solve: %s: %zu epochs, %zu float, %zu fixed (%.1f %%), %zu without solution; rejected "
                "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit test), %zu holds, %zu restarts from SPP "
                "after losing track\n",
-               name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, 100.0 * t.fixRate(), s.noSolution,
+               name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, fixPct, s.noSolution,
                s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds, s.lostResets);
+}
+
+/** The reading summary: pairing, SPP, arcs and slips, the store's size. */
+void printReadSummary(const SolveArgs& a, const rtk::BuildStats& bs, std::size_t arcs, const rtk::SlipCounts& sc,
+                      std::size_t storeBytes, const char* storeNote) {
+  info(a,
+               "gssrtk solve: %zu rover epochs, %zu paired with the base (%zu before the base, %zu base too old), "
+               "%zu without SPP; %zu arcs (slips: LLI %zu, gap %zu, GF %zu, MW %zu, Doppler %zu); store %.1f MB%s\n",
+               bs.roverEpochs, bs.pairedEpochs, bs.noBase, bs.baseTooOld, bs.sppFailed, arcs, sc.lli, sc.gap,
+               sc.geometryFree, sc.melbourneWubbena, sc.doppler, double(storeBytes) / 1e6, storeNote);
+}
+
+void printWindowSummary(const SolveArgs& a, int window, double filter_s, double window_s, const graph::WindowReport& r) {
+  info(a,
+       "gssrtk solve: gss-window: window %d epochs; filter %.3f s, window %.3f s (build %.3f, solve %.3f, AR %.3f, "
+       "output %.3f, marginalise %.3f); %zu slides, %zu solves / %zu LM iterations; at most %zu unknowns, prior of %zu, "
+       "%zu active arcs; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed\n",
+       window, filter_s, window_s, r.build_s, r.solve_s, r.ar_s, r.output_s, r.marginalise_s, r.marginalisations,
+       r.solves, r.iterations, r.maxUnknowns, r.maxPriorDimension, r.maxActiveArcs, r.arcsFixed, r.lambdaCalls,
+       r.handovers, r.latticeMerges, r.fixedEpochs);
+}
+
+/** Closing summary (percentages of the rover epochs paired with the base), input warnings, exit code. */
+int finishRun(const SolveArgs& a, std::size_t epochs, const SolutionCounts& n, double secs, gnss::EpochSource& rover,
+              gnss::EpochSource& base) {
+  const double pct = epochs ? 100.0 / double(epochs) : 0.0;
+  info(a, "gssrtk solve: %s: %zu epochs, %zu solutions written, %zu fixed (%.1f %%), %zu float (%.1f %%), %zu without "
+          "solution%s; %.3f s (%.0f epochs/s)\n",
+       a.mode.c_str(), epochs, n.written, n.fixed, pct * double(n.fixed), n.floats, pct * double(n.floats),
+       epochs - std::min(epochs, n.written),
+       n.disagree ? (", " + std::to_string(n.disagree) + " forward/backward fix disagreements").c_str() : "", secs,
+       secs > 0 ? double(epochs) / secs : 0.0);
+  const std::string w = rover.warnings().summary() + base.warnings().summary();
+  if (!w.empty()) info(a, "gssrtk solve: input warnings:\n%s\n", w.c_str());
+  if (n.written == 0) {
+    std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
+    return kExitNoSolution;
+  }
+  return kExitOk;
 }
 
 /** The forward pass with the details the graph reads (bias records, rejections, fixes), its
@@ -118,7 +177,7 @@ rtk::FilterTrajectory forwardWithDetails(const SolveArgs& a, const rtk::RtkOptio
     return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
   }();
   filter_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  printPass(a, "forward", tf, sf);
+  printPass(a, "forward", sf);
   return tf;
 }
 
@@ -146,25 +205,45 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
   return sol;
 }
 
-/** `--mode gss-window`: the fixed-lag sliding-window graph on the forward pass (run with details). */
-std::vector<rtk::CombinedEpoch> runGssWindow(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
-                                             const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
+/** `--mode gss-window`, streamed: the paired epochs go through slip detection, the forward filter
+ *  and the window as they are read, 64 at a time (graph::WindowStream), and every solution leaving
+ *  the window is written at once (to the outputs' temporary files, committed at the end): memory
+ *  stays flat however long the file. */
+int runGssWindowStream(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
+                       const SolveInputs& in, rtk::MeasurementBuilder& builder, const Eigen::Vector3d& basePos,
+                       std::chrono::steady_clock::time_point t0) {
   using Clock = std::chrono::steady_clock;
-  double filter_s = 0;
-  const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s);
-  auto t0 = Clock::now();
+  gnss::EpochSource &rover = *in.rover, &base = *in.base;
+  io::SolutionOutputSet out = openSolutionOutputs(a, makeHeader(a, in, opt, basePos), basePos);
+  SolutionCounts n;
+  rtk::MeasurementStore store;
+  builder.start(store);
   const int window = a.window ? *a.window : gopt.windowEpochs;
-  graph::WindowReport r;
-  std::vector<rtk::CombinedEpoch> sol = graph::SlidingWindowSolver::solve(opt, gopt, store, tf, arcs, window, &r);
-  const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
-  info(a,
-       "gssrtk solve: gss-window: window %d epochs; filter %.3f s, window %.3f s (build %.3f, solve %.3f, AR %.3f, "
-       "output %.3f, marginalise %.3f); %zu slides, %zu solves / %zu LM iterations; at most %zu unknowns, prior of %zu, "
-       "%zu active arcs; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed\n",
-       window, filter_s, graph_s, r.build_s, r.solve_s, r.ar_s, r.output_s, r.marginalise_s, r.marginalisations,
-       r.solves, r.iterations, r.maxUnknowns, r.maxPriorDimension, r.maxActiveArcs, r.arcsFixed, r.lambdaCalls,
-       r.handovers, r.latticeMerges, r.fixedEpochs);
-  return sol;
+  graph::WindowStream stream(opt, gopt, store, window, [&](const rtk::CombinedEpoch& c) {
+    n.add(c);
+    writeSolution(out, c);
+  });
+  {
+    ProgressMeter meter("gssrtk solve: gss-window", 0, "epochs", a.quiet);
+    constexpr std::size_t kBlock = 64;  // epochs per stage pass: each stage's working set stays in cache
+    while (builder.readEpoch(rover, base, store)) {
+      if (store.size() % kBlock == 0) stream.process();
+      meter.update(builder.stats().roverEpochs);
+    }
+    stream.finish();
+  }
+  printReadSummary(a, builder.stats(), stream.numArcs(), stream.slipCounts(), stream.peakStoreBytes(),
+                   " (rolling, at most)");
+  if (store.size() == 0) {
+    std::fprintf(stderr, "gssrtk solve: no rover epoch paired with a base epoch; %s not written\n", a.out.c_str());
+    return kExitNoSolution;
+  }
+  printPass(a, "forward", stream.filterStats());
+  // The window's time: the sum of its stage timers (reading, slips and filter interleave with it).
+  const graph::WindowReport& r = stream.report();
+  printWindowSummary(a, window, stream.filterSeconds(), r.build_s + r.solve_s + r.ar_s + r.output_s + r.marginalise_s, r);
+  n.written = commitOutputs(out);
+  return finishRun(a, store.size(), n, std::chrono::duration<double>(Clock::now() - t0).count(), rover, base);
 }
 
 }  // namespace
@@ -181,21 +260,16 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   gnss::EpochSource &rover = *in.rover, &base = *in.base;
   const Eigen::Vector3d basePos = basePosition(a, base);
 
-  rtk::MeasurementStore store;
   rtk::MeasurementBuilder builder(opt, eph, basePos);
+  if (gssWindow) return runGssWindowStream(a, opt, gopt, in, builder, basePos, t0);
+  rtk::MeasurementStore store;
   {
     ProgressMeter meter("gssrtk solve: reading", 0, "epochs", a.quiet);
     builder.build(rover, base, store, [&](std::size_t n) { meter.update(n); });
   }
   rtk::SlipDetector slips(opt);
   const std::vector<rtk::ArcInfo> arcs = slips.run(store);
-  const rtk::BuildStats& bs = builder.stats();
-  info(a,
-               "gssrtk solve: %zu rover epochs, %zu paired with the base (%zu before the base, %zu base too old), "
-               "%zu without SPP; %zu arcs (slips: LLI %zu, gap %zu, GF %zu, MW %zu, Doppler %zu); store %.1f MB\n",
-               bs.roverEpochs, bs.pairedEpochs, bs.noBase, bs.baseTooOld, bs.sppFailed, arcs.size(), slips.counts().lli,
-               slips.counts().gap, slips.counts().geometryFree, slips.counts().melbourneWubbena, slips.counts().doppler,
-               double(store.bytesUsed()) / 1e6);
+  printReadSummary(a, builder.stats(), arcs.size(), slips.counts(), store.bytesUsed(), "");
   if (store.size() == 0) {
     std::fprintf(stderr, "gssrtk solve: no rover epoch paired with a base epoch; %s not written\n", a.out.c_str());
     return kExitNoSolution;
@@ -207,39 +281,21 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
     tf = rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, false, [&](std::size_t n) { meter.update(n); });
     meter.finish();
-    printPass(a, "forward", tf, sf);
+    printPass(a, "forward", sf);
   }
   if (bwd) {
     ProgressMeter meter("gssrtk solve: backward", store.size(), "epochs", a.quiet);
     tb = rtk::runPass(opt, store, arcs, rtk::PassDirection::Backward, &sb, false, [&](std::size_t n) { meter.update(n); });
     meter.finish();
-    printPass(a, "backward", tb, sb);
+    printPass(a, "backward", sb);
   }
   const std::vector<rtk::CombinedEpoch> sol =
-      gss ? runGssm(a, opt, gopt, store, arcs) : gssWindow ? runGssWindow(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
-  std::size_t fixed = 0, floats = 0, disagree = 0;
-  for (const auto& c : sol) {
-    fixed += c.status == rtk::EpochStatus::Fixed;
-    floats += c.status == rtk::EpochStatus::Float;
-    disagree += c.disagreement;
-  }
-  const std::size_t written = writePos(a, makeHeader(a, in, opt, basePos), sol, basePos);
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  // Closing summary: percentages of the rover epochs paired with the base.
-  const double pct = store.size() ? 100.0 / double(store.size()) : 0.0;
-  info(a, "gssrtk solve: %s: %zu epochs, %zu solutions written, %zu fixed (%.1f %%), %zu float (%.1f %%), %zu without "
-          "solution%s; %.3f s (%.0f epochs/s)\n",
-       a.mode.c_str(), store.size(), written, fixed, pct * double(fixed), floats, pct * double(floats),
-       store.size() - std::min(store.size(), written),
-       disagree ? (", " + std::to_string(disagree) + " forward/backward fix disagreements").c_str() : "", secs,
-       secs > 0 ? double(store.size()) / secs : 0.0);
-  const std::string w = rover.warnings().summary() + base.warnings().summary();
-  if (!w.empty()) info(a, "gssrtk solve: input warnings:\n%s\n", w.c_str());
-  if (written == 0) {
-    std::fprintf(stderr, "gssrtk solve: no solution at all; %s not written\n", a.out.c_str());
-    return kExitNoSolution;
-  }
-  return kExitOk;
+      gss ? runGssm(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
+  SolutionCounts n;
+  for (const auto& c : sol) n.add(c);
+  n.written = writePos(a, makeHeader(a, in, opt, basePos), sol, basePos);
+  return finishRun(a, store.size(), n, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                   rover, base);
 }
 
 }  // namespace gss::app

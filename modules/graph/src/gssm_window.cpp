@@ -57,12 +57,12 @@ GssmOptions windowModel(GssmOptions o) {
 
 SlidingWindowSolver::SlidingWindowSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
                                          const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs,
-                                         int windowEpochs, std::vector<double> initialBias_cyc, Sink sink)
+                                         int windowEpochs, rtk::ArcStartValues startValues, Sink sink)
     : rtkOptions_(rtkOptions),
       options_(windowModel(options)),
       store_(store),
       arcs_(arcs),
-      initialBias_cyc_(std::move(initialBias_cyc)),
+      startValues_(std::move(startValues)),
       sink_(std::move(sink)),
       builder_(rtkOptions, options_, local_),
       resolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale,
@@ -83,6 +83,24 @@ SlidingWindowSolver::ActiveArc* SlidingWindowSolver::findArc(uint32_t id) {
   return nullptr;
 }
 
+bool SlidingWindowSolver::livesLonger(const ActiveArc& x, const ActiveArc& y) const {
+  // A stream does not know the future: an open arc outlives every ended one, and of open arcs the
+  // one tracked longest so far (on canyon seeds 1-2, severe and Spirent its fix rates are nearer
+  // the batch's than with the highest elevation at the newest epoch; doc/design.md "gss-window").
+  const rtk::ArcInfo &a = arcs_[x.id - 1], &b = arcs_[y.id - 1];
+  if (a.open != b.open) return a.open;
+  return a.open ? a.numEpochs > b.numEpochs : a.lastEpoch > b.lastEpoch;
+}
+
+bool SlidingWindowSolver::endedBy(uint32_t arcId, uint32_t e) const {
+  const rtk::ArcInfo& a = arcs_[arcId - 1];
+  return !a.open && a.lastEpoch <= e;
+}
+
+std::size_t SlidingWindowSolver::oldestStoreEpoch() const {
+  return count_ ? ring_[head_].storeEpoch : std::numeric_limits<std::size_t>::max();
+}
+
 SlidingWindowSolver::Lattice* SlidingWindowSolver::findLattice(uint32_t id) {
   for (Lattice& l : lattices_)
     if (l.id == id) return &l;
@@ -98,7 +116,7 @@ void SlidingWindowSolver::addEpoch(const rtk::FilterTrajectory& forward, std::si
   ++report_.epochsIn;
   w.sequence = nextSequence_++;
   w.storeEpoch = te.storeEpoch;
-  w.time = store_.epochs[te.storeEpoch].solutionTime;
+  w.time = store_.epoch(te.storeEpoch).solutionTime;
   w.position_m = w.filterPosition_m = te.bestPosition();
   w.phaseFactor = w.codeFactor = 1.0f;
   w.initialCode = w.sequence < uint64_t(std::max(0, rtkOptions_.codeRatioInitEpochs));
@@ -136,7 +154,7 @@ void SlidingWindowSolver::prepareState() {
   state_.arcOf.clear();
   for (std::size_t i = 0; i < count_; ++i) {
     const WindowEpoch& w = at(i);
-    rtk::EpochRecord rec = store_.epochs[w.storeEpoch];
+    rtk::EpochRecord rec = store_.epoch(w.storeEpoch);
     rec.firstSat = uint32_t(local_.sats.size());
     local_.epochs.push_back(rec);
     state_.storeEpochs[i] = uint32_t(i);
@@ -157,9 +175,8 @@ void SlidingWindowSolver::prepareState() {
           if (!findArc(o.arcId)) {
             ActiveArc a;
             a.id = o.arcId;
-            const double init = o.arcId < initialBias_cyc_.size() ? initialBias_cyc_[o.arcId] : std::nan("");
+            const double init = startValues_.value_cyc(o.arcId);
             a.value_cyc = std::isfinite(init) ? init : rtk::sdInitialBias_cyc(*s, f);
-            a.lastEpoch = arcs_[o.arcId - 1].lastEpoch;
             active_.push_back(a);
           }
           local = uint32_t(findArc(o.arcId) - active_.data()) + 1;
@@ -278,7 +295,7 @@ void SlidingWindowSolver::updateGauge() {
     for (std::size_t i = b; i < e; ++i) {
       ActiveArc& a = active_[order[i] - 1];
       anyHeld = anyHeld || held(a.role);
-      if (!longest || a.lastEpoch > longest->lastEpoch) longest = &a;
+      if (!longest || livesLonger(a, *longest)) longest = &a;
     }
     if (!anyHeld) {
       // No held arc in the component: with prior arcs (all of the lattice's) the prior was relative
@@ -560,7 +577,7 @@ void SlidingWindowSolver::marginaliseOldest(Window& w) {
   std::vector<const Vertex*> leaving{g.positions[0]};
   std::vector<const Vertex*> endedArcs;
   for (std::size_t i = 0; i < active_.size(); ++i)
-    if (active_[i].lastEpoch <= e0 && g.ambiguities[i + 1] && !g.ambiguities[i + 1]->fixed())
+    if (endedBy(active_[i].id, e0) && g.ambiguities[i + 1] && !g.ambiguities[i + 1]->fixed())
       endedArcs.push_back(g.ambiguities[i + 1]);
   // Every edge touching them, and the previous prior (merged into the new one).
   std::vector<Edge*> edges;
@@ -604,7 +621,7 @@ void SlidingWindowSolver::marginaliseOldest(Window& w) {
   // Slide: drop the oldest epoch and the ended arcs, then re-hold lattices that lost their gauge.
   head_ = (head_ + 1) % ring_.size();
   --count_;
-  active_.erase(std::remove_if(active_.begin(), active_.end(), [&](const ActiveArc& a) { return a.lastEpoch <= e0; }),
+  active_.erase(std::remove_if(active_.begin(), active_.end(), [&](const ActiveArc& a) { return endedBy(a.id, e0); }),
                 active_.end());
   for (ActiveArc& a : active_) a.inPrior = false;
   for (const PriorKey& k : priorKeys_)
@@ -641,13 +658,9 @@ std::vector<rtk::CombinedEpoch> SlidingWindowSolver::solve(const rtk::RtkOptions
                                                            const std::vector<rtk::ArcInfo>& arcs, int windowEpochs,
                                                            WindowReport* report) {
   // Start values of the arcs: the forward pass's most converged SD bias of each (as the global graph).
-  std::vector<double> init(arcs.size() + 1, std::numeric_limits<double>::quiet_NaN());
-  std::vector<float> bestStd(arcs.size() + 1, std::numeric_limits<float>::infinity());
+  rtk::ArcStartValues init;
   for (const rtk::BiasRecord& b : forward.biases)
-    if (b.arcId != 0 && b.arcId <= arcs.size() && b.std_cyc < bestStd[b.arcId]) {
-      bestStd[b.arcId] = b.std_cyc;
-      init[b.arcId] = b.value_cyc;
-    }
+    if (b.arcId <= arcs.size()) init.offer(b);
   std::vector<rtk::CombinedEpoch> out;
   out.reserve(forward.epochs.size());
   SlidingWindowSolver w(rtkOptions, options, store, arcs, windowEpochs, std::move(init),

@@ -1,6 +1,27 @@
 #include "gss/rtk/filter_trajectory.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 namespace gss::rtk {
+
+void ArcStartValues::offer(const BiasRecord& b) {
+  if (b.arcId == 0) return;
+  if (b.arcId >= std_cyc_.size()) {
+    const std::size_t n = std::max<std::size_t>(b.arcId + 1, 2 * std_cyc_.size());  // amortised growth
+    value_cyc_.resize(n, std::numeric_limits<double>::quiet_NaN());
+    std_cyc_.resize(n, std::numeric_limits<float>::infinity());
+  }
+  if (b.std_cyc < std_cyc_[b.arcId]) {
+    std_cyc_[b.arcId] = b.std_cyc;
+    value_cyc_[b.arcId] = b.value_cyc;
+  }
+}
+
+double ArcStartValues::value_cyc(uint32_t arcId) const {
+  return arcId < value_cyc_.size() ? value_cyc_[arcId] : std::numeric_limits<double>::quiet_NaN();
+}
 
 void packCovariance(const Eigen::Matrix3d& c, PackedCov out) {
   out[0] = float(c(0, 0));

@@ -192,8 +192,9 @@ void MeasurementBuilder::prepareBase(const gnss::ObservationEpoch& base, const g
 }
 
 void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, const gnss::RinexObsHeader& header,
-                                       const gnss::ObservationEpoch& base, MeasurementStore& out) {
-  EpochRecord rec;
+                                       const gnss::ObservationEpoch& base) {
+  EpochRecord& rec = epoch_;
+  rec = EpochRecord{};
   rec.time = rover.time;
   rec.baseAge_s = rover.time - base.time;
   const gnss::SppSolution* sp = &spp_.solve(rover, eph_, sppGuess_m_);
@@ -214,7 +215,7 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
     rec.sppPosition_m = sppGuess_m_.isZero() ? basePos_m_ : sppGuess_m_;
   }
   const gnss::Geodetic geo = gnss::ecefToGeodetic(rec.sppPosition_m);
-  rec.firstSat = uint32_t(pending_.size());
+  epochSats_.clear();
   for (const auto& s : rover.satellites) {
     if (!usableSatellite(opt_, s.sat)) continue;
     const BaseSat& b = baseSats_[std::size_t(s.sat.denseIndex())];
@@ -253,53 +254,72 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
       so.lli = uint8_t((o->lli & gnss::kLliSlip) | b.lli[f]);
       any = true;
     }
-    if (any) pending_.push_back(r);
+    if (any) epochSats_.push_back(r);
   }
-  rec.numSats = uint16_t(pending_.size() - rec.firstSat);
-  out.epochs.push_back(rec);
+  rec.numSats = uint16_t(epochSats_.size());
   ++stats_.pairedEpochs;
 }
 
-void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out,
-                               const std::function<void(std::size_t)>& progress) {
-  out.epochs.clear();
-  out.sats.clear();
-  pending_.clear();
+void MeasurementBuilder::start(MeasurementStore& out) {
+  out = MeasurementStore{};
   out.basePosition_m = basePos_m_;
   out.numFrequencies = opt_.numFrequencies;
+  pending_.clear();
+  haveCur_ = haveNext_ = baseEnd_ = false;
+}
+
+bool MeasurementBuilder::readPaired(gnss::EpochSource& rover, gnss::EpochSource& base) {
   constexpr double kTimeTolerance_s = 0.005;  // tags this close count as simultaneous
-  gnss::ObservationEpoch roverEp, baseCur, baseNext;
-  bool haveCur = false, haveNext = false, baseEnd = false;
   auto readBase = [&](gnss::ObservationEpoch& into) {
     while (base.next(into))
       if (into.flag == gnss::EpochFlag::Ok || into.flag == gnss::EpochFlag::PowerFailure) return true;
     return false;
   };
-  while (rover.next(roverEp)) {
-    if (roverEp.flag != gnss::EpochFlag::Ok && roverEp.flag != gnss::EpochFlag::PowerFailure) continue;
+  while (rover.next(roverEp_)) {
+    if (roverEp_.flag != gnss::EpochFlag::Ok && roverEp_.flag != gnss::EpochFlag::PowerFailure) continue;
     ++stats_.roverEpochs;
-    if (progress && (stats_.roverEpochs & 63) == 0) progress(stats_.roverEpochs);
     // Advance the base to its latest epoch not after the rover tag.
     for (;;) {
-      if (!haveNext && !baseEnd) {
-        haveNext = readBase(baseNext);
-        baseEnd = !haveNext;
+      if (!haveNext_ && !baseEnd_) {
+        haveNext_ = readBase(baseNext_);
+        baseEnd_ = !haveNext_;
       }
-      if (!haveNext || baseNext.time - roverEp.time > kTimeTolerance_s) break;
-      std::swap(baseCur, baseNext);
-      haveCur = true;
-      haveNext = false;
-      prepareBase(baseCur, base.header());
+      if (!haveNext_ || baseNext_.time - roverEp_.time > kTimeTolerance_s) break;
+      std::swap(baseCur_, baseNext_);
+      haveCur_ = true;
+      haveNext_ = false;
+      prepareBase(baseCur_, base.header());
     }
-    if (!haveCur) {
+    if (!haveCur_) {
       ++stats_.noBase;
       continue;
     }
-    if (roverEp.time - baseCur.time > opt_.maxBaseAge_s) {
+    if (roverEp_.time - baseCur_.time > opt_.maxBaseAge_s) {
       ++stats_.baseTooOld;
       continue;
     }
-    addRoverEpoch(roverEp, rover.header(), baseCur, out);
+    addRoverEpoch(roverEp_, rover.header(), baseCur_);
+    return true;
+  }
+  return false;
+}
+
+bool MeasurementBuilder::readEpoch(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out) {
+  if (!readPaired(rover, base)) return false;
+  out.append(epoch_, epochSats_.data(), epochSats_.data() + epochSats_.size());
+  return true;
+}
+
+void MeasurementBuilder::build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out,
+                               const std::function<void(std::size_t)>& progress) {
+  start(out);
+  std::size_t reported = 0;
+  while (readPaired(rover, base)) {
+    // The records go to the chunks (see RecordChunks), the epoch straight to the store.
+    epoch_.firstSat = uint32_t(pending_.size());
+    for (const SatelliteRecord& r : epochSats_) pending_.push_back(r);
+    out.epochs.push_back(epoch_);
+    if (progress && stats_.roverEpochs - reported >= 64) progress(reported = stats_.roverEpochs);
   }
   pending_.moveInto(out.sats);
 }

@@ -563,7 +563,7 @@ void RtkFilter::resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTra
 }
 
 void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
-  const EpochRecord& ep = store_.epochs[e];
+  const EpochRecord& ep = store_.epoch(e);
   ++stats_.epochs;
   TrajectoryEpoch te;
   te.time = ep.solutionTime;

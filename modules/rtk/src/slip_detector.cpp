@@ -62,7 +62,7 @@ void SlipDetector::testSlot(std::size_t e, const SatelliteRecord& s, int f, uint
 }
 
 void SlipDetector::testPairs(std::size_t e, MeasurementStore& store, std::vector<uint8_t>& causes) {
-  const EpochRecord& ep = store.epochs[e];
+  const EpochRecord& ep = store.epoch(e);
   for (int f = 1; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
     // Geometry-free steps of this epoch, for the common-mode median.
     steps_.clear();
@@ -107,64 +107,89 @@ void SlipDetector::testPairs(std::size_t e, MeasurementStore& store, std::vector
 }
 
 std::vector<ArcInfo> SlipDetector::run(MeasurementStore& store) {
+  reset();
+  std::vector<ArcInfo> arcs;
+  for (std::size_t e = store.firstEpoch(); e < store.size(); ++e) detect(e, store, arcs);
+  finish(arcs);
+  return arcs;
+}
+
+void SlipDetector::reset() {
   slots_.assign(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, SlotTrack{});
   pairs_.assign(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, PairTrack{});
+  openArcs_.clear();
   counts_ = {};
-  std::vector<ArcInfo> arcs;
-  std::vector<uint8_t> causes;
-  for (std::size_t e = 0; e < store.size(); ++e) {
-    const EpochRecord& ep = store.epochs[e];
-    causes.assign(std::size_t(ep.numSats) * kMaxFreqSlots, 0);
-    for (uint32_t i = 0; i < ep.numSats; ++i) {
-      const SatelliteRecord& s = store.sats[ep.firstSat + i];
-      for (int f = 0; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
-        if (!s.slot[f].hasPhase()) continue;
-        uint8_t& c = causes[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
-        testSlot(e, s, f, c);
-        const SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
-        const SlotObservation& o = s.slot[f];
-        if (!c && opt_.slipDoppler_cyc > 0 && o.roverDoppler_Hz != 0 && t.lastDoppler_Hz != 0) {
-          // RINEX: the Doppler is positive when the range shrinks, i.e. dPhi/dt = -D.
-          const double dt = ep.time - store.epochs[std::size_t(t.lastEpoch)].time;
-          const double predicted = -0.5 * (double(o.roverDoppler_Hz) + double(t.lastDoppler_Hz)) * dt;
-          if (std::fabs(o.roverPhase_cyc - t.lastPhase_cyc - predicted) > opt_.slipDoppler_cyc * std::max(1.0, std::fabs(dt))) {
-            c |= kArcDoppler;
-            ++counts_.doppler;
-          }
+}
+
+void SlipDetector::detect(std::size_t e, MeasurementStore& store, std::vector<ArcInfo>& arcs) {
+  if (slots_.empty()) reset();
+  const EpochRecord& ep = store.epoch(e);
+  causes_.assign(std::size_t(ep.numSats) * kMaxFreqSlots, 0);
+  for (uint32_t i = 0; i < ep.numSats; ++i) {
+    const SatelliteRecord& s = store.sats[ep.firstSat + i];
+    for (int f = 0; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
+      if (!s.slot[f].hasPhase()) continue;
+      uint8_t& c = causes_[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
+      testSlot(e, s, f, c);
+      const SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+      const SlotObservation& o = s.slot[f];
+      if (!c && opt_.slipDoppler_cyc > 0 && o.roverDoppler_Hz != 0 && t.lastDoppler_Hz != 0) {
+        // RINEX: the Doppler is positive when the range shrinks, i.e. dPhi/dt = -D.
+        const double dt = ep.time - t.lastTime;
+        const double predicted = -0.5 * (double(o.roverDoppler_Hz) + double(t.lastDoppler_Hz)) * dt;
+        if (std::fabs(o.roverPhase_cyc - t.lastPhase_cyc - predicted) > opt_.slipDoppler_cyc * std::max(1.0, std::fabs(dt))) {
+          c |= kArcDoppler;
+          ++counts_.doppler;
         }
-      }
-    }
-    testPairs(e, store, causes);
-    for (uint32_t i = 0; i < ep.numSats; ++i) {
-      SatelliteRecord& s = store.sats[ep.firstSat + i];
-      for (int f = 0; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
-        SlotObservation& o = s.slot[f];
-        if (!o.hasPhase()) continue;
-        SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
-        const uint8_t c = causes[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
-        if (c || t.arcId == 0) {
-          ArcInfo a;
-          a.sat = s.sat;
-          a.slot = uint8_t(f);
-          a.startCause = c ? c : uint8_t(kArcFirst);
-          a.firstEpoch = uint32_t(e);
-          arcs.push_back(a);
-          if (arcs.size() > SlotObservation::kMaxArcId)
-            throw std::length_error("SlipDetector: more than 2^24 - 1 ambiguity arcs in one session");
-          t.arcId = uint32_t(arcs.size());
-        }
-        o.arcStartCause = c;
-        o.arcId = t.arcId;
-        ArcInfo& a = arcs[t.arcId - 1];
-        a.lastEpoch = uint32_t(e);
-        ++a.numEpochs;
-        t.lastEpoch = int64_t(e);
-        t.lastPhase_cyc = o.roverPhase_cyc;
-        t.lastDoppler_Hz = o.roverDoppler_Hz;
       }
     }
   }
-  return arcs;
+  testPairs(e, store, causes_);
+  for (uint32_t i = 0; i < ep.numSats; ++i) {
+    SatelliteRecord& s = store.sats[ep.firstSat + i];
+    for (int f = 0; f < store.numFrequencies && f < kMaxFreqSlots; ++f) {
+      SlotObservation& o = s.slot[f];
+      if (!o.hasPhase()) continue;
+      SlotTrack& t = slots_[std::size_t(s.sat.denseIndex()) * kMaxFreqSlots + std::size_t(f)];
+      const uint8_t c = causes_[std::size_t(i) * kMaxFreqSlots + std::size_t(f)];
+      if (c || t.arcId == 0) {
+        if (t.arcId != 0) arcs[t.arcId - 1].open = false;  // its satellite-slot starts anew
+        ArcInfo a;
+        a.sat = s.sat;
+        a.slot = uint8_t(f);
+        a.startCause = c ? c : uint8_t(kArcFirst);
+        a.firstEpoch = uint32_t(e);
+        a.open = true;
+        arcs.push_back(a);
+        if (arcs.size() > SlotObservation::kMaxArcId)
+          throw std::length_error("SlipDetector: more than 2^24 - 1 ambiguity arcs in one session");
+        t.arcId = uint32_t(arcs.size());
+        openArcs_.push_back(t.arcId);
+      }
+      o.arcStartCause = c;
+      o.arcId = t.arcId;
+      ArcInfo& a = arcs[t.arcId - 1];
+      a.lastEpoch = uint32_t(e);
+      ++a.numEpochs;
+      t.lastEpoch = int64_t(e);
+      t.lastTime = ep.time;
+      t.lastPhase_cyc = o.roverPhase_cyc;
+      t.lastDoppler_Hz = o.roverDoppler_Hz;
+    }
+  }
+  // An arc not seen for more than maxOutage_epochs cannot go on (its next epoch starts a gap arc).
+  openArcs_.erase(std::remove_if(openArcs_.begin(), openArcs_.end(),
+                                 [&](uint32_t id) {
+                                   ArcInfo& a = arcs[id - 1];
+                                   if (a.open && int64_t(e) - int64_t(a.lastEpoch) > opt_.maxOutage_epochs) a.open = false;
+                                   return !a.open;
+                                 }),
+                  openArcs_.end());
+}
+
+void SlipDetector::finish(std::vector<ArcInfo>& arcs) {
+  for (uint32_t id : openArcs_) arcs[id - 1].open = false;
+  openArcs_.clear();
 }
 
 }  // namespace gss::rtk

@@ -21,6 +21,7 @@
 #include <random>
 
 #include "../rtk/synthetic_session.h"
+#include "window_test_options.h"
 #include "numeric_jacobian.h"
 
 using namespace gss;
@@ -241,13 +242,7 @@ TEST(Marginalization, CommonShiftRemovalLeavesTheInformationOnDifferences) {
 
 namespace {
 
-rtk::RtkOptions filterOptions() {
-  rtk::RtkOptions o;
-  o.positionModel = rtk::PositionModel::Static;
-  o.arMode = rtk::ArMode::Continuous;
-  o.slipDoppler_cyc = 0;
-  return o;
-}
+rtk::RtkOptions filterOptions() { return test_support::windowFilterOptions(); }
 
 struct Prepared {
   SyntheticSession s = SyntheticSession::standard();

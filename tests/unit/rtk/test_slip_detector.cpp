@@ -148,5 +148,67 @@ TEST(SlipDetector, MelbourneWubbenaOfKnownValues) {
   EXPECT_NEAR(mw1 - mw, 1.0, 1e-6);
 }
 
+TEST(SlipDetector, EpochByEpochOnARollingStoreGivesTheArcsOfRun) {
+  // The streaming gss-window's use: detect() per epoch on a store that forgets old epochs gives the
+  // same arc ids per slot and the same arc table as run() over the whole session, and closes an arc
+  // as soon as it cannot go on.
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(120, [](int e, int i) { return !(i == 2 && e >= 10 && e < 13) && !(i == 3 && e >= 20 && e < 40); });
+  rec(s, 50, 4).slot[1].lli = 1;
+  addSlip(s, 70, 1, 0, 3.0);
+  RtkOptions o = options();
+  o.maxOutage_epochs = 5;
+  SyntheticSession batch = s;
+  SlipDetector d(o);
+  const std::vector<ArcInfo> arcs = d.run(batch.store);
+  MeasurementStore r;
+  r.numFrequencies = s.store.numFrequencies;
+  SlipDetector stream(o);
+  stream.reset();
+  std::vector<ArcInfo> streamed;
+  auto arcOfSat = [&](const std::vector<ArcInfo>& as, int satIndex, int slot) {
+    const ArcInfo* last = nullptr;
+    for (const ArcInfo& a : as)
+      if (a.sat.prn == s.sats[std::size_t(satIndex)].prn && a.slot == slot) last = &a;
+    return last;
+  };
+  for (std::size_t e = 0; e < s.store.size(); ++e) {
+    r.append(s.store.epoch(e), s.store.begin(e), s.store.end(e));
+    stream.detect(e, r, streamed);
+    r.dropBefore(e);  // nothing but the epoch itself is read
+    for (std::size_t i = 0; i < std::size_t(r.end(e) - r.begin(e)); ++i)
+      for (int f = 0; f < 2; ++f) {
+        ASSERT_EQ(r.begin(e)[i].slot[f].arcId, batch.store.begin(e)[i].slot[f].arcId) << e;
+        ASSERT_EQ(r.begin(e)[i].slot[f].arcStartCause, batch.store.begin(e)[i].slot[f].arcStartCause) << e;
+      }
+    // Satellite 3 last seen at 19: its arcs may go on until epoch 25 (a 5-epoch outage), not after.
+    if (e == 24 || e == 25) {
+      EXPECT_EQ(arcOfSat(streamed, 3, 0)->open, e == 24) << e;
+      EXPECT_EQ(arcOfSat(streamed, 3, 1)->open, e == 24) << e;
+    }
+    if (e == 60) {
+      EXPECT_TRUE(arcOfSat(streamed, 0, 0)->open);
+    }
+  }
+  EXPECT_GT(r.firstEpoch(), 0u);
+  stream.finish(streamed);
+  ASSERT_EQ(streamed.size(), arcs.size());
+  for (std::size_t k = 0; k < arcs.size(); ++k) {
+    EXPECT_EQ(streamed[k].sat, arcs[k].sat);
+    EXPECT_EQ(streamed[k].slot, arcs[k].slot);
+    EXPECT_EQ(streamed[k].startCause, arcs[k].startCause);
+    EXPECT_EQ(streamed[k].firstEpoch, arcs[k].firstEpoch);
+    EXPECT_EQ(streamed[k].lastEpoch, arcs[k].lastEpoch);
+    EXPECT_EQ(streamed[k].numEpochs, arcs[k].numEpochs);
+    EXPECT_FALSE(streamed[k].open);
+    EXPECT_FALSE(arcs[k].open);
+  }
+  EXPECT_EQ(stream.counts().lli, d.counts().lli);
+  EXPECT_EQ(stream.counts().gap, d.counts().gap);
+  EXPECT_EQ(stream.counts().geometryFree + stream.counts().melbourneWubbena,
+            d.counts().geometryFree + d.counts().melbourneWubbena);
+  EXPECT_GT(arcs.size(), s.sats.size() * 2 + 4);  // the gap, the LLI and the slip made new arcs
+}
+
 }  // namespace
 }  // namespace gss::rtk

@@ -11,7 +11,7 @@
  *  epochs of future information, the whole past through the prior) and the Q=1 rule of the global
  *  graph; the window's variance factors and post-fit exclusions are updated from the residuals for
  *  the next slide (a running IRLS); then the oldest position is marginalised together with the arcs
- *  whose last epoch it was: every edge touching them and the previous prior are linearised at the
+ *  whose last epoch it was (once known to have ended: ArcInfo::open): every edge touching them and the previous prior are linearised at the
  *  solution and Schur-complemented onto the vertices that stay (marginal_prior_edge.h). The
  *  session's first codeRatioInitEpochs epochs weight code with the filter's initial ratio.
  *
@@ -19,14 +19,17 @@
  *  groups share a "lattice": one held arc (the pivot, or fixed arcs held at origin + integer) and
  *  the origin value the integers refer to. When a lattice loses its last held arc, its prior
  *  information on the common shift of its arcs is removed (removeCommonShift: the prior was
- *  relative to the old pivot) and the arc that lives longest becomes the new pivot at its current
- *  value. When a window component links two lattices, the one with fewer held arcs is re-gauged the
+ *  relative to the old pivot) and the arc that lives longest (livesLonger: in a stream an open arc,
+ *  the one tracked longest so far) becomes the new pivot at its current value. When a window component links two lattices, the one with fewer held arcs is re-gauged the
  *  same way and its held arcs are released.
  *
  *  Memory: the window's state is O(N + active arcs): N epochs copied into a small MeasurementStore
  *  the builder reads, the active arcs, the lattices and a prior of 3 x (motion order) + active arcs
- *  unknowns; besides, one start value per arc id (8 bytes). The inputs (the session's
- *  MeasurementStore, the forward pass and the arc table) are the caller's. Not in the window (the
+ *  unknowns; besides, one start value per arc id (12 bytes). The inputs (the store, the forward
+ *  pass and the arc table) are the caller's: `gssrtk solve --mode gss-window` streams them
+ *  (WindowStream, gssm_window_stream.h: a rolling store of the window's span, the filter's output
+ *  of one epoch, 20 bytes of arc table per arc id), so the process memory is flat in the file's
+ *  length (doc/design.md "gss-window"); solve() takes a whole session. Not in the window (the
  *  global graph has them): arc splitting, the Doppler curvature of the window's first pair. */
 #include <cstdint>
 #include <functional>
@@ -59,11 +62,14 @@ class SlidingWindowSolver {
  public:
   using Sink = std::function<void(const rtk::CombinedEpoch&)>;
 
-  /** `windowEpochs` >= 3 (std::invalid_argument otherwise). `initialBias_cyc`: per arc id a start
-   *  value of its SD ambiguity (NaN: none; e.g. the forward pass's most converged bias record),
-   *  may be empty. Every epoch leaving the window goes to `sink`, in time order. */
+  /** `windowEpochs` >= 3 (std::invalid_argument otherwise). `startValues`: per arc id a start
+   *  value of its SD ambiguity (none: from the epoch's code), e.g. the forward pass's most converged
+   *  bias records; a stream offers more through startValues() before the arc enters. `store` and
+   *  `arcs` may grow while the window runs (a rolling store keeps every epoch from
+   *  oldestStoreEpoch() on; an open arc stays in the window until it has ended). Every epoch
+   *  leaving the window goes to `sink`, in time order. */
   SlidingWindowSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store,
-                      const std::vector<rtk::ArcInfo>& arcs, int windowEpochs, std::vector<double> initialBias_cyc,
+                      const std::vector<rtk::ArcInfo>& arcs, int windowEpochs, rtk::ArcStartValues startValues,
                       Sink sink);
   ~SlidingWindowSolver();
 
@@ -81,6 +87,9 @@ class SlidingWindowSolver {
 
   const WindowReport& report() const { return report_; }
   std::size_t windowSize() const { return count_; }
+  /** The oldest store epoch the window still reads (SIZE_MAX when empty). */
+  std::size_t oldestStoreEpoch() const;
+  rtk::ArcStartValues& startValues() { return startValues_; }
 
  private:
   /** One position of the window. */
@@ -101,7 +110,6 @@ class SlidingWindowSolver {
     double value_cyc = 0;
     ArcRole role = ArcRole::Unused;
     uint32_t lattice = 0;  ///< 0: none yet
-    uint32_t lastEpoch = 0;
     float fixRatio = 0;
     bool inPrior = false, inGroups = false;
   };
@@ -117,6 +125,10 @@ class SlidingWindowSolver {
   class Window;  // the built graph and its optimiser
 
   WindowEpoch& at(std::size_t i) { return ring_[(head_ + i) % ring_.size()]; }
+  /** The arc's last epoch is at or before store epoch `e` and it has ended (see ArcInfo::open). */
+  bool endedBy(uint32_t arcId, uint32_t e) const;
+  /** The new pivot of a lattice is the arc that lives longest (see the file comment). */
+  bool livesLonger(const ActiveArc& a, const ActiveArc& b) const;
   ActiveArc* findArc(uint32_t id);
   Lattice* findLattice(uint32_t id);
   /** Copies the window's epochs into the local store and the GssmState the builder reads. */
@@ -143,7 +155,7 @@ class SlidingWindowSolver {
   GssmOptions options_;
   const rtk::MeasurementStore& store_;
   const std::vector<rtk::ArcInfo>& arcs_;
-  std::vector<double> initialBias_cyc_;
+  rtk::ArcStartValues startValues_;
   Sink sink_;
   // window
   std::vector<WindowEpoch> ring_;

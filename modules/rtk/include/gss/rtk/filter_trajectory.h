@@ -52,6 +52,20 @@ struct BiasRecord {
   float std_cyc = 0;
 };
 
+/** Per arc id the most converged SD bias offered so far (smallest sigma, the first of equals): the
+ *  graph's start value of an arc. 12 bytes per arc id. Fed with a whole pass's records it is the
+ *  pass's most converged state of each arc; fed epoch by epoch (streaming) the best one so far. */
+class ArcStartValues {
+ public:
+  void offer(const BiasRecord& b);
+  /** NaN when nothing was offered for the arc. */
+  double value_cyc(uint32_t arcId) const;
+
+ private:
+  std::vector<double> value_cyc_;
+  std::vector<float> std_cyc_;
+};
+
 /** Symmetric 3x3 packed as xx yy zz xy yz zx. */
 using PackedCov = float[6];
 void packCovariance(const Eigen::Matrix3d& c, PackedCov out);

@@ -29,10 +29,16 @@ struct BuildStats {
 class MeasurementBuilder {
  public:
   MeasurementBuilder(const RtkOptions& opt, const gnss::EphemerisStore& eph, const Eigen::Vector3d& basePosition_m);
-  /** Reads both files to the end into `out` (cleared first). Throws gnss::InputError on bad input.
-   *  `progress` (optional) is called with the number of rover epochs read so far. */
+  /** Reads both files to the end into `out` (cleared first), epoch by epoch as readEpoch. Throws
+   *  gnss::InputError on bad input. `progress` (optional) is called with the number of rover epochs
+   *  read so far. */
   void build(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out,
              const std::function<void(std::size_t)>& progress = {});
+  /** Starts reading a session epoch by epoch into `out` (cleared; a rolling store may then drop). */
+  void start(MeasurementStore& out);
+  /** Reads rover epochs until one pairs with the base and appends it to `out` (the streaming
+   *  `gss-window`); false at the end of the rover file. */
+  bool readEpoch(gnss::EpochSource& rover, gnss::EpochSource& base, MeasurementStore& out);
   const BuildStats& stats() const { return stats_; }
   gnss::WarningCounter& warnings() { return warnings_; }
 
@@ -69,8 +75,10 @@ class MeasurementBuilder {
   };
 
   void prepareBase(const gnss::ObservationEpoch& base, const gnss::RinexObsHeader& header);
+  /** The next rover epoch paired with the base into epoch_ and epochSats_; false at the end. */
+  bool readPaired(gnss::EpochSource& rover, gnss::EpochSource& base);
   void addRoverEpoch(const gnss::ObservationEpoch& rover, const gnss::RinexObsHeader& header,
-                     const gnss::ObservationEpoch& base, MeasurementStore& out);
+                     const gnss::ObservationEpoch& base);
   int glonassChannel(gnss::SatId sat, const gnss::SatelliteObservation& so, const gnss::RinexObsHeader& h) const;
   double ionoL1_m(gnss::SatId sat, const gnss::Geodetic& geo, const gnss::AzEl& azel, const gnss::GpsTime& t) const;
 
@@ -82,7 +90,12 @@ class MeasurementBuilder {
   gnss::SppSolver spp_;
   Eigen::Vector3d sppGuess_m_ = Eigen::Vector3d::Zero();
   std::vector<BaseSat> baseSats_;
-  RecordChunks pending_;  ///< the store's satellite records while reading
+  RecordChunks pending_;  ///< the batch store's satellite records while reading
+  // Reading state: the rover epoch, the latest base epoch not after it and the one after.
+  gnss::ObservationEpoch roverEp_, baseCur_, baseNext_;
+  bool haveCur_ = false, haveNext_ = false, baseEnd_ = false;
+  EpochRecord epoch_;                          ///< the epoch just paired (firstSat unset)
+  std::vector<SatelliteRecord> epochSats_;     ///< its records (capacity reused)
   BuildStats stats_;
   gnss::WarningCounter warnings_;
 };

@@ -83,19 +83,38 @@ struct EpochRecord {
   uint16_t numSats = 0;
 };
 
+/** Epochs are addressed by their index in the session (0, 1, ...). A batch store holds them all;
+ *  a rolling store (the streaming `gss-window`) appends epochs as they are read and forgets those
+ *  before a horizon (dropBefore), so `epochs` holds [firstEpoch(), size()) and indices stay global.
+ *  Use epoch(e) / begin(e) / end(e) with a session index; `epochs[e]` only when firstEpoch() is 0. */
 class MeasurementStore {
  public:
-  std::vector<EpochRecord> epochs;
-  std::vector<SatelliteRecord> sats;
+  std::vector<EpochRecord> epochs;    ///< session epochs firstEpoch() .. size() - 1
+  std::vector<SatelliteRecord> sats;  ///< their records; EpochRecord::firstSat indexes this vector
   Eigen::Vector3d basePosition_m = Eigen::Vector3d::Zero();
   int numFrequencies = 2;
 
-  std::size_t size() const { return epochs.size(); }
-  SatelliteRecord* begin(std::size_t e) { return sats.data() + epochs[e].firstSat; }
-  SatelliteRecord* end(std::size_t e) { return sats.data() + epochs[e].firstSat + epochs[e].numSats; }
-  const SatelliteRecord* begin(std::size_t e) const { return sats.data() + epochs[e].firstSat; }
-  const SatelliteRecord* end(std::size_t e) const { return sats.data() + epochs[e].firstSat + epochs[e].numSats; }
+  /** One past the newest session index (the number of epochs of a batch store). */
+  std::size_t size() const { return dropped_ + epochs.size(); }
+  /** Session index of the oldest epoch held. */
+  std::size_t firstEpoch() const { return dropped_; }
+  const EpochRecord& epoch(std::size_t e) const { return epochs[e - dropped_]; }
+  SatelliteRecord* begin(std::size_t e) { return sats.data() + epoch(e).firstSat; }
+  SatelliteRecord* end(std::size_t e) { return sats.data() + epoch(e).firstSat + epoch(e).numSats; }
+  const SatelliteRecord* begin(std::size_t e) const { return sats.data() + epoch(e).firstSat; }
+  const SatelliteRecord* end(std::size_t e) const { return sats.data() + epoch(e).firstSat + epoch(e).numSats; }
   std::size_t bytesUsed() const { return epochs.capacity() * sizeof(EpochRecord) + sats.capacity() * sizeof(SatelliteRecord); }
+
+  /** Appends epoch `rec` with records [first, last) as session index size(). */
+  void append(const EpochRecord& rec, const SatelliteRecord* first, const SatelliteRecord* last);
+  /** Forgets the epochs before session index `e`. Compacts (moves the rest to the front) only once
+   *  the forgotten part is at least as long as the part kept and kMinDrop epochs: amortised O(1)
+   *  per epoch, and the vectors' capacity is reused (no reallocation once the horizon is reached). */
+  void dropBefore(std::size_t e);
+
+ private:
+  static constexpr std::size_t kMinDrop = 64;
+  std::size_t dropped_ = 0;  ///< session index of epochs[0]
 };
 
 /** The band digit of frequency slot `slot` for a system (RTKLIB 2.4.3's slot convention: GPS/QZSS

@@ -11,11 +11,15 @@
  *     effects) above thr flags both slots;
  *   - the single-difference Melbourne-Wubbena combination (widelane cycles) against its running arc
  *     mean flags both slots (catches slips the geometry-free test cannot see, ratio 77:60 on L1/L2).
- *  Every arc gets an id (1, 2, ...) stored in SlotObservation::arcId. */
+ *  Every arc gets an id (1, 2, ...) stored in SlotObservation::arcId. Every test is causal (epoch k
+ *  and the slot's past), so the same per-epoch step (detect) serves the whole session (run) and a
+ *  stream (the streaming `gss-window`), where an arc's end is known once it cannot go on: a new arc
+ *  of its satellite-slot, more than maxOutage_epochs epochs without it, or the session's end (finish). */
 #include <cstdint>
 #include <vector>
 
 #include "gss/gnss/satellite.h"
+#include "gss/gnss/time.h"
 #include "gss/rtk/measurement_store.h"
 #include "gss/rtk/rtk_options.h"
 
@@ -28,6 +32,9 @@ struct ArcInfo {
   uint8_t startCause = 0;  ///< SlipCause bits
   uint32_t firstEpoch = 0, lastEpoch = 0;
   uint32_t numEpochs = 0;  ///< epochs with phase inside the arc
+  /** Streaming only: the arc may still go on (lastEpoch and numEpochs are so far). An arc of
+   *  SlipDetector::run, or one built by hand, has ended. */
+  bool open = false;
 };
 
 struct SlipCounts {
@@ -41,9 +48,19 @@ class SlipDetector {
   std::vector<ArcInfo> run(MeasurementStore& store);
   const SlipCounts& counts() const { return counts_; }
 
+  /** Forgets every slot's history (a new session). */
+  void reset();
+  /** Epoch `e` (after every earlier one, since reset): sets arcStartCause and arcId of its slots
+   *  with phase, appends the arcs it starts to `arcs` (index = id - 1, open) and updates the rest;
+   *  arcs that can no longer go on are closed. Reads only epoch `e` of the store. */
+  void detect(std::size_t e, MeasurementStore& store, std::vector<ArcInfo>& arcs);
+  /** The session has ended: closes every open arc. */
+  void finish(std::vector<ArcInfo>& arcs);
+
  private:
   struct SlotTrack {
     int64_t lastEpoch = -1;
+    gnss::GpsTime lastTime;  ///< of lastEpoch (the Doppler test's dt without reading the store back)
     double lastPhase_cyc = 0;
     float lastDoppler_Hz = 0;
     uint32_t arcId = 0;
@@ -61,6 +78,8 @@ class SlipDetector {
   std::vector<SlotTrack> slots_;  // by denseIndex * kMaxFreqSlots + slot
   std::vector<PairTrack> pairs_;
   std::vector<double> steps_;
+  std::vector<uint8_t> causes_;     // per record and slot of the epoch
+  std::vector<uint32_t> openArcs_;  // ids of the open arcs (at most one per satellite-slot)
   SlipCounts counts_;
 };
 

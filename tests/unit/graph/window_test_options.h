@@ -1,0 +1,16 @@
+#pragma once
+// The filter options of the window tests on the synthetic sessions (static, continuous AR, no
+// Doppler slip test: the sessions have no Doppler).
+#include "gss/rtk/rtk_options.h"
+
+namespace gss::graph::test_support {
+
+inline rtk::RtkOptions windowFilterOptions() {
+  rtk::RtkOptions o;
+  o.positionModel = rtk::PositionModel::Static;
+  o.arMode = rtk::ArMode::Continuous;
+  o.slipDoppler_cyc = 0;
+  return o;
+}
+
+}  // namespace gss::graph::test_support
