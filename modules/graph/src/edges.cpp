@@ -171,7 +171,7 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, Ambiguit
       wavelength_m_(wavelength_m) {
   if (ranges.size() != nOthers.size())
     throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
-  setMembers(ranges, dd_m, corrections_m);
+  setMembers(ranges, dd_m, corrections_m, nullptr);
 }
 
 DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, std::vector<DoubleDifferenceRange> ranges,
@@ -180,7 +180,7 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, std::vec
     : Edge({x}, static_cast<int>(ranges.size()), NoiseModel::fromCovariance(covariance_m2), kernel),
       wavelength_m_(0.0) {
   if (ranges.empty()) throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
-  setMembers(ranges, dd_m, corrections_m);
+  setMembers(ranges, dd_m, corrections_m, nullptr);
 }
 
 DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
@@ -200,11 +200,8 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, Ambiguit
       wavelength_m_(refWavelength_m) {
   if (ranges.size() != nOthers.size() || (!otherWavelengths_m.empty() && otherWavelengths_m.size() != nOthers.size()))
     throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections/wavelengths differ");
-  setMembers(ranges, dd_m, corrections_m);
-  if (std::any_of(otherWavelengths_m.begin(), otherWavelengths_m.end(), [&](double l) { return l != refWavelength_m; })) {
-    otherWavelengths_m_ = std::make_unique<double[]>(otherWavelengths_m.size());
-    std::copy(otherWavelengths_m.begin(), otherWavelengths_m.end(), otherWavelengths_m_.get());
-  }
+  setMembers(ranges, dd_m, corrections_m, nullptr);
+  setWavelengths(refWavelength_m, otherWavelengths_m);
 }
 
 DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, const std::vector<DoubleDifferenceRange>& ranges,
@@ -212,24 +209,58 @@ DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, const st
                                                      NoiseModel noise, RobustKernel kernel)
     : Edge({x}, static_cast<int>(ranges.size()), std::move(noise), kernel), wavelength_m_(0.0) {
   if (ranges.empty()) throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
-  setMembers(ranges, dd_m, corrections_m);
+  setMembers(ranges, dd_m, corrections_m, nullptr);
+}
+
+DoubleDifferenceGroupEdge::DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef,
+                                                     const std::vector<AmbiguityVertex*>& nOthers,
+                                                     const std::vector<DoubleDifferenceRange>& ranges, SharedPositions shared,
+                                                     double refWavelength_m, const std::vector<double>& otherWavelengths_m,
+                                                     const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m,
+                                                     NoiseModel noise, RobustKernel kernel)
+    : Edge(nRef ? groupVertices(x, nRef, nOthers) : std::vector<Vertex*>{x}, static_cast<int>(ranges.size()),
+           std::move(noise), kernel),
+      wavelength_m_(nRef ? refWavelength_m : 0.0) {
+  if (ranges.empty() || (nRef && ranges.size() != nOthers.size()) || shared.sats_m.size() != ranges.size() + 1 ||
+      (nRef && !otherWavelengths_m.empty() && otherWavelengths_m.size() != nOthers.size()))
+    throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections/wavelengths/positions differ");
+  setMembers(ranges, dd_m, corrections_m, &shared);
+  if (nRef) setWavelengths(refWavelength_m, otherWavelengths_m);
+}
+
+void DoubleDifferenceGroupEdge::setWavelengths(double refWavelength_m, const std::vector<double>& otherWavelengths_m) {
+  if (std::any_of(otherWavelengths_m.begin(), otherWavelengths_m.end(), [&](double l) { return l != refWavelength_m; })) {
+    otherWavelengths_m_ = std::make_unique<double[]>(otherWavelengths_m.size());
+    std::copy(otherWavelengths_m.begin(), otherWavelengths_m.end(), otherWavelengths_m_.get());
+  }
 }
 
 void DoubleDifferenceGroupEdge::setMembers(const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
-                                           const Eigen::VectorXd& corrections_m) {
+                                           const Eigen::VectorXd& corrections_m, const SharedPositions* shared) {
   const size_t m = ranges.size();
   if (static_cast<size_t>(dd_m.size()) != m || static_cast<size_t>(corrections_m.size()) != m)
     throw std::invalid_argument("DoubleDifferenceGroupEdge: sizes of ranges/DDs/corrections differ");
-  refSat_m_ = ranges.front().satI_m_;
-  base_m_ = ranges.front().base_m_;
-  refSatToBase_m_ = ranges.front().satIToBase_m_;
-  members_.reserve(m);
+  const DoubleDifferenceRange& first = ranges.front();
+  if (shared) {
+    refSat_m_ = shared->sats_m.front();
+    base_m_ = &shared->base_m;
+  } else {
+    owned_ = std::make_unique<Eigen::Vector3d[]>(m + 2);
+    owned_[0] = first.satI_m_;
+    owned_[m + 1] = first.base_m_;
+    refSat_m_ = &owned_[0];
+    base_m_ = &owned_[m + 1];
+  }
+  refSatToBase_m_ = first.satIToBase_m_;
+  members_ = std::make_unique<Member[]>(m);
   for (size_t k = 0; k < m; ++k) {
     const DoubleDifferenceRange& r = ranges[k];
-    if (r.satI_m_ != refSat_m_ || r.base_m_ != base_m_)
+    if (r.satI_m_ != *refSat_m_ || r.base_m_ != *base_m_)
       throw std::invalid_argument("DoubleDifferenceGroupEdge: the ranges do not share the reference and the base");
+    const Eigen::Vector3d* sat = shared ? shared->sats_m[k + 1] : &(owned_[k + 1] = r.satJ_m_);
+    if (*sat != r.satJ_m_) throw std::invalid_argument("DoubleDifferenceGroupEdge: shared position differs from the range's");
     const Eigen::Index i = static_cast<Eigen::Index>(k);
-    members_.push_back({r.satJ_m_, r.satJToBase_m_, r.constant_m_ + corrections_m(i) - dd_m(i)});
+    members_[k] = {sat, r.satJToBase_m_, r.constant_m_ + corrections_m(i) - dd_m(i)};
   }
 }
 
@@ -237,10 +268,11 @@ void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jac
   const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
   const int m = residualDimension();
   // DDrho_k = [rho(s_ref, x) - rho(s_ref, b)] - [rho(s_k, x) - rho(s_k, b)] + constant_k
-  const double refChange = DoubleDifferenceRange::rangeChange_m(refSat_m_, refSatToBase_m_, x, base_m_);
+  const Eigen::Vector3d& base = *base_m_;
+  const double refChange = DoubleDifferenceRange::rangeChange_m(*refSat_m_, refSatToBase_m_, x, base);
   for (int k = 0; k < m; ++k) {
     const Member& d = members_[static_cast<size_t>(k)];
-    r(k) = refChange - DoubleDifferenceRange::rangeChange_m(d.sat_m, d.satToBase_m, x, base_m_) + d.offset_m;
+    r(k) = refChange - DoubleDifferenceRange::rangeChange_m(*d.sat_m, d.satToBase_m, x, base) + d.offset_m;
   }
   if (hasAmbiguities()) {
     const double nRef = static_cast<const AmbiguityVertex*>(vertices()[1])->cycles();
@@ -257,8 +289,8 @@ void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jac
     }
   }
   if (!J) return;
-  const Eigen::RowVector3d refGradient = geometricRangeGradient(refSat_m_, x);
-  for (int k = 0; k < m; ++k) (*J)[0].row(k) = refGradient - geometricRangeGradient(members_[static_cast<size_t>(k)].sat_m, x);
+  const Eigen::RowVector3d refGradient = geometricRangeGradient(*refSat_m_, x);
+  for (int k = 0; k < m; ++k) (*J)[0].row(k) = refGradient - geometricRangeGradient(*members_[static_cast<size_t>(k)].sat_m, x);
   if (!hasAmbiguities()) return;
   for (int k = 0; k < m; ++k) {
     (*J)[2 + k].setZero();

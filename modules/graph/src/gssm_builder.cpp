@@ -353,9 +353,11 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
   const SatelliteGeometry refGeometry{ref.satPos_m, ref.satPos_m};
   Eigen::VectorXd dd(m);
   scratch.wavelengths_m.clear();
+  scratch.satellites_m.assign(1, &ref.satPos_m);
   for (int k = 1; k <= m; ++k) {
     const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(k)].storeSat];
     scratch.ranges.emplace_back(refGeometry, SatelliteGeometry{s.satPos_m, s.satPos_m}, base);
+    scratch.satellites_m.push_back(&s.satPos_m);
     dd(k - 1) = scratch.sd_m.front() - scratch.sd_m[std::size_t(k)];
     if (phase) {
       scratch.others.push_back(g.ambiguities[members[std::size_t(k)].arcId]);
@@ -365,12 +367,12 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
   NoiseModel noise = NoiseModel::doubleDifference(sigmas);  // Sigma = diag(s_k^2) + s_ref^2 1 1^T
   const double huberK = phase ? options_.phaseHuberK : options_.codeHuberK;
   const RobustKernel kernel = huberK > 0 ? RobustKernel::huber(std::sqrt(double(m)) + huberK) : RobustKernel::none();
-  if (phase)
-    return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], g.ambiguities[members.front().arcId], scratch.others,
-                                                       scratch.ranges, ref.wavelength_m(f), scratch.wavelengths_m, dd,
-                                                       Eigen::VectorXd::Zero(m), std::move(noise), kernel);
-  return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], scratch.ranges, dd, Eigen::VectorXd::Zero(m),
-                                                     std::move(noise), kernel);
+  // The store outlives the graph (the builder holds it): the edge reads its positions in place.
+  const DoubleDifferenceGroupEdge::SharedPositions shared{scratch.satellites_m, base};
+  return std::make_unique<DoubleDifferenceGroupEdge>(g.positions[p], phase ? g.ambiguities[members.front().arcId] : nullptr,
+                                                     scratch.others, scratch.ranges, shared, ref.wavelength_m(f),
+                                                     scratch.wavelengths_m, dd, Eigen::VectorXd::Zero(m), std::move(noise),
+                                                     kernel);
 }
 
 std::unique_ptr<Edge> GssmBuilder::makeMotionEdge(const GssmState& st, const GssmGraph& g, std::size_t p) const {

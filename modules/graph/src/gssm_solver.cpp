@@ -275,14 +275,24 @@ void GssmSolver::reweight(const Solution& s) {
 
 std::size_t GssmSolver::splitArcs(const Solution& s) {
   const GssmGraph& g = *s.graph;
+  // One residual per phase member, grouped by arc in group order (a counting sort: the residuals
+  // of a day, ~2M, are written once into an array of exactly their size; growing a vector and
+  // stable_sort's buffer held ~150 MB at 24 h, on top of the solved graph and its factor).
   struct Residual {
-    uint32_t arc, position;
-    double e_m, sigma_m;  // SD measured - model, common mode of the group removed
+    uint32_t position, member;  // member: index into g.members (its arc and sigma)
+    double e_m;                 // SD measured - model, common mode of the group removed
   };
-  std::vector<Residual> res;
+  auto tested = [](const GssmGroup& grp) { return grp.type == GssmGroup::Phase && grp.numMembers >= 3; };
+  std::vector<std::size_t> arcStart(state_.numArcs() + 1, 0);
+  for (const GssmGroup& grp : g.groups)
+    if (tested(grp))
+      for (std::size_t i = 0; i < grp.numMembers; ++i) ++arcStart.at(g.members[grp.firstMember + i].arcId + 1);
+  for (std::size_t a = 1; a < arcStart.size(); ++a) arcStart[a] += arcStart[a - 1];
+  std::vector<Residual> res(arcStart.back());
+  std::vector<std::size_t> next(arcStart.begin(), arcStart.end() - 1);
   Eigen::VectorXd r;
   for (const GssmGroup& grp : g.groups) {
-    if (grp.type != GssmGroup::Phase || grp.numMembers < 3) continue;
+    if (!tested(grp)) continue;
     const int m = grp.numMembers - 1;
     r.resize(m);
     grp.edge->evaluateError(r, nullptr);  // r_k = e_k - e_ref
@@ -293,22 +303,23 @@ std::size_t GssmSolver::splitArcs(const Solution& s) {
       swe += e / (sig * sig);
     }
     for (int i = 0; i <= m; ++i) {
-      const GssmMember& mm = g.members[grp.firstMember + std::size_t(i)];
-      res.push_back({mm.arcId, grp.position, (i == 0 ? 0.0 : r(i - 1)) - swe / sw, mm.sigma_m});
+      const uint32_t member = uint32_t(grp.firstMember + std::size_t(i));
+      res[next[g.members[member].arcId]++] = {grp.position, member, (i == 0 ? 0.0 : r(i - 1)) - swe / sw};
     }
   }
-  std::stable_sort(res.begin(), res.end(), [](const Residual& a, const Residual& b) { return a.arc < b.arc; });
+  auto arcOf = [&](const Residual& x) { return g.members[x.member].arcId; };
+  auto sigmaOf = [&](const Residual& x) { return g.members[x.member].sigma_m; };
   std::size_t splits = 0;
   for (std::size_t b = 0; b < res.size();) {
     std::size_t e = b;
     double sumE = 0, sumV = 0;
-    while (e < res.size() && res[e].arc == res[b].arc) {
+    while (e < res.size() && arcOf(res[e]) == arcOf(res[b])) {
       sumE += res[e].e_m;
-      sumV += res[e].sigma_m * res[e].sigma_m;
+      sumV += sigmaOf(res[e]) * sigmaOf(res[e]);
       ++e;
     }
     const std::size_t n = e - b;
-    const uint32_t arc = res[b].arc;
+    const uint32_t arc = arcOf(res[b]);
     // Best step: maximise |mean_after - mean_before| / (sigma sqrt(1/k + 1/(n-k))).
     double before = 0, bestScore = 0, bestStep = 0;
     std::size_t bestK = 0;

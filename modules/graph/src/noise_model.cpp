@@ -1,10 +1,36 @@
 #include <gss/graph/noise_model.h>
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace gss::graph {
+
+std::size_t NoiseModel::packedSize() const {
+  const std::size_t m = static_cast<std::size_t>(dimension_);
+  switch (kind_) {
+    case Kind::Isotropic: return 0;
+    case Kind::Diagonal: return m;
+    case Kind::Full: return m * (m + 1) / 2;
+    case Kind::DoubleDifference: return m + 1;
+  }
+  return 0;
+}
+
+NoiseModel::NoiseModel(const NoiseModel& other)
+    : kind_(other.kind_), dimension_(other.dimension_), inverseSigma_(other.inverseSigma_) {
+  if (other.packed_) {
+    const std::size_t n = packedSize();
+    packed_ = std::make_unique<double[]>(n);
+    std::copy(other.packed_.get(), other.packed_.get() + n, packed_.get());
+  }
+}
+
+NoiseModel& NoiseModel::operator=(const NoiseModel& other) {
+  if (this != &other) *this = NoiseModel(other);
+  return *this;
+}
 
 NoiseModel NoiseModel::isotropic(int dimension, double sigma) {
   if (!(sigma > 0.0)) throw std::invalid_argument("NoiseModel::isotropic: sigma must be > 0");
@@ -20,7 +46,7 @@ NoiseModel NoiseModel::diagonal(const Eigen::VectorXd& sigmas) {
   NoiseModel n;
   n.kind_ = Kind::Diagonal;
   n.dimension_ = static_cast<int>(sigmas.size());
-  n.packed_.resize(static_cast<size_t>(sigmas.size()));
+  n.packed_ = std::make_unique<double[]>(n.packedSize());
   for (int i = 0; i < n.dimension_; ++i) n.packed_[static_cast<size_t>(i)] = 1.0 / sigmas(i);
   return n;
 }
@@ -30,9 +56,10 @@ NoiseModel NoiseModel::fromSqrtInformation(const Eigen::MatrixXd& upperR) {
   n.kind_ = Kind::Full;
   n.dimension_ = static_cast<int>(upperR.rows());
   const int m = n.dimension_;
-  n.packed_.reserve(static_cast<size_t>(m * (m + 1) / 2));
+  n.packed_ = std::make_unique<double[]>(n.packedSize());
+  std::size_t next = 0;
   for (int i = 0; i < m; ++i)
-    for (int k = i; k < m; ++k) n.packed_.push_back(upperR(i, k));
+    for (int k = i; k < m; ++k) n.packed_[next++] = upperR(i, k);
   return n;
 }
 
@@ -43,12 +70,12 @@ NoiseModel NoiseModel::doubleDifference(const Eigen::VectorXd& sdSigma_m) {
   n.kind_ = Kind::DoubleDifference;
   n.dimension_ = static_cast<int>(sdSigma_m.size()) - 1;
   const int m = n.dimension_;
-  n.packed_.resize(static_cast<size_t>(2 * m));
+  n.packed_ = std::make_unique<double[]>(n.packedSize());
   double t = 0.0;  // |v|^2
+  n.packed_[static_cast<size_t>(m)] = sdSigma_m(0);
   for (int k = 0; k < m; ++k) {
     const double inv = 1.0 / sdSigma_m(k + 1), v = sdSigma_m(0) * inv;
     n.packed_[static_cast<size_t>(k)] = inv;
-    n.packed_[static_cast<size_t>(m + k)] = v;
     t += v * v;
   }
   const double root = std::sqrt(1.0 + t);
@@ -78,9 +105,10 @@ Eigen::MatrixXd NoiseModel::sqrtInformation() const {
         for (int k = i; k < dimension_; ++k) r(i, k) = upper(i, k);
         break;
       case Kind::DoubleDifference: {
-        const double* inv = packed_.data();
-        const double* v = packed_.data() + dimension_;
-        for (int k = 0; k < dimension_; ++k) r(i, k) = ((i == k ? 1.0 : 0.0) - inverseSigma_ * v[i] * v[k]) * inv[k];
+        const double* inv = packed_.get();
+        const double s0 = packed_[static_cast<size_t>(dimension_)];
+        for (int k = 0; k < dimension_; ++k)
+          r(i, k) = ((i == k ? 1.0 : 0.0) - inverseSigma_ * (s0 * inv[i]) * (s0 * inv[k])) * inv[k];
         break;
       }
     }
@@ -106,23 +134,23 @@ void NoiseModel::whitenBlock(double* data, int cols, int ld) const {
       case Kind::Full:
         // Row i of R m uses rows k >= i only (R upper): top to bottom is safe in place.
         for (int i = 0; i < dimension_; ++i) {
-          const double* row = packed_.data() + (i * dimension_ - i * (i - 1) / 2);
+          const double* row = packed_.get() + (i * dimension_ - i * (i - 1) / 2);
           double s = col[i] * row[0];
           for (int k = i + 1; k < dimension_; ++k) s += row[k - i] * col[k];
           col[i] = s;
         }
         break;
       case Kind::DoubleDifference: {
-        // u = D^-1/2 col, then col = u - beta v (v . u).
-        const double* inv = packed_.data();
-        const double* v = packed_.data() + dimension_;
+        // u = D^-1/2 col, then col = u - beta v (v . u), v_i = s_0 / s_i formed as when it was stored.
+        const double* inv = packed_.get();
+        const double s0 = packed_[static_cast<size_t>(dimension_)];
         double dot = 0.0;
         for (int i = 0; i < dimension_; ++i) {
           col[i] *= inv[i];
-          dot += v[i] * col[i];
+          dot += (s0 * inv[i]) * col[i];
         }
         const double scale = inverseSigma_ * dot;
-        for (int i = 0; i < dimension_; ++i) col[i] -= scale * v[i];
+        for (int i = 0; i < dimension_; ++i) col[i] -= scale * (s0 * inv[i]);
         break;
       }
     }

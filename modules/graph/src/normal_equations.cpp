@@ -77,10 +77,18 @@ void NormalEquations::buildPattern() {
   std::fill(hessian_.valuePtr(), hessian_.valuePtr() + nnz, 0.0);
 
   // Slots of every edge.
-  for (const auto& e : graph_.edges()) {
-    const auto& ev = e->vertices();
+  const auto& edges = graph_.edges();
+  std::size_t total = 0;
+  for (const auto& e : edges) total += e->vertices().size() * (e->vertices().size() + 1) / 2;
+  slots_.assign(total, -1);
+  slotStart_.resize(edges.size());
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    const auto& ev = edges[k]->vertices();
     const int nv = static_cast<int>(ev.size());
-    e->hessianSlots_.assign(static_cast<size_t>(nv * (nv + 1) / 2), -1);
+    slotStart_[k] = next;
+    int* slots = slots_.data() + next;
+    next += static_cast<std::size_t>(nv * (nv + 1) / 2);
     for (int j = 0; j < nv; ++j) {
       for (int i = 0; i <= j; ++i) {
         if (ev[i]->fixed() || ev[j]->fixed()) continue;
@@ -95,7 +103,7 @@ void NormalEquations::buildPattern() {
           const auto it = std::lower_bound(nb.begin(), nb.end(), lo->id());
           slot = start[static_cast<size_t>(it - nb.begin())];
         }
-        e->hessianSlots_[static_cast<size_t>(pairIndex(i, j))] = slot;
+        slots[pairIndex(i, j)] = slot;
       }
     }
   }
@@ -107,7 +115,8 @@ int NormalEquations::pinnedVertices() const {
   return n;
 }
 
-bool NormalEquations::transferSlots(const Edge& from, Edge& to) const {
+bool NormalEquations::transferSlots(std::size_t edgeIndex, const Edge& to) {
+  const Edge& from = *graph_.edges().at(edgeIndex);
   const auto& fv = from.vertices();
   const auto& tv = to.vertices();
   const int nf = static_cast<int>(fv.size()), nt = static_cast<int>(tv.size());
@@ -117,15 +126,21 @@ bool NormalEquations::transferSlots(const Edge& from, Edge& to) const {
       if (fv[static_cast<size_t>(b)] == tv[static_cast<size_t>(a)]) index[static_cast<size_t>(a)] = b;
     if (index[static_cast<size_t>(a)] < 0 && !tv[static_cast<size_t>(a)]->fixed()) return false;
   }
-  std::vector<int> slots(static_cast<size_t>(nt * (nt + 1) / 2), -1);
+  const int* fromSlots = slots_.data() + slotStart_[edgeIndex];
+  std::vector<int>& slots = transferScratch_;
+  slots.assign(static_cast<size_t>(nt * (nt + 1) / 2), -1);
   for (int j = 0; j < nt; ++j)
     for (int i = 0; i <= j; ++i) {
       const int fi = index[static_cast<size_t>(i)], fj = index[static_cast<size_t>(j)];
       if (fi < 0 || fj < 0) continue;  // a fixed vertex: no block
-      slots[static_cast<size_t>(pairIndex(i, j))] =
-          from.hessianSlots_[static_cast<size_t>(pairIndex(std::min(fi, fj), std::max(fi, fj)))];
+      slots[static_cast<size_t>(pairIndex(i, j))] = fromSlots[pairIndex(std::min(fi, fj), std::max(fi, fj))];
     }
-  to.hessianSlots_ = std::move(slots);
+  // The new edge's vertices are (nearly always) a subset of the old one's: its slots fit in place.
+  if (nt > nf) {
+    slotStart_[edgeIndex] = slots_.size();
+    slots_.resize(slots_.size() + slots.size());
+  }
+  std::copy(slots.begin(), slots.end(), slots_.begin() + static_cast<std::ptrdiff_t>(slotStart_[edgeIndex]));
   return true;
 }
 
@@ -133,11 +148,13 @@ double NormalEquations::assemble() {
   std::fill(hessian_.valuePtr(), hessian_.valuePtr() + hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double cost = 0.0;
-  for (const auto& e : graph_.edges()) {
-    Linearization& lin = workspace_.forEdge(*e);
-    e->linearize(lin);
-    cost += 0.5 * e->kernel().rho(lin.residual.squaredNorm());
-    addEdge(*e, lin);
+  const auto& edges = graph_.edges();
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    Edge& e = *edges[k];
+    Linearization& lin = workspace_.forEdge(e);
+    e.linearize(lin);
+    cost += 0.5 * e.kernel().rho(lin.residual.squaredNorm());
+    addEdge(e, slots_.data() + slotStart_[k], lin);
   }
   // A vertex fixed after the pattern was built (pinned: e.g. an ambiguity held at its integer
   // between re-solves) keeps its unknowns: no edge adds to them (addEdge skips fixed vertices), and
@@ -155,9 +172,9 @@ double NormalEquations::assemble() {
 // blocks are m x d column-major (d = 1 or 3, m a few tens at most): plain dot products over their
 // columns, without Eigen's dynamic-size GEMV dispatch per vertex pair (a phase group of m DDs has
 // (m + 2)(m + 3) / 2 pairs; at 24 h of 1 Hz that overhead was most of an assembly).
-void NormalEquations::addEdge(const Edge& e, const Linearization& lin) {
+void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearization& lin) {
   const auto& ev = e.vertices();
-  const double w = e.weight_;
+  const double w = e.irlsWeight();
   const int* outer = hessian_.outerIndexPtr();
   double* values = hessian_.valuePtr();
   double* gradient = gradient_.data();
@@ -179,7 +196,7 @@ void NormalEquations::addEdge(const Edge& e, const Linearization& lin) {
     for (int i = 0; i <= j; ++i) {
       const Vertex* vi = ev[static_cast<size_t>(i)];
       if (vi->fixed()) continue;
-      const int slot = e.hessianSlots_[static_cast<size_t>(pairIndex(i, j))];
+      const int slot = slots[pairIndex(i, j)];
       if (i == j) {
         for (int k = 0; k < dj; ++k) {
           double* column = values + outer[oj + k] + slot;

@@ -228,7 +228,7 @@ Marginals Optimizer::marginals() {
 
 bool Optimizer::replaceEdge(std::size_t index, std::unique_ptr<Edge> edge) {
   Graph& graph = equations_.graph();
-  if (!edge || index >= graph.edges().size() || !equations_.transferSlots(*graph.edges()[index], *edge)) return false;
+  if (!edge || index >= graph.edges().size() || !equations_.transferSlots(index, *edge)) return false;
   graph.replaceEdge(index, std::move(edge));
   xAssembled_.resize(0);  // H and g no longer describe the edges
   undampedFactorIsCurrent_ = false;

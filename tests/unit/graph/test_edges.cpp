@@ -268,6 +268,74 @@ TEST(GraphEdges, GroupEdgeEqualsItsSingleDifferencesAndNeedsOneReference) {
   EXPECT_THROW(DoubleDifferenceCodeGroupEdge(x, otherBase, dd, corr, cov), std::invalid_argument);
 }
 
+TEST(GraphEdges, GroupEdgeWithSharedPositionsEqualsTheCopyingOne) {
+  // The graph builder's form: satellite and base positions read in place (the store's records).
+  const Scene s;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  auto* nRef = g.addVertex<AmbiguityVertex>(10.0);
+  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0), g.addVertex<AmbiguityVertex>(44.0)};
+  SatelliteGeometry ref, a, b;  // one position per satellite, as the builder has them
+  ref.atRover_m = ref.atBase_m = Eigen::Vector3d(-12e6, 21e6, 9e6);
+  a.atRover_m = a.atBase_m = Eigen::Vector3d(-20e6, 5e6, 16e6);
+  b.atRover_m = b.atBase_m = Eigen::Vector3d(-2e6, 15e6, 21e6);
+  const std::vector<DoubleDifferenceRange> ranges{{ref, a, s.base_m}, {ref, b, s.base_m}};
+  const std::vector<const Eigen::Vector3d*> sats{&ref.atRover_m, &a.atRover_m, &b.atRover_m};
+  const Eigen::Vector2d dd(3.0, -4.0), corr(0.25, -0.5);
+  const NoiseModel noise = NoiseModel::doubleDifference(Eigen::Vector3d(0.003, 0.004, 0.005));
+  const DoubleDifferenceGroupEdge::SharedPositions shared{sats, s.base_m};
+  DoubleDifferenceGroupEdge phase(x, nRef, others, ranges, shared, 0.19, {}, dd, corr, noise);
+  DoubleDifferenceGroupEdge phaseCopy(x, nRef, others, ranges, 0.19, dd, corr, noise);
+  DoubleDifferenceGroupEdge code(x, nullptr, {}, ranges, shared, 0.0, {}, dd, corr, noise);
+  DoubleDifferenceGroupEdge codeCopy(x, ranges, dd, corr, noise);
+  EXPECT_TRUE(phase.hasAmbiguities());
+  EXPECT_FALSE(code.hasAmbiguities());
+  expectJacobiansMatch(phase, 0.5, 1e-8);
+  expectJacobiansMatch(code, 0.5, 1e-8);
+  Eigen::VectorXd r(2), rc(2);
+  phase.evaluateError(r, nullptr);
+  phaseCopy.evaluateError(rc, nullptr);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(r(k), rc(k)) << k;
+  code.evaluateError(r, nullptr);
+  codeCopy.evaluateError(rc, nullptr);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(r(k), rc(k)) << k;
+  // In place: a moved satellite moves the residual (nothing was copied).
+  a.atRover_m.x() += 1.0;
+  code.evaluateError(r, nullptr);
+  EXPECT_NE(r(0), rc(0));
+  a.atRover_m.x() -= 1.0;
+  // Positions that are not the ranges' are refused, as is a missing one.
+  const Eigen::Vector3d elsewhere(1e7, 1e7, 1e7);
+  const std::vector<const Eigen::Vector3d*> wrong{&ref.atRover_m, &elsewhere, &b.atRover_m};
+  EXPECT_THROW(DoubleDifferenceGroupEdge(x, nullptr, {}, ranges, {wrong, s.base_m}, 0.0, {}, dd, corr, noise),
+               std::invalid_argument);
+  const std::vector<const Eigen::Vector3d*> shorter{&ref.atRover_m, &a.atRover_m};
+  EXPECT_THROW(DoubleDifferenceGroupEdge(x, nullptr, {}, ranges, {shorter, s.base_m}, 0.0, {}, dd, corr, noise),
+               std::invalid_argument);
+  const Eigen::Vector3d otherBase = s.base_m + Eigen::Vector3d(1, 0, 0);
+  EXPECT_THROW(DoubleDifferenceGroupEdge(x, nullptr, {}, ranges, {sats, otherBase}, 0.0, {}, dd, corr, noise),
+               std::invalid_argument);
+}
+
+TEST(GraphEdges, NoiseModelCopiesAreDeep) {
+  // The packed values are an owned array: a copy must not share (or lose) them.
+  NoiseModel copy = NoiseModel::isotropic(1, 1.0);
+  {
+    const NoiseModel dd = NoiseModel::doubleDifference(Eigen::Vector3d(0.003, 0.004, 0.005));
+    copy = dd;
+    const NoiseModel constructed(dd);
+    EXPECT_EQ(constructed.sqrtInformation(), dd.sqrtInformation());
+  }
+  const NoiseModel expected = NoiseModel::doubleDifference(Eigen::Vector3d(0.003, 0.004, 0.005));
+  EXPECT_EQ(copy.kind(), NoiseModel::Kind::DoubleDifference);
+  EXPECT_EQ(copy.sqrtInformation(), expected.sqrtInformation());
+  const NoiseModel full = NoiseModel::fromCovariance((Eigen::Matrix2d() << 4.0, 1.0, 1.0, 3.0).finished());
+  NoiseModel fullCopy(full);
+  EXPECT_EQ(fullCopy.information(), full.information());
+  NoiseModel moved(std::move(fullCopy));
+  EXPECT_EQ(moved.information(), full.information());
+}
+
 TEST(GraphEdges, LinearizationWorkspaceSharesOneScratchPerShape) {
   const Scene s;
   Graph g;

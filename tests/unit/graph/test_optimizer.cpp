@@ -306,6 +306,48 @@ TEST(GraphOptimizer, ReplacedEdgeKeepsThePatternAndSolvesAsARebuild) {
   EXPECT_LT((stateOf(opt.normalEquations()) - stateOf(fresh.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-9);
 }
 
+TEST(GraphOptimizer, ReplacedEdgeWithMoreVerticesThanTheOldOneStillFindsItsSlots) {
+  // A replacement may add vertices that are fixed (no block): then it has more vertex pairs than
+  // the old edge and its slots go to the end of the flat slot array; replacing it again reuses them.
+  auto replacedProblem = makeSmallProblem();
+  auto rebuiltProblem = makeSmallProblem();
+  const Eigen::Vector3d anchor_m(4e6, 1e6, 4.8e6);
+  auto addAnchor = [&](Graph& g) {
+    auto* a = g.addVertex<PositionVertex>(anchor_m);
+    a->setFixed(true);
+    return a;
+  };
+  Graph& g = replacedProblem->graph;
+  PositionVertex* anchorG = addAnchor(g);
+  OptimizerOptions o;
+  o.relativeCostTolerance = 1e-15;
+  Optimizer opt(g, o);
+  opt.optimize();
+  auto* first = static_cast<PositionVertex*>(g.edges()[0]->vertices()[0]);
+  ASSERT_EQ(std::string(first->typeName()), "Position");
+  const Eigen::Vector3d d = first->value() - anchor_m + Eigen::Vector3d(0.02, -0.01, 0.03);
+  auto makeDifference = [&](PositionVertex* a, PositionVertex* x) {
+    return std::make_unique<PositionDifferenceEdge>(a, x, d, NoiseModel::isotropic(3, 0.05));
+  };
+  ASSERT_TRUE(opt.replaceEdge(0, makeDifference(anchorG, first)));
+  opt.optimize();
+  Graph& h = rebuiltProblem->graph;
+  PositionVertex* anchorH = addAnchor(h);
+  h.replaceEdge(0, makeDifference(anchorH, static_cast<PositionVertex*>(h.edges()[0]->vertices()[0])));
+  Optimizer fresh(h, o);
+  fresh.optimize();
+  EXPECT_LT((stateOf(opt.normalEquations()) - stateOf(fresh.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-9);
+  // And back to a one-vertex edge in the appended slots.
+  const Eigen::Vector3d at = first->value() + Eigen::Vector3d(0.01, 0.01, -0.02);
+  ASSERT_TRUE(opt.replaceEdge(0, std::make_unique<PositionPriorEdge>(first, at, NoiseModel::isotropic(3, 0.05))));
+  opt.optimize();
+  auto* firstH = static_cast<PositionVertex*>(h.edges()[0]->vertices()[1]);
+  h.replaceEdge(0, std::make_unique<PositionPriorEdge>(firstH, at, NoiseModel::isotropic(3, 0.05)));
+  Optimizer again(h, o);
+  again.optimize();
+  EXPECT_LT((stateOf(opt.normalEquations()) - stateOf(again.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-9);
+}
+
 TEST(GraphOptimizer, VertexFixedAfterThePatternIsPinnedAsAConstant) {
   // Solve, then hold one ambiguity at a value and re-solve on the same optimiser (its unknown stays,
   // pinned): the same solution and marginals as a graph where it was fixed from the start.

@@ -57,15 +57,12 @@ class Edge {
   double irlsWeight() const { return weight_; }
 
  private:
-  friend class NormalEquations;
   std::vector<Vertex*> vertices_;
   int residualDimension_;
   NoiseModel noise_;
   RobustKernel kernel_;
   double weight_ = 1.0;
   std::unique_ptr<Linearization> own_;  ///< only for the argument-less linearize()
-  /** Value-array offsets of this edge's Hessian blocks, filled by NormalEquations (see there). */
-  std::vector<int> hessianSlots_;
 };
 
 /** Whitened residual R r, whitened Jacobians R J_v (one block per vertex) of one edge. */

@@ -143,8 +143,8 @@ Eigen::MatrixXd doubleDifferenceCovariance(const Eigen::VectorXd& sdSigma_m);
  *  D diag(lambda_j)):  r_k = lambda_ref N_ref - lambda_k N_k + DDrho_k(x) + corr_k - DD_k, so a
  *  common shift c of the SD ambiguities moves r_k by (lambda_ref - lambda_k) c: weakly observable.
  *  The ranges must share the reference satellite and the base (std::invalid_argument otherwise):
- *  they are kept once, with 5 doubles per member, and the reference's range change is evaluated
- *  once per evaluation instead of m times. */
+ *  they are kept once (copied, or read in place: SharedPositions), with 3 words per member, and the
+ *  reference's range change is evaluated once per evaluation instead of m times. */
 class DoubleDifferenceGroupEdge : public Edge {
  public:
   /** Phase group (nRef non-null, one ambiguity per member). */
@@ -173,6 +173,22 @@ class DoubleDifferenceGroupEdge : public Edge {
   DoubleDifferenceGroupEdge(PositionVertex* x, const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
                             const Eigen::VectorXd& corrections_m, NoiseModel noise,
                             RobustKernel kernel = RobustKernel::none());
+  /** Positions the edge reads in place instead of copying them; they must outlive the edge and
+   *  equal the ranges' (std::invalid_argument otherwise): `sats_m[0]` the reference satellite's,
+   *  then one per DD, and the base's. The graph builder points them into the MeasurementStore's
+   *  records, which the four groups of an epoch (two slots, phase and code) share: no copies, 24
+   *  bytes per DD instead of 40 (a day of 1 Hz G,E L1+L2: ~3M DDs). */
+  struct SharedPositions {
+    const std::vector<const Eigen::Vector3d*>& sats_m;
+    const Eigen::Vector3d& base_m;
+  };
+  /** The FDMA-capable phase group and the code group (nRef == nullptr, no ambiguities) with shared
+   *  positions. */
+  DoubleDifferenceGroupEdge(PositionVertex* x, AmbiguityVertex* nRef, const std::vector<AmbiguityVertex*>& nOthers,
+                            const std::vector<DoubleDifferenceRange>& ranges, SharedPositions shared,
+                            double refWavelength_m, const std::vector<double>& otherWavelengths_m,
+                            const Eigen::VectorXd& dd_m, const Eigen::VectorXd& corrections_m, NoiseModel noise,
+                            RobustKernel kernel = RobustKernel::none());
   void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
   const char* typeName() const override { return hasAmbiguities() ? "DoubleDifferencePhaseGroup" : "DoubleDifferenceCodeGroup"; }
   bool hasAmbiguities() const { return vertices().size() > 1; }
@@ -180,18 +196,23 @@ class DoubleDifferenceGroupEdge : public Edge {
   double otherWavelength_m(int k) const { return otherWavelengths_m_ ? otherWavelengths_m_[std::size_t(k)] : wavelength_m_; }
 
  private:
-  /** DD k: the other satellite of the range, |s_k - b|, and constant_k + corr_k - DD_k in one
-   *  (40 bytes per DD: a day of 1 Hz G,E L1+L2 groups holds ~3.6M of them). */
+  /** DD k: the other satellite of the range (not copied: see SharedPositions), |s_k - b|, and
+   *  constant_k + corr_k - DD_k in one (24 bytes per DD: a day of 1 Hz G,E L1+L2 groups holds ~3M). */
   struct Member {
-    Eigen::Vector3d sat_m;
+    const Eigen::Vector3d* sat_m;
     double satToBase_m, offset_m;
   };
+  /** Members and positions from the ranges; `shared` null: copies of the positions in owned_. */
   void setMembers(const std::vector<DoubleDifferenceRange>& ranges, const Eigen::VectorXd& dd_m,
-                  const Eigen::VectorXd& corrections_m);
-  Eigen::Vector3d refSat_m_, base_m_;
+                  const Eigen::VectorXd& corrections_m, const SharedPositions* shared);
+  void setWavelengths(double refWavelength_m, const std::vector<double>& otherWavelengths_m);
+  const Eigen::Vector3d* refSat_m_ = nullptr;
+  const Eigen::Vector3d* base_m_ = nullptr;
   double refSatToBase_m_ = 0.0;
   double wavelength_m_;  ///< the reference's (and every member's unless otherWavelengths_m_)
-  std::vector<Member> members_;
+  std::unique_ptr<Member[]> members_;  ///< residualDimension() of them (no vector's capacity word)
+  /** Without shared positions: the reference satellite's, the others', the base's (m + 2). */
+  std::unique_ptr<Eigen::Vector3d[]> owned_;
   /** FDMA only: lambda_k per DD (nullptr: all lambda_ref; 8 bytes per edge instead of 8 per member). */
   std::unique_ptr<double[]> otherWavelengths_m_;
 };

@@ -195,7 +195,10 @@ class GssmBuilder {
    *  marks arcs in no group Unused and counts arcEpochs. Returns the number of components. */
   std::size_t updateGauge(GssmState& state) const;
 
-  /** Builds the graph of `state` (call updateGauge first). */
+  /** Builds the graph of `state` (call updateGauge first). Its DD group edges read the satellite
+   *  and base positions of the store in place (DoubleDifferenceGroupEdge::SharedPositions): the
+   *  store's records must not change or move while the graph lives (a window store refilled per
+   *  solve: free the old graph first). */
   void build(const GssmState& state, GssmGraph& out) const;
 
   /** Puts `edge` at index `edgeIndex` of the graph's edges in place of the edge there; false if it
@@ -233,6 +236,7 @@ class GssmBuilder {
     std::vector<AmbiguityVertex*> others;
     std::vector<double> sd_m;  // SD measurement minus rho(s, b), per member
     std::vector<double> wavelengths_m;  // phase: per non-reference member (FDMA)
+    std::vector<const Eigen::Vector3d*> satellites_m;  // the members' store positions (the edge reads them in place)
     std::vector<DopplerMember> doppler;
   };
 

@@ -5,7 +5,8 @@
  *  edge's cost is 1/2 |r_w|^2 = 1/2 r^T Sigma^-1 r. A full R is stored packed (its upper triangle
  *  row by row, m (m + 1) / 2 values), a diagonal one as its m inverse sigmas. */
 #include <Eigen/Core>
-#include <vector>
+#include <cstddef>
+#include <memory>
 
 namespace gss::graph {
 
@@ -26,9 +27,15 @@ class NoiseModel {
    *  reference): Sigma = D + s_0^2 1 1^T, D = diag(s_k^2) (doubleDifferenceCovariance), whitened in
    *  O(m) per column with the symmetric square root R = (I - beta v v^T) D^-1/2, v = s_0 D^-1/2 1,
    *  beta = 1 / (sqrt(1 + |v|^2) (1 + sqrt(1 + |v|^2))): R^T R = D^-1/2 (I - v v^T / (1 + |v|^2))
-   *  D^-1/2 = Sigma^-1 (Sherman-Morrison). Stores 2 m + 1 values instead of m (m + 1) / 2 and
+   *  D^-1/2 = Sigma^-1 (Sherman-Morrison). Stores m + 2 values instead of m (m + 1) / 2 and
    *  needs no O(m^3) factorisation. Throws std::invalid_argument unless all sigmas are > 0. */
   static NoiseModel doubleDifference(const Eigen::VectorXd& sdSigma_m);
+
+  NoiseModel() = default;
+  NoiseModel(const NoiseModel& other);
+  NoiseModel& operator=(const NoiseModel& other);
+  NoiseModel(NoiseModel&&) noexcept = default;
+  NoiseModel& operator=(NoiseModel&&) noexcept = default;
 
   int dimension() const { return dimension_; }
   Kind kind() const { return kind_; }
@@ -44,6 +51,8 @@ class NoiseModel {
  private:
   /** R(i, k), k >= i, in the packed rows: row i starts at i m - i (i - 1) / 2. */
   double upper(int i, int k) const { return packed_[static_cast<size_t>(i * dimension_ - i * (i - 1) / 2 + (k - i))]; }
+  /** Number of packed_ values for kind_ and dimension_. */
+  std::size_t packedSize() const;
   /** Columns of a dimension() x cols column-major block with leading dimension ld. */
   void whitenBlock(double* data, int cols, int ld) const;
 
@@ -51,8 +60,10 @@ class NoiseModel {
   int dimension_ = 0;
   double inverseSigma_ = 1.0;   // Isotropic: 1 / sigma; DoubleDifference: beta
   /** Diagonal: inverse sigmas; Full: upper triangle of R, packed by rows; DoubleDifference: the m
-   *  values 1 / s_k, then the m values v_k = s_0 / s_k. */
-  std::vector<double> packed_;
+   *  values 1 / s_k, then s_0 (v_k = s_0 / s_k is formed where used, as it was formed when stored:
+   *  m - 1 doubles less per group). An array, not a vector: every edge holds
+   *  one noise model, and the size follows from kind_ and dimension_ (16 bytes less per edge). */
+  std::unique_ptr<double[]> packed_;
 };
 
 }  // namespace gss::graph

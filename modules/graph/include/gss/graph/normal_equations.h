@@ -4,7 +4,8 @@
  *  (g2o style): H = sum_e w_e J_e^T J_e, g = sum_e w_e J_e^T r_e with whitened J_e, r_e and IRLS
  *  weight w_e. Only the upper triangle of H is stored (compressed column). The sparsity pattern
  *  is built once; every edge receives the value-array offsets of its blocks, so re-assembly only
- *  refills values (never J^T J with a sparse product, measured 10-100x slower). Edges are
+ *  refills values (never J^T J with a sparse product, measured 10-100x slower); the offsets of all
+ *  edges live in one array here (not a heap block per edge: 24 h of 1 Hz holds ~0.9M edges). Edges are
  *  linearised one at a time into a shared LinearizationWorkspace and added at once, so no edge
  *  keeps Jacobians between assemblies. */
 #include <gss/graph/graph.h>
@@ -33,10 +34,10 @@ class NormalEquations {
   const Eigen::VectorXd& gradient() const { return gradient_; }
   Graph& graph() { return graph_; }
 
-  /** Gives `to` the Hessian slots of `from` for its vertex pairs (for an edge replacing `from` in
-   *  place); false, leaving `to` unchanged, if one of its free vertices is not among `from`'s (its
-   *  blocks would lie outside the pattern). */
-  bool transferSlots(const Edge& from, Edge& to) const;
+  /** Gives `to`, about to replace edge `edgeIndex` of the graph in place, the Hessian slots of the
+   *  edge there for its vertex pairs; false, changing nothing, if one of its free vertices is not
+   *  among the old edge's (its blocks would lie outside the pattern). */
+  bool transferSlots(std::size_t edgeIndex, const Edge& to);
 
   /** The free vertices' values as one state vector, and back (x <- x + dx for all of them). */
   void getState(Eigen::VectorXd& x) const;
@@ -46,13 +47,18 @@ class NormalEquations {
  private:
   void buildPattern();
   void assignSlots();
-  void addEdge(const Edge& e, const Linearization& lin);
+  void addEdge(const Edge& e, const int* slots, const Linearization& lin);
 
   Graph& graph_;
   LinearizationWorkspace workspace_;
   std::vector<Vertex*> freeVertices_;
   SparseMatrix hessian_;
   Eigen::VectorXd gradient_;
+  /** Edge k's slots: nv (nv + 1) / 2 value offsets (pairIndex order, -1 for a fixed vertex) from
+   *  slots_[slotStart_[k]]. */
+  std::vector<int> slots_;
+  std::vector<std::size_t> slotStart_;
+  std::vector<int> transferScratch_;
 };
 
 }  // namespace gss::graph
