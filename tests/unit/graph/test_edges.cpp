@@ -25,6 +25,17 @@ struct Scene {
   }
 };
 
+/** The vertices of a phase group test: the rover position, N_ref = 10 and N_k = -3, 44 (, 7.5). */
+struct GroupVertices {
+  PositionVertex* x;
+  AmbiguityVertex* nRef;
+  std::vector<AmbiguityVertex*> others;
+  GroupVertices(Graph& g, const Scene& s, std::vector<double> othersCycles = {-3.0, 44.0})
+      : x(g.addVertex<PositionVertex>(s.rover_m)), nRef(g.addVertex<AmbiguityVertex>(10.0)) {
+    for (double n : othersCycles) others.push_back(g.addVertex<AmbiguityVertex>(n));
+  }
+};
+
 }  // namespace
 
 TEST(GraphEdges, GeometricRangeGradientIncludesSagnac) {
@@ -85,10 +96,7 @@ TEST(GraphEdges, DoubleDifferencePhaseAndCode) {
 TEST(GraphEdges, DoubleDifferencePhaseGroup) {
   Scene s;
   Graph g;
-  auto* x = g.addVertex<PositionVertex>(s.rover_m);
-  auto* nRef = g.addVertex<AmbiguityVertex>(10.0);
-  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0), g.addVertex<AmbiguityVertex>(44.0),
-                                       g.addVertex<AmbiguityVertex>(7.5)};
+  auto [x, nRef, others] = GroupVertices(g, s, {-3.0, 44.0, 7.5});
   const SatelliteGeometry ref = s.sat(-12e6, 21e6, 9e6);
   std::vector<DoubleDifferenceRange> ranges{{ref, s.sat(-20e6, 5e6, 16e6), s.base_m},
                                             {ref, s.sat(-2e6, 15e6, 21e6), s.base_m},
@@ -246,9 +254,7 @@ TEST(GraphEdges, PackedWhiteningEqualsTheDenseSquareRootInformation) {
 TEST(GraphEdges, GroupEdgeEqualsItsSingleDifferencesAndNeedsOneReference) {
   const Scene s;
   Graph g;
-  auto* x = g.addVertex<PositionVertex>(s.rover_m);
-  auto* nRef = g.addVertex<AmbiguityVertex>(10.0);
-  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0), g.addVertex<AmbiguityVertex>(44.0)};
+  auto [x, nRef, others] = GroupVertices(g, s);
   const SatelliteGeometry ref = s.sat(-12e6, 21e6, 9e6);
   const std::vector<DoubleDifferenceRange> ranges{{ref, s.sat(-20e6, 5e6, 16e6), s.base_m},
                                                   {ref, s.sat(-2e6, 15e6, 21e6), s.base_m}};
@@ -272,9 +278,7 @@ TEST(GraphEdges, GroupEdgeWithSharedPositionsEqualsTheCopyingOne) {
   // The graph builder's form: satellite and base positions read in place (the store's records).
   const Scene s;
   Graph g;
-  auto* x = g.addVertex<PositionVertex>(s.rover_m);
-  auto* nRef = g.addVertex<AmbiguityVertex>(10.0);
-  std::vector<AmbiguityVertex*> others{g.addVertex<AmbiguityVertex>(-3.0), g.addVertex<AmbiguityVertex>(44.0)};
+  auto [x, nRef, others] = GroupVertices(g, s);
   SatelliteGeometry ref, a, b;  // one position per satellite, as the builder has them
   ref.atRover_m = ref.atBase_m = Eigen::Vector3d(-12e6, 21e6, 9e6);
   a.atRover_m = a.atBase_m = Eigen::Vector3d(-20e6, 5e6, 16e6);
