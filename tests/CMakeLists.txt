@@ -10,6 +10,9 @@ target_compile_definitions(gss_test_common INTERFACE
   GSS_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(gss_test_common INTERFACE GTest::gtest GTest::gtest_main Threads::Threads)
 
+# Every unit-test executable (label "unit"): CI builds only these under the sanitizers.
+add_custom_target(gss_unit_tests)
+
 # gss_add_unit_tests(<module> <libs...>): one executable per tests/unit/<module>/test_*.cpp, so a
 # test file under construction never blocks the others; each gtest case is its own ctest test.
 function(gss_add_unit_tests module)
@@ -19,6 +22,7 @@ function(gss_add_unit_tests module)
     set(target ${module}_${name})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE ${ARGN} gss_test_common gss_warnings)
+    add_dependencies(gss_unit_tests ${target})
     gtest_discover_tests(${target} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
       PROPERTIES LABELS "unit;${module}" ENVIRONMENT "GSS_SHARED_DIR=${GSS_SHARED_DIR}")
   endforeach()
@@ -42,6 +46,7 @@ foreach(src ${app_test_srcs})
   add_executable(app_${name} ${src} ${GSS_APP_SOURCES_${name}})
   target_include_directories(app_${name} PRIVATE ${PROJECT_SOURCE_DIR}/apps/gssrtk)
   target_link_libraries(app_${name} PRIVATE gss_test_common gss_warnings)
+  add_dependencies(gss_unit_tests app_${name})
   gtest_discover_tests(app_${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;app")
 endforeach()
 
