@@ -184,6 +184,7 @@ void printSolveHelp() {
       "  --quiet, -q      nothing on stderr but errors (otherwise: progress with epochs/s and ETA on a\n"
       "                   terminal, a line every 10 s when redirected, notes, and a closing summary)\n"
       "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
+      "                   (--mode spp only)\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
       "  --config F.conf  an RTKLIB options file (rnx2rtkp -k, rtkpost): pos1-posmode, -soltype (mode),\n"
@@ -244,6 +245,10 @@ int runSolve(const std::vector<std::string>& args) {
     if (isRtklibConfName(a.config)) applyRtklibConf(a, cfg);
     else if (!a.config.empty()) cfg.loadFile(a.config);
     for (const std::string& s : a.sets) cfg.set(s);
+    // Checked after the config: an RTKLIB .conf may set the mode. The RTK modes have no per-satellite
+    // writer yet; silently producing no file would look like a result.
+    if (!a.satStatus.empty() && a.mode != "spp")
+      throw UsageError("--sat-status is written by --mode spp only (this run is --mode " + a.mode + ")");
     if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));
   } catch (const UsageError& e) {
