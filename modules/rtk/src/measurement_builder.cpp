@@ -137,8 +137,9 @@ MeasurementBuilder::MeasurementBuilder(const RtkOptions& opt, const gnss::Epheme
   gnss::SppOptions so;
   so.systems = opt.systems;
   so.excludedSatellites = opt.excludedSatellites;
-  // The filter only takes its start position and the receiver clock (solution time tag) from SPP;
-  // an unverifiable solution still has a good clock, and the filter tests the position itself.
+  // The filter takes its start position and the receiver clock (solution time tag) from SPP; an
+  // unverifiable solution still has a good clock, but the filter starts only from a redundant one
+  // (EpochRecord::sppRedundant).
   so.minRedundancy = 0;
   so.elevationMask_rad = opt.elevationMask_rad;
   spp_ = gnss::SppSolver(so);
@@ -201,6 +202,7 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
   if (sp->status == gnss::SppStatus::NotConverged && !sppGuess_m_.isZero())
     sp = &spp_.solve(rover, eph_, Eigen::Vector3d::Zero());
   rec.sppOk = sp->ok();
+  rec.sppRedundant = rec.sppOk && sp->degreesOfFreedom >= 1;
   rec.solutionTime = rover.time;
   if (rec.sppOk) {
     rec.sppPosition_m = sp->position_m;

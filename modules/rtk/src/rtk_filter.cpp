@@ -72,7 +72,10 @@ void RtkFilter::ensureCapacity(int n) {
 double RtkFilter::phaseVariance(gnss::GnssSystem sys, double el) const { return sdPhaseVariance_m2(opt_, sys, el); }
 
 bool RtkFilter::initialise(const EpochRecord& ep) {
-  if (!ep.sppOk) return false;
+  // A start (or restart) only from a position its residuals verified: with as many satellites as
+  // unknowns an NLOS pseudorange moves the SPP by up to kilometres (severe preset, seed 1: the
+  // backward pass started 1 km off, and phase biases initialised from that prediction kept it there).
+  if (!ep.sppRedundant) return false;
   for (int i = nBase_; i < n_; ++i) stateOfKey_[std::size_t(slotKey(slotOfState_[std::size_t(i - nBase_)].sat,
                                                                     slotOfState_[std::size_t(i - nBase_)].slot))] = -1;
   slotOfState_.clear();
@@ -589,7 +592,7 @@ void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
   bool ok = false;
   const std::size_t gatedBefore = stats_.rejectedCode;
   updateWithPostfitTest(te, out, ok);
-  if (!ok && opt_.resetWhenLost && ep.sppOk && stats_.rejectedCode > gatedBefore && initialise(ep)) {
+  if (!ok && opt_.resetWhenLost && stats_.rejectedCode > gatedBefore && initialise(ep)) {
     // Every DD gated: the prediction drifted away (RtkOptions::resetWhenLost). Restart from SPP.
     ++stats_.lostResets;
     manageBiases(e);

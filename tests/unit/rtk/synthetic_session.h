@@ -48,6 +48,7 @@ struct SyntheticSession {
       rec.time = gnss::GpsTime::fromWeekTow(2300, 3600.0 + e);
       rec.solutionTime = rec.time;
       rec.sppOk = true;
+      rec.sppRedundant = true;
       rec.sppPosition_m = rover + Eigen::Vector3d(1.5, -2.0, 3.0);  // a few metres off, as SPP
       rec.firstSat = uint32_t(store.sats.size());
       const double clkR = 1234.5 + 0.3 * e, clkB = -88.0 - 0.1 * e;  // receiver clocks [m]

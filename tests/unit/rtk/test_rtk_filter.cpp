@@ -136,6 +136,29 @@ TEST(RtkFilter, BackwardPassAgreesWithForward) {
   EXPECT_LT((f.epochs.back().fixedPosition() - b.epochs.back().fixedPosition()).norm(), 0.005);
 }
 
+TEST(RtkFilter, StartsOnlyFromAVerifiedSpp) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.codeNoise_m = 0.3;
+  s.phaseNoise_m = 0.002;
+  s.build(40, [](int, int) { return true; });
+  // The first five SPPs are unverifiable (as many satellites as unknowns; an NLOS pseudorange can
+  // then move them by up to kilometres, here 20 m, inside the gates): the filter waits for a
+  // redundant one instead of starting there.
+  for (int e = 0; e < 5; ++e) {
+    s.store.epochs[std::size_t(e)].sppRedundant = false;
+    s.store.epochs[std::size_t(e)].sppPosition_m = s.rover + Eigen::Vector3d(12.0, -8.0, 14.0);
+  }
+  const RtkOptions o = staticOptions();
+  SlipDetector d(o);
+  const auto arcs = d.run(s.store);
+  const FilterTrajectory t = runPass(o, s.store, arcs, PassDirection::Forward);
+  ASSERT_EQ(t.epochs.size(), 40u);
+  for (int e = 0; e < 5; ++e) EXPECT_EQ(t.epochs[std::size_t(e)].status, EpochStatus::None) << e;
+  EXPECT_NE(t.epochs[5].status, EpochStatus::None);
+  ASSERT_EQ(t.epochs.back().status, EpochStatus::Fixed);
+  EXPECT_LT((t.epochs.back().fixedPosition() - s.rover).norm(), 0.005);
+}
+
 TEST(RtkFilter, SlipResetsOnlyThatSatellitesBiases) {
   SyntheticSession s = SyntheticSession::standard();
   s.phaseNoise_m = 0.001;

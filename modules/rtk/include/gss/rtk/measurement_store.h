@@ -79,6 +79,7 @@ struct EpochRecord {
   Eigen::Vector3d sppPosition_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d sppVelocity_mps = Eigen::Vector3d::Zero();
   bool sppOk = false;
+  bool sppRedundant = false;  ///< sppOk with >= 1 redundant satellite: a position the residuals verified
   uint32_t firstSat = 0;
   uint16_t numSats = 0;
 };

@@ -44,9 +44,10 @@ struct RtkOptions {
   double maxInnovationPhase_m = 5.0;   ///< innovation gate for DD phase
   double maxInnovationCode_m = 30.0;   ///< innovation gate for DD code
   /** Lost track: when every DD of an epoch is gated against a prediction that drifted away (an
-   *  outage bridged by the dynamics model) and SPP is available, the filter restarts from SPP and
-   *  processes the epoch again (RTKLIB resets a position whose variance grew too large); without
-   *  it the gates reject every later epoch too. */
+   *  outage bridged by the dynamics model) and a verified SPP (EpochRecord::sppRedundant; the
+   *  filter also starts only from one) is available, the filter restarts from SPP and processes the
+   *  epoch again (RTKLIB resets a position whose variance grew too large); without it the gates
+   *  reject every later epoch too. */
   bool resetWhenLost = true;
   /** Post-fit test: the DD with the largest |residual| / sigma above this factor is removed and the
    *  update repeated: a phase DD resets its satellite's bias (a slip the detectors missed), a code
