@@ -240,9 +240,10 @@ TEST(GssmSolver, EnoughSatellitesGiveTheCodeItsRedundantWeight) {
     }
     EXPECT_GT(solver.report().fixedEpochs, 100u);
     EXPECT_GT(checkFixedIntegers(p, solver.state()), 0);
-    for (const rtk::CombinedEpoch& c : sol) {
-      if (c.status == rtk::EpochStatus::Fixed) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
-    }
+    for (const rtk::CombinedEpoch& c : sol)
+      if (c.status == rtk::EpochStatus::Fixed) {
+        EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+      }
   }
 }
 
