@@ -273,99 +273,104 @@ void GssmSolver::reweight(const Solution& s) {
   }
 }
 
-std::size_t GssmSolver::splitArcs(const Solution& s) {
-  const GssmGraph& g = *s.graph;
-  // One residual per phase member, grouped by arc in group order (a counting sort: the residuals
-  // of a day, ~2M, are written once into an array of exactly their size; growing a vector and
-  // stable_sort's buffer held ~150 MB at 24 h, on top of the solved graph and its factor).
-  struct Residual {
-    uint32_t position, member;  // member: index into g.members (its arc and sigma)
-    double e_m;                 // SD measured - model, common mode of the group removed
-  };
+void ArcResidualSteps::collect(const GssmGraph& g, std::size_t numArcs) {
+  // One residual per phase member, grouped by arc in group order (a counting sort: growing a
+  // vector and stable_sort's buffer held ~150 MB at 24 h, on top of the solved graph and its factor).
   auto tested = [](const GssmGroup& grp) { return grp.type == GssmGroup::Phase && grp.numMembers >= 3; };
-  std::vector<std::size_t> arcStart(state_.numArcs() + 1, 0);
+  arcStart_.assign(numArcs + 1, 0);
   for (const GssmGroup& grp : g.groups)
     if (tested(grp))
-      for (std::size_t i = 0; i < grp.numMembers; ++i) ++arcStart.at(g.members[grp.firstMember + i].arcId + 1);
-  for (std::size_t a = 1; a < arcStart.size(); ++a) arcStart[a] += arcStart[a - 1];
-  std::vector<Residual> res(arcStart.back());
-  std::vector<std::size_t> next(arcStart.begin(), arcStart.end() - 1);
-  Eigen::VectorXd r;
+      for (std::size_t i = 0; i < grp.numMembers; ++i) ++arcStart_.at(g.members[grp.firstMember + i].arcId + 1);
+  for (std::size_t a = 1; a < arcStart_.size(); ++a) arcStart_[a] += arcStart_[a - 1];
+  res_.resize(arcStart_.back());
+  next_.assign(arcStart_.begin(), arcStart_.end() - 1);
   for (const GssmGroup& grp : g.groups) {
     if (!tested(grp)) continue;
     const int m = grp.numMembers - 1;
-    r.resize(m);
-    grp.edge->evaluateError(r, nullptr);  // r_k = e_k - e_ref
+    r_.resize(m);
+    grp.edge->evaluateError(r_, nullptr);  // r_k = e_k - e_ref
     double sw = 0, swe = 0;
     for (int i = 0; i <= m; ++i) {
-      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m, e = i == 0 ? 0.0 : r(i - 1);
+      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m, e = i == 0 ? 0.0 : r_(i - 1);
       sw += 1.0 / (sig * sig);
       swe += e / (sig * sig);
     }
     for (int i = 0; i <= m; ++i) {
       const uint32_t member = uint32_t(grp.firstMember + std::size_t(i));
-      res[next[g.members[member].arcId]++] = {grp.position, member, (i == 0 ? 0.0 : r(i - 1)) - swe / sw};
+      res_[next_[g.members[member].arcId]++] = {grp.position, member, (i == 0 ? 0.0 : r_(i - 1)) - swe / sw};
     }
   }
-  auto arcOf = [&](const Residual& x) { return g.members[x.member].arcId; };
+}
+
+ArcResidualSteps::Step ArcResidualSteps::best(const GssmGraph& g, uint32_t arc) const {
+  Step out;
+  if (std::size_t(arc) + 1 >= arcStart_.size()) return out;
+  const Residual* res = res_.data() + arcStart_[arc];
+  const std::size_t n = arcStart_[arc + 1] - arcStart_[arc];
+  out.n = n;
+  if (n == 0) return out;
   auto sigmaOf = [&](const Residual& x) { return g.members[x.member].sigma_m; };
+  double sumE = 0, sumV = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sumE += res[i].e_m;
+    sumV += sigmaOf(res[i]) * sigmaOf(res[i]);
+  }
+  // Best step: maximise |mean_after - mean_before| / (sigma sqrt(1/k + 1/(n-k))).
+  double before = 0;
+  const double sigma = std::sqrt(sumV / double(n));
+  for (std::size_t k = 1; k < n; ++k) {
+    before += res[k - 1].e_m;
+    if (res[k].position == res[k - 1].position) continue;
+    const double step = (sumE - before) / double(n - k) - before / double(k);
+    const double score = std::fabs(step) / (sigma * std::sqrt(1.0 / double(k) + 1.0 / double(n - k)));
+    if (score > out.score) {
+      out.score = score;
+      out.step_m = step;
+      out.k = k;
+    }
+  }
+  if (out.k > 0) {
+    out.firstPositionAfter = res[out.k].position;
+    out.lastPositionBefore = res[out.k - 1].position;
+    out.memberAfter = res[out.k].member;
+  }
+  out.lastPosition = res[n - 1].position;
+  return out;
+}
+
+std::size_t GssmSolver::splitArcs(const Solution& s) {
+  const GssmGraph& g = *s.graph;
+  ArcResidualSteps steps;  // local: its ~2M residuals at 24 h are freed before the re-solve
+  steps.collect(g, state_.numArcs());
   std::size_t splits = 0;
-  for (std::size_t b = 0; b < res.size();) {
-    std::size_t e = b;
-    double sumE = 0, sumV = 0;
-    while (e < res.size() && arcOf(res[e]) == arcOf(res[b])) {
-      sumE += res[e].e_m;
-      sumV += sigmaOf(res[e]) * sigmaOf(res[e]);
-      ++e;
-    }
-    const std::size_t n = e - b;
-    const uint32_t arc = arcOf(res[b]);
-    // Best step: maximise |mean_after - mean_before| / (sigma sqrt(1/k + 1/(n-k))).
-    double before = 0, bestScore = 0, bestStep = 0;
-    std::size_t bestK = 0;
-    const double sigma = std::sqrt(sumV / double(std::max<std::size_t>(n, 1)));
-    for (std::size_t k = 1; k < n; ++k) {
-      before += res[b + k - 1].e_m;
-      if (res[b + k].position == res[b + k - 1].position) continue;
-      const double step = (sumE - before) / double(n - k) - before / double(k);
-      const double score = std::fabs(step) / (sigma * std::sqrt(1.0 / double(k) + 1.0 / double(n - k)));
-      if (score > bestScore) {
-        bestScore = score;
-        bestStep = step;
-        bestK = k;
-      }
-    }
-    const bool split = bestK > 0 && bestScore > options_.splitSigmaFactor && std::fabs(bestStep) > options_.splitMinStep_m &&
-                       state_.role[arc] != ArcRole::Fixed;
-    if (split) {
-      // The later part becomes a new arc, its SD ambiguity shifted by the step (e = y - lambda N - rho).
-      const uint32_t from = res[b + bestK].position, to = res[e - 1].position;
-      const rtk::SatelliteRecord* any = nullptr;
-      int slot = -1;
-      for (std::size_t p = from; p <= to && slot < 0; ++p)
-        for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr)
-          for (int f = 0; f < store_.numFrequencies; ++f)
-            if (state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f)] == arc) {
-              any = sr;
-              slot = f;
-            }
-      if (any) {
-        const uint32_t fresh = state_.addArc(state_.ambiguity_cyc[arc] + bestStep / any->wavelength_m(slot));
-        for (std::size_t p = from; p < state_.storeEpochs.size(); ++p) {
-          bool seen = false;
-          for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr) {
-            uint32_t& a = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), slot)];
-            if (a == arc) {
-              a = fresh;
-              seen = true;
-            }
+  for (uint32_t arc = 1; arc < steps.numArcs(); ++arc) {
+    const ArcResidualSteps::Step st = steps.best(g, arc);
+    if (!ArcResidualSteps::splits(st, options_) || state_.role[arc] == ArcRole::Fixed) continue;
+    // The later part becomes a new arc, its SD ambiguity shifted by the step (e = y - lambda N - rho).
+    const uint32_t from = st.firstPositionAfter, to = st.lastPosition;
+    const rtk::SatelliteRecord* any = nullptr;
+    int slot = -1;
+    for (std::size_t p = from; p <= to && slot < 0; ++p)
+      for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr)
+        for (int f = 0; f < store_.numFrequencies; ++f)
+          if (state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f)] == arc) {
+            any = sr;
+            slot = f;
           }
-          if (!seen && p > to) break;
+    if (!any) continue;
+    const uint32_t fresh = state_.addArc(state_.ambiguity_cyc[arc] + st.step_m / any->wavelength_m(slot));
+    for (std::size_t p = from; p < state_.storeEpochs.size(); ++p) {
+      bool seen = false;
+      for (const rtk::SatelliteRecord* sr = store_.begin(state_.storeEpochs[p]); sr != store_.end(state_.storeEpochs[p]); ++sr) {
+        uint32_t& a = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), slot)];
+        if (a == arc) {
+          a = fresh;
+          seen = true;
         }
-        ++splits;
       }
+      if (!seen && p > to) break;
     }
-    b = e;
+    ++splits;
   }
   report_.arcSplits += splits;
   return splits;

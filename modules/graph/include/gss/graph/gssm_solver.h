@@ -8,6 +8,7 @@
  *  (held vertices) and re-solving while new arcs fix. Output sigmas from the selected inversion of
  *  the position blocks. */
 #include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -32,6 +33,42 @@ struct GssmReport {
   std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0, arcPairs = 0;
   std::size_t fixedEpochs = 0;
   double finalCost = 0;
+};
+
+/** Post-fit residual steps of a solved GSSM graph's arcs (arc splitting: GssmSolver over the
+ *  session, SlidingWindowSolver over its window). Per arc, the SD phase residuals of the phase
+ *  groups with >= 3 members (each group's common mode removed: e_i - sum e_j / s_j^2 / sum 1 / s_j^2,
+ *  e_ref = 0), in group order; the step is the split point k maximising
+ *  |mean_after - mean_before| / (s sqrt(1/k + 1/(n-k))), s^2 the arc's mean member variance (an NLOS
+ *  onset or an undetected slip adds the same excess to every later epoch of the arc). The buffers
+ *  are kept from call to call. */
+class ArcResidualSteps {
+ public:
+  struct Residual {
+    uint32_t position, member;  // member: index into GssmGraph::members (its arc and sigma)
+    double e_m;                 // SD measured - model, common mode of the group removed
+  };
+  struct Step {
+    std::size_t n = 0, k = 0;  ///< residuals of the arc, and before the step (0: none found)
+    double step_m = 0, score = 0;
+    uint32_t firstPositionAfter = 0, lastPositionBefore = 0, lastPosition = 0;
+    uint32_t memberAfter = 0;  ///< the first member after the step (its record and slot)
+  };
+  /** Collects the residuals of `g`, whose arc ids are < numArcs (a counting sort: the residuals
+   *  of a day, ~2M, are written once into an array of exactly their size). */
+  void collect(const GssmGraph& g, std::size_t numArcs);
+  /** The best step of `arc`'s series (k = 0 when it has fewer than two positions). */
+  Step best(const GssmGraph& g, uint32_t arc) const;
+  /** Whether a step is a split: above splitSigmaFactor sigmas and splitMinStep_m. */
+  static bool splits(const Step& s, const GssmOptions& o) {
+    return s.k > 0 && s.score > o.splitSigmaFactor && std::fabs(s.step_m) > o.splitMinStep_m;
+  }
+  std::size_t numArcs() const { return arcStart_.empty() ? 0 : arcStart_.size() - 1; }
+
+ private:
+  std::vector<std::size_t> arcStart_, next_;
+  std::vector<Residual> res_;
+  Eigen::VectorXd r_;
 };
 
 class GssmSolver {
