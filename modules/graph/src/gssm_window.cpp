@@ -166,7 +166,7 @@ void SlidingWindowSolver::prepareState() {
     const rtk::SatelliteRecord* first = store_.begin(w.storeEpoch);
     for (const rtk::SatelliteRecord* s = first; s != store_.end(w.storeEpoch); ++s) {
       local_.sats.push_back(*s);
-      const bool usable = arEligibleSystem(rtkOptions_, s->sat.sys);  // the window's AR fixes every arc it holds
+      const bool usable = graphUsesSystem(rtkOptions_, s->sat.sys);
       for (int f = 0; f < kSlots; ++f) {
         state_.excluded.push_back(w.excluded[std::size_t(s - first) * kSlots + std::size_t(f)]);
         const rtk::SlotObservation& o = s->slot[f];
@@ -177,6 +177,7 @@ void SlidingWindowSolver::prepareState() {
             a.id = o.arcId;
             const double init = startValues_.value_cyc(o.arcId);
             a.value_cyc = std::isfinite(init) ? init : rtk::sdInitialBias_cyc(*s, f);
+            a.arEligible = arEligibleSystem(rtkOptions_, s->sat.sys);
             active_.push_back(a);
           }
           local = uint32_t(findArc(o.arcId) - active_.data()) + 1;
@@ -227,7 +228,7 @@ void SlidingWindowSolver::updateGauge() {
   for (std::size_t p = 0; p < count_; ++p)
     for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
       const auto s = gnss::GnssSystem(sys);
-      if (!arEligibleSystem(rtkOptions_, s)) continue;
+      if (!graphUsesSystem(rtkOptions_, s)) continue;
       for (int f = 0; f < store_.numFrequencies; ++f) {
         builder_.groupMembers(state_, p, s, f, true, members_);
         if (members_.size() < 2) continue;
@@ -376,8 +377,8 @@ std::size_t SlidingWindowSolver::resolveAmbiguities(Window& w) {
   std::size_t fixedArcs = 0;
   for (std::size_t i = 0; i < active_.size(); ++i) {
     fixedArcs += active_[i].role == ArcRole::Fixed && g.ambiguities[i + 1];
-    if (active_[i].role == ArcRole::Free && g.ambiguities[i + 1] && !g.ambiguities[i + 1]->fixed() &&
-        findLattice(active_[i].lattice)) {
+    if (active_[i].role == ArcRole::Free && active_[i].arEligible && g.ambiguities[i + 1] &&
+        !g.ambiguities[i + 1]->fixed() && findLattice(active_[i].lattice)) {
       free.push_back(uint32_t(i));
       freeVertices.push_back(g.ambiguities[i + 1]);
     }
@@ -532,12 +533,14 @@ void SlidingWindowSolver::emitOldest(Window& w) {
   auto roleOf = [&](uint32_t local) { return active_[local - 1].role; };
   for (const GssmGroup& grp : g.groups) {
     if (grp.position != 0 || grp.type != GssmGroup::Phase) continue;
+    // Float-only systems (GLONASS without rtk.glonass_ar) count neither as fixed nor as phase DDs.
+    const bool countsForQ1 = arEligibleSystem(rtkOptions_, gnss::GnssSystem(grp.system));
     const GssmMember& ref = g.members[grp.firstMember];
     for (std::size_t i = 0; i < grp.numMembers; ++i) {
       const GssmMember& m = g.members[grp.firstMember + i];
       const gnss::SatId sat = local_.sats[m.storeSat].sat;
       if (std::find(sats.begin(), sats.end(), sat) == sats.end()) sats.push_back(sat);
-      if (i == 0) continue;
+      if (i == 0 || !countsForQ1) continue;
       ++phaseDds;
       if (!held(roleOf(m.arcId)) || !held(roleOf(ref.arcId))) continue;
       ++fixedDds;

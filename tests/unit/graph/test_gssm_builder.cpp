@@ -14,9 +14,11 @@
 #include <set>
 
 #include "../rtk/synthetic_session.h"
+#include "glonass_session.h"
 
 using namespace gss;
 using gss::rtk::test::SyntheticSession;
+using namespace gss::graph::test_support;
 
 namespace {
 
@@ -33,40 +35,6 @@ struct Prepared {
   std::vector<rtk::ArcInfo> arcs;
   rtk::FilterTrajectory forward;
 };
-
-/** GLONASS satellites (PRN, FDMA channel) added to the synthetic session: PRNs distinct from its
- *  GPS ones, so that SyntheticSession::ddInteger still names each satellite's integers. */
-constexpr int kGlonass[4][2] = {{2, 1}, {5, -7}, {9, 6}, {16, -2}};
-
-void addGlonassSatellites(SyntheticSession& s) {
-  s.sats.push_back({2, 110, 60, 0.01, 4321, -1234, 12, 3});
-  s.sats.push_back({5, 290, 50, 0.01, -777, 555, -9, 20});
-  s.sats.push_back({9, 20, 40, 0.01, 150, 42, 3, -5});
-  s.sats.push_back({16, 230, 28, 0.01, 60, -300, -1, 8});
-}
-
-/** Turns the built records of the kGlonass PRNs into GLONASS G1/G2 on their channels: the same
- *  ranges, clocks and integers, each phase in cycles of the satellite's own wavelength. */
-void makeGlonass(SyntheticSession& s) {
-  for (rtk::SatelliteRecord& r : s.store.sats)
-    for (const auto& [prn, channel] : kGlonass) {
-      if (r.sat.prn != prn) continue;
-      const rtk::test::SyntheticSat* sat = nullptr;
-      for (const auto& x : s.sats)
-        if (x.prn == prn) sat = &x;
-      const double gpsWavelength_m[2] = {r.wavelength_m(0), r.wavelength_m(1)};
-      r.sat = gnss::SatId(gnss::GnssSystem::GLONASS, prn);
-      r.glonassChannel = int8_t(channel);
-      const long nr[2] = {sat->n1r, sat->n2r}, nb[2] = {sat->n1b, sat->n2b};
-      for (int k = 0; k < 2; ++k) {
-        rtk::SlotObservation& o = r.slot[k];
-        const double lambda = r.wavelength_m(k);
-        ASSERT_NE(lambda, gpsWavelength_m[k]);
-        o.roverPhase_cyc = (o.roverPhase_cyc - double(nr[k])) * gpsWavelength_m[k] / lambda + double(nr[k]);
-        o.basePhaseResidual_m += (lambda - gpsWavelength_m[k]) * double(nb[k]);
-      }
-    }
-}
 
 /** G24 (index 5) is lost for epochs [40, 50): its second arc starts at 50. With `holeForAll` every
  *  satellite is lost for [70, 80) (a gap longer than maxOutage: new arcs, a second gauge component).

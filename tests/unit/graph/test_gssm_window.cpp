@@ -21,6 +21,7 @@
 #include <random>
 
 #include "../rtk/synthetic_session.h"
+#include "glonass_session.h"
 #include "window_test_options.h"
 #include "numeric_jacobian.h"
 
@@ -414,6 +415,57 @@ TEST(SlidingWindowSolver, ShortFloatWindowIsAtLeastAsGoodAsTheForwardFilter) {
     fwd2 += (p.forward.epochs[k].floatPosition() - p.s.rover).squaredNorm();
   }
   EXPECT_LE(win2, fwd2);
+}
+
+namespace {
+/** Epochs with 3-D error above 10 cm labelled fixed; the 3-D RMS of all. */
+struct Errors {
+  std::size_t fixed = 0, wrong = 0;
+  double rms_m = 0;
+};
+Errors errorsOf(const std::vector<rtk::CombinedEpoch>& sol, const Eigen::Vector3d& truth) {
+  Errors r;
+  for (const rtk::CombinedEpoch& c : sol) {
+    const double err = (c.position_m - truth).norm();
+    r.rms_m += err * err;
+    if (c.status != rtk::EpochStatus::Fixed) continue;
+    ++r.fixed;
+    r.wrong += err > 0.1;
+  }
+  r.rms_m = std::sqrt(r.rms_m / double(std::max<std::size_t>(1, sol.size())));
+  return r;
+}
+}  // namespace
+
+TEST(SlidingWindowSolver, UsesGlonassAsFloatUnlessGlonassAr) {
+  // G+R (4 GLONASS satellites on their own FDMA wavelengths): the GLONASS arcs are in the window's
+  // graph either way; without rtk.glonass_ar they stay float and out of Q=1 (else 12 fixed GPS DDs
+  // of 18 phase DDs would miss min_fixed_dd_fraction), with it they fix too.
+  std::size_t arcsFixed[2] = {0, 0};
+  for (int ar = 0; ar < 2; ++ar) {
+    Prepared p;
+    rtk::RtkOptions o = filterOptions();
+    o.systems |= gnss::systemBit(gnss::GnssSystem::GLONASS);
+    o.glonassAr = ar == 1;
+    p.s.codeNoise_m = 0.3;
+    p.s.phaseNoise_m = 0.002;
+    test_support::addGlonassSatellites(p.s);
+    p.s.build(150, [](int, int) { return true; });
+    test_support::makeGlonass(p.s);
+    p.arcs = rtk::SlipDetector(o).run(p.s.store);
+    p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+    GssmOptions go;
+    go.arCovarianceScale = 1.0;
+    WindowReport r;
+    const std::vector<rtk::CombinedEpoch> sol = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, 10, &r);
+    ASSERT_EQ(sol.size(), 150u);
+    EXPECT_EQ(r.maxActiveArcs, 22u) << "glonass_ar " << ar;  // (7 GPS + 4 GLONASS) x 2 slots
+    const Errors e = errorsOf(sol, p.s.rover);
+    EXPECT_EQ(e.wrong, 0u);
+    EXPECT_GT(double(e.fixed), 0.5 * double(sol.size())) << "glonass_ar " << ar;
+    arcsFixed[ar] = r.arcsFixed;
+  }
+  EXPECT_GE(arcsFixed[1], arcsFixed[0] + 6u);  // GLONASS: 8 arcs less the pivots of L1 and L2
 }
 
 TEST(SlidingWindowSolver, RejectsAWindowShorterThanThree) {

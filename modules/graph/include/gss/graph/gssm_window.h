@@ -29,8 +29,11 @@
  *  pass and the arc table) are the caller's: `gssrtk solve --mode gss-window` streams them
  *  (WindowStream, gssm_window_stream.h: a rolling store of the window's span, the filter's output
  *  of one epoch, 20 bytes of arc table per arc id), so the process memory is flat in the file's
- *  length (doc/design.md "gss-window"); solve() takes a whole session. Not in the window (the
- *  global graph has them): arc splitting, the Doppler curvature of the window's first pair. */
+ *  length (doc/design.md "gss-window"); solve() takes a whole session.
+ *
+ *  GLONASS: in the graph as the global one's (graphUsesSystem), in AR and Q=1 only when
+ *  arEligibleSystem. Not in the window (the global graph has them): arc splitting, the Doppler
+ *  curvature of the window's first pair. */
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -112,6 +115,7 @@ class SlidingWindowSolver {
     uint32_t lattice = 0;  ///< 0: none yet
     float fixRatio = 0;
     bool inPrior = false, inGroups = false;
+    bool arEligible = true;  ///< its system takes part in AR and Q=1 (arEligibleSystem)
   };
   struct Lattice {
     uint32_t id = 0;
