@@ -141,9 +141,9 @@ void printWindowSummary(const SolveArgs& a, int window, double filter_s, double 
   info(a,
        "gssrtk solve: gss-window: window %d epochs; filter %.3f s, window %.3f s (build %.3f, solve %.3f, AR %.3f, "
        "output %.3f, marginalise %.3f); %zu slides, %zu solves / %zu LM iterations; at most %zu unknowns, prior of %zu, "
-       "%zu active arcs; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed\n",
+       "%zu active arcs; %zu arcs split; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed\n",
        window, filter_s, window_s, r.build_s, r.solve_s, r.ar_s, r.output_s, r.marginalise_s, r.marginalisations,
-       r.solves, r.iterations, r.maxUnknowns, r.maxPriorDimension, r.maxActiveArcs, r.arcsFixed, r.lambdaCalls,
+       r.solves, r.iterations, r.maxUnknowns, r.maxPriorDimension, r.maxActiveArcs, r.arcSplits, r.arcsFixed, r.lambdaCalls,
        r.handovers, r.latticeMerges, r.fixedEpochs);
 }
 

@@ -70,3 +70,30 @@ TEST(GssWindowMode, SimulatedUrbanCanyonBeatsTheForwardFilter) {
             0);
   EXPECT_EQ(gss::test::readFile(dir + "/ini.pos"), gss::test::readFile(dir + "/w10.pos"));
 }
+
+TEST(GssWindowMode, SplitsSilentSameCycleSlipsTheDetectorMisses) {
+  // Open sky, 600 s, six silent slips of 2-5 cycles on every band of one satellite each
+  // (faults.csv), and the slip detector's GF and Doppler tests off (MW cannot see a same-cycle
+  // slip): the window must split the arcs at their residual steps. Measured: 100 % fixed, 0 wrong,
+  // 5 mm 3-D RMS (without the window's splitting: 10.0 % / 0 / 0.441 m).
+  const std::string dir = gss::test::freshDir("gss_window_it", "slips");
+  const std::string exe = shellQuote(gss::test::gssrtkExe());
+  ASSERT_EQ(gss::test::runCommand(exe + " simulate --scenario " +
+                                  shellQuote(gss::test::sourceDir() + "/config/scenarios/open-sky.ini") +
+                                  " --seed 1 --duration 600 --set faults.slips_per_hour=24 --set faults.slip_lli_fraction=0"
+                                  " --quiet --out-dir " + shellQuote(dir))
+                .exitCode,
+            0);
+  ASSERT_NE(gss::test::readFile(dir + "/faults.csv").find(",slip,"), std::string::npos);
+  const gss::test::CommandResult r = gss::test::runCommand(
+      exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") + " --nav " +
+      shellQuote(dir + "/nav.rnx") + " --base-pos " + basePosArg(dir + "/base.xyz") +
+      " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous --set rtk.slip_gf=0 --set rtk.slip_doppler=0"
+      " --mode gss-window --window 10 --out " + shellQuote(dir + "/w10.pos"));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(r.output.find(" 0 arcs split"), std::string::npos) << r.output;
+  const Eval e = evaluateSolution(dir + "/w10.pos", dir + "/truth.csv");
+  EXPECT_EQ(e.wrong, 0.0);
+  EXPECT_GT(e.fixPct, 95.0);
+  EXPECT_LT(e.rms3d_m, 0.02);
+}

@@ -20,6 +20,7 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 bool held(ArcRole r) { return r == ArcRole::Pivot || r == ArcRole::Fixed; }
 constexpr int kSlots = rtk::kMaxFreqSlots;
+constexpr std::size_t kMinEpochsAfterStep = 2;  // see splitArcs
 
 }  // namespace
 
@@ -87,14 +88,38 @@ bool SlidingWindowSolver::livesLonger(const ActiveArc& x, const ActiveArc& y) co
   // A stream does not know the future: an open arc outlives every ended one, and of open arcs the
   // one tracked longest so far (on canyon seeds 1-2, severe and Spirent its fix rates are nearer
   // the batch's than with the highest elevation at the newest epoch; doc/design.md "gss-window").
-  const rtk::ArcInfo &a = arcs_[x.id - 1], &b = arcs_[y.id - 1];
+  const rtk::ArcInfo a = arcInfo(x.id), b = arcInfo(y.id);
   if (a.open != b.open) return a.open;
   return a.open ? a.numEpochs > b.numEpochs : a.lastEpoch > b.lastEpoch;
 }
 
 bool SlidingWindowSolver::endedBy(uint32_t arcId, uint32_t e) const {
-  const rtk::ArcInfo& a = arcs_[arcId - 1];
+  const rtk::ArcInfo a = arcInfo(arcId);
   return !a.open && a.lastEpoch <= e;
+}
+
+rtk::ArcInfo SlidingWindowSolver::arcInfo(uint32_t arcId) const {
+  for (const ArcSegment& s : segments_)
+    if (s.id == arcId) {
+      rtk::ArcInfo a = arcs_[s.sessionArc - 1];
+      a.numEpochs -= std::min(a.numEpochs, s.epochsBefore);
+      if (s.lastEpoch != ArcSegment::kOpen) {
+        a.open = false;
+        a.lastEpoch = s.lastEpoch;
+      }
+      return a;
+    }
+  return arcs_[arcId - 1];
+}
+
+uint32_t SlidingWindowSolver::windowArcId(uint32_t sessionArc, uint32_t e) const {
+  uint32_t id = sessionArc, from = 0;
+  for (const ArcSegment& s : segments_)
+    if (s.sessionArc == sessionArc && s.firstEpoch <= e && s.firstEpoch >= from) {
+      id = s.id;
+      from = s.firstEpoch;
+    }
+  return id;
 }
 
 std::size_t SlidingWindowSolver::oldestStoreEpoch() const {
@@ -172,15 +197,16 @@ void SlidingWindowSolver::prepareState() {
         const rtk::SlotObservation& o = s->slot[f];
         uint32_t local = 0;
         if (usable && f < store_.numFrequencies && o.arcId != 0 && o.arcId <= arcs_.size() && o.hasPhase() && o.hasCode()) {
-          if (!findArc(o.arcId)) {
+          const uint32_t id = segments_.empty() ? o.arcId : windowArcId(o.arcId, w.storeEpoch);
+          if (!findArc(id)) {
             ActiveArc a;
-            a.id = o.arcId;
-            const double init = startValues_.value_cyc(o.arcId);
+            a.id = id;
+            const double init = (id & kSplitArcBit) ? NAN : startValues_.value_cyc(id);
             a.value_cyc = std::isfinite(init) ? init : rtk::sdInitialBias_cyc(*s, f);
             a.arEligible = arEligibleSystem(rtkOptions_, s->sat.sys);
             active_.push_back(a);
           }
-          local = uint32_t(findArc(o.arcId) - active_.data()) + 1;
+          local = uint32_t(findArc(id) - active_.data()) + 1;
         }
         state_.arcOf.push_back(local);
       }
@@ -370,6 +396,56 @@ void SlidingWindowSolver::solveWindow(Window& w) {
     if (const AmbiguityVertex* v = g.ambiguities[i + 1]; v && !v->fixed()) active_[i].value_cyc = v->cycles();
 }
 
+std::size_t SlidingWindowSolver::splitArcs(const Window& w) {
+  const GssmGraph& g = *w.graph;
+  steps_.collect(g, active_.size() + 1);
+  // One split per pass, the arc with the largest score: a step in the newest epochs is shared out
+  // by their weakly held positions (G11's 4-cycle slip in the unit test left 0.41-0.46 m on its
+  // arcs and -0.52 m on two others'), and the re-solve after the worst split puts the rest back.
+  // Causal conditions (degraded Spirent, window 90, rtk.slip_doppler 5, seeds 1 / 2 / 3, 3-D RMS;
+  // no splitting: 1.50 (45 wrong fixes) / 1.35 / 0.71 m): kMinEpochsAfterStep epochs after the
+  // step, since the newest epoch ends every series and its position is held by the motion model
+  // alone (1 epoch: 1.48 / 1.41 / 0.47 m, 2: 0.91 / 1.37 / 0.51 m, 3 missed seed 1's E31 slip: 45
+  // wrong fixes); and the step after the early reweighting position (earlyReweightPosition): the
+  // epochs before it have had their variance factors and post-fit exclusions updated, the later
+  // ones not, so a step at that boundary is the IRLS state, not the arc (without this rule chains
+  // of splits formed there, one per slide; 0.90 / 0.93 / 0.96 m: on these seeds a trade, kept for
+  // the mechanism).
+  uint32_t local = 0;
+  ArcResidualSteps::Step st;
+  for (uint32_t a = 1; a <= active_.size(); ++a) {
+    const ArcResidualSteps::Step s = steps_.best(g, a);
+    if (ArcResidualSteps::splits(s, options_) && s.n - s.k >= kMinEpochsAfterStep &&
+        s.firstPositionAfter > earlyReweightPosition() && s.score > st.score) {
+      st = s;
+      local = a;
+    }
+  }
+  if (local == 0) return 0;
+  // Held and fixed arcs too: their integer was validated on the epochs before the step (the
+  // global graph splits before AR, the window after an arc may have been fixed for many slides).
+  const ActiveArc old = active_[local - 1];
+  auto seg = std::find_if(segments_.begin(), segments_.end(), [&](const ArcSegment& x) { return x.id == old.id; });
+  if (seg == segments_.end()) seg = segments_.insert(segments_.end(), ArcSegment{old.id, old.id, 0, ArcSegment::kOpen, 0});
+  seg->lastEpoch = at(st.lastPositionBefore).storeEpoch;
+  ArcSegment fresh;
+  fresh.id = nextSplitArc_++;
+  fresh.sessionArc = seg->sessionArc;
+  fresh.firstEpoch = at(st.firstPositionAfter).storeEpoch;
+  const uint32_t total = arcs_[fresh.sessionArc - 1].numEpochs, after = uint32_t(st.n - st.k);
+  fresh.epochsBefore = total - std::min(total, after);
+  segments_.push_back(fresh);
+  // The later part, shifted by the step (e = y - lambda N - rho), free; its lattice from the gauge.
+  const GssmMember& m = g.members[st.memberAfter];
+  ActiveArc a;
+  a.id = fresh.id;
+  a.value_cyc = old.value_cyc + st.step_m / local_.sats[m.storeSat].wavelength_m(int(m.slot));
+  a.arEligible = old.arEligible;
+  active_.push_back(a);
+  ++report_.arcSplits;
+  return 1;
+}
+
 std::size_t SlidingWindowSolver::resolveAmbiguities(Window& w) {
   const GssmGraph& g = *w.graph;
   std::vector<uint32_t> free;
@@ -454,8 +530,7 @@ bool SlidingWindowSolver::reweightedAt(std::size_t position) const {
   // every slide compounds: N - 1 factor updates and post-fit exclusions per epoch gave suburban
   // N = 30 a wrong fix): at window position 1 (its last solve before output) and, for a second
   // pass, at max(2, N / 4) (at N / 2: canyon N = 10 one wrong fix, 1.10 m).
-  const std::size_t N = ring_.size();
-  return (options_.reweightPasses >= 1 && position == 1) || (options_.reweightPasses >= 2 && position == std::max<std::size_t>(2, N / 4));
+  return (options_.reweightPasses >= 1 && position == 1) || (options_.reweightPasses >= 2 && position == earlyReweightPosition());
 }
 
 void SlidingWindowSolver::reweight(const Window& w) {
@@ -626,6 +701,9 @@ void SlidingWindowSolver::marginaliseOldest(Window& w) {
   --count_;
   active_.erase(std::remove_if(active_.begin(), active_.end(), [&](const ActiveArc& a) { return endedBy(a.id, e0); }),
                 active_.end());
+  // Segments of split arcs that have left: their records are all older than the window.
+  segments_.erase(std::remove_if(segments_.begin(), segments_.end(), [&](const ArcSegment& s) { return !findArc(s.id); }),
+                  segments_.end());
   for (ActiveArc& a : active_) a.inPrior = false;
   for (const PriorKey& k : priorKeys_)
     if (!k.position)
@@ -644,6 +722,7 @@ void SlidingWindowSolver::slide() {
   if (count_ == 0) return;
   Window w;
   solveWindow(w);
+  for (int pass = 0; pass < options_.maxSplitPasses && splitArcs(w) > 0; ++pass) solveWindow(w);
   if (options_.ambiguityResolution) {
     const auto t0 = Clock::now();
     const std::size_t fixedNow = resolveAmbiguities(w);

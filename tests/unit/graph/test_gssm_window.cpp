@@ -437,6 +437,52 @@ Errors errorsOf(const std::vector<rtk::CombinedEpoch>& sol, const Eigen::Vector3
 }
 }  // namespace
 
+TEST(SlidingWindowSolver, SplitsAnArcAtAnUndetectedSlipAfterItsFix) {
+  // G11 slips by +4 cycles on L1 and L2 at epoch 80 without LLI, and the slip detector's GF and MW
+  // tests are off (a same-cycle slip is invisible to MW; the session has no Doppler): one arc per
+  // satellite-slot for the whole session. The window has fixed G11's arcs by then; the later
+  // residuals of both step by 4 cycles and must end them there, with new arcs for the rest.
+  Prepared p;
+  rtk::RtkOptions o = filterOptions();
+  o.slipGeometryFree_m = 0;
+  o.slipMelbourneWubbena_cyc = 0;
+  p.s.codeNoise_m = 0.3;
+  p.s.phaseNoise_m = 0.002;
+  p.s.build(160, [](int, int) { return true; });
+  constexpr int kSlipEpoch = 80;
+  for (std::size_t e = kSlipEpoch; e < p.s.store.size(); ++e)
+    for (rtk::SatelliteRecord* r = p.s.store.sats.data() + p.s.store.epochs[e].firstSat;
+         r != p.s.store.sats.data() + p.s.store.epochs[e].firstSat + p.s.store.epochs[e].numSats; ++r)
+      if (r->sat.prn == 11)
+        for (int k = 0; k < 2; ++k) r->slot[k].roverPhase_cyc += 4.0;
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  ASSERT_EQ(p.arcs.size(), 14u);  // undetected
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  GssmOptions go;
+  go.arCovarianceScale = 1.0;  // white synthetic noise
+  WindowReport r;
+  const std::vector<rtk::CombinedEpoch> sol = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, 10, &r);
+  ASSERT_EQ(sol.size(), 160u);
+  EXPECT_EQ(r.arcSplits, 2u);  // G11 L1 and L2, once
+  const Errors all = errorsOf(sol, p.s.rover);
+  EXPECT_EQ(all.wrong, 0u);
+  EXPECT_LT(all.rms_m, 0.1);
+  const Errors after = errorsOf({sol.begin() + kSlipEpoch, sol.end()}, p.s.rover);
+  EXPECT_GT(after.fixed, 60u);
+  EXPECT_LT(after.rms_m, 0.02);
+  // Clean data: no split.
+  Prepared clean;
+  clean.s.codeNoise_m = 0.3;
+  clean.s.phaseNoise_m = 0.002;
+  clean.s.build(160, [](int, int) { return true; });
+  clean.arcs = rtk::SlipDetector(o).run(clean.s.store);
+  clean.forward = rtk::runPass(o, clean.s.store, clean.arcs, rtk::PassDirection::Forward, nullptr, true);
+  WindowReport rc;
+  SlidingWindowSolver::solve(o, go, clean.s.store, clean.forward, clean.arcs, 10, &rc);
+  EXPECT_EQ(rc.arcSplits, 0u);
+}
+
 TEST(SlidingWindowSolver, UsesGlonassAsFloatUnlessGlonassAr) {
   // G+R (4 GLONASS satellites on their own FDMA wavelengths): the GLONASS arcs are in the window's
   // graph either way; without rtk.glonass_ar they stay float and out of Q=1 (else 12 fixed GPS DDs

@@ -31,9 +31,15 @@
  *  of one epoch, 20 bytes of arc table per arc id), so the process memory is flat in the file's
  *  length (doc/design.md "gss-window"); solve() takes a whole session.
  *
+ *  Arc splitting, causal: after each solve the window's arcs' post-fit SD phase residuals are
+ *  scanned for a step (ArcResidualSteps, the global graph's statistic and thresholds) with at
+ *  least 2 epochs after it, after the early reweighting position; the arc with the largest one
+ *  ends at the epoch before it, a new arc (a window arc id, ArcSegment) takes the satellite-slot's
+ *  later records, held and fixed arcs included (a slip after the fix), and the window is re-solved
+ *  (up to maxSplitPasses splits per slide). Every epoch it changes is still in the window.
  *  GLONASS: in the graph as the global one's (graphUsesSystem), in AR and Q=1 only when
- *  arEligibleSystem. Not in the window (the global graph has them): arc splitting, the Doppler
- *  curvature of the window's first pair. */
+ *  arEligibleSystem. Not in the window: the Doppler curvature of the window's first pair. */
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -45,6 +51,7 @@
 #include "gss/graph/gssm_builder.h"
 #include "gss/graph/gssm_options.h"
 #include "gss/graph/gssm_partial_ar.h"
+#include "gss/graph/gssm_solver.h"
 #include "gss/graph/marginal_prior_edge.h"
 #include "gss/rtk/fbkf_combiner.h"
 #include "gss/rtk/filter_trajectory.h"
@@ -56,7 +63,7 @@ namespace gss::graph {
 struct WindowReport {
   std::size_t epochsIn = 0, epochsOut = 0, fixedEpochs = 0, nonFinite = 0;
   std::size_t solves = 0, iterations = 0, lambdaCalls = 0, arcsFixed = 0;
-  std::size_t marginalisations = 0, handovers = 0, latticeMerges = 0, excludedPhase = 0, excludedCode = 0;
+  std::size_t marginalisations = 0, handovers = 0, latticeMerges = 0, excludedPhase = 0, excludedCode = 0, arcSplits = 0;
   std::size_t maxUnknowns = 0, maxPriorDimension = 0, maxActiveArcs = 0;
   double build_s = 0, solve_s = 0, ar_s = 0, output_s = 0, marginalise_s = 0;
 };
@@ -109,7 +116,7 @@ class SlidingWindowSolver {
   };
   /** An arc seen in the window or carried by the prior. */
   struct ActiveArc {
-    uint32_t id = 0;  ///< the session's arc id
+    uint32_t id = 0;  ///< the session's arc id, or a window arc id (kSplitArcBit) after a split
     double value_cyc = 0;
     ArcRole role = ArcRole::Unused;
     uint32_t lattice = 0;  ///< 0: none yet
@@ -117,6 +124,14 @@ class SlidingWindowSolver {
     bool inPrior = false, inGroups = false;
     bool arEligible = true;  ///< its system takes part in AR and Q=1 (arEligibleSystem)
   };
+  /** A part of a session arc cut by a split: the session arc's records from store epoch
+   *  firstEpoch on are arc `id`'s, up to its own split (lastEpoch: its last epoch before it). */
+  struct ArcSegment {
+    static constexpr uint32_t kOpen = UINT32_MAX;
+    uint32_t id = 0, sessionArc = 0, firstEpoch = 0, lastEpoch = kOpen;
+    uint32_t epochsBefore = 0;  ///< the session arc's epochs before firstEpoch (for livesLonger)
+  };
+  static constexpr uint32_t kSplitArcBit = 0x80000000u;
   struct Lattice {
     uint32_t id = 0;
     double origin_cyc = 0;  ///< integers are relative to this value
@@ -131,6 +146,10 @@ class SlidingWindowSolver {
   WindowEpoch& at(std::size_t i) { return ring_[(head_ + i) % ring_.size()]; }
   /** The arc's last epoch is at or before store epoch `e` and it has ended (see ArcInfo::open). */
   bool endedBy(uint32_t arcId, uint32_t e) const;
+  /** The session's ArcInfo of a window arc (cut by a split: ended at its segment's last epoch). */
+  rtk::ArcInfo arcInfo(uint32_t arcId) const;
+  /** The window arc of a store record's session arc at store epoch `e` (itself unless split). */
+  uint32_t windowArcId(uint32_t sessionArc, uint32_t e) const;
   /** The new pivot of a lattice is the arc that lives longest (see the file comment). */
   bool livesLonger(const ActiveArc& a, const ActiveArc& b) const;
   ActiveArc* findArc(uint32_t id);
@@ -142,12 +161,16 @@ class SlidingWindowSolver {
   void updateGauge();
   /** Builds and solves the window graph; reads the values back. */
   void solveWindow(Window& w);
+  /** Splits arcs at steps of their post-fit residuals (ArcResidualSteps); returns the splits. */
+  std::size_t splitArcs(const Window& w);
   /** One AR attempt on the solved window; returns the arcs fixed. */
   std::size_t resolveAmbiguities(Window& w);
   /** Variance factors and the post-fit test from the solved window's residuals, for the next
    *  slide's build, on the epochs at the positions reweightedAt() (reweightPasses per epoch). */
   void reweight(const Window& w);
   bool reweightedAt(std::size_t position) const;
+  /** The window position of an epoch's first reweighting pass, max(2, N / 4). */
+  std::size_t earlyReweightPosition() const { return std::max<std::size_t>(2, ring_.size() / 4); }
   void emitOldest(Window& w);
   void marginaliseOldest(Window& w);
   /** Removes the common shift of `lattice`'s arcs from the prior. */
@@ -168,6 +191,9 @@ class SlidingWindowSolver {
   std::vector<ActiveArc> active_;
   std::vector<Lattice> lattices_;
   uint32_t nextLattice_ = 1;
+  std::vector<ArcSegment> segments_;  ///< of split arcs still in the window
+  uint32_t nextSplitArc_ = kSplitArcBit + 1;
+  ArcResidualSteps steps_;
   // prior: keys, H, b, x0 (no vertices between rebuilds)
   std::vector<PriorKey> priorKeys_;
   Eigen::MatrixXd priorH_;
