@@ -144,7 +144,78 @@ bool NormalEquations::transferSlots(std::size_t edgeIndex, const Edge& to) {
   return true;
 }
 
+void NormalEquations::permute(const std::vector<int>& permutation, bool lower) {
+  if (permuted()) throw std::logic_error("NormalEquations::permute: H is permuted already");
+  const int n = size();
+  std::vector<int> position(static_cast<size_t>(n), -1);  // unknown -> factor position
+  bool valid = static_cast<int>(permutation.size()) == n;
+  for (int k = 0; valid && k < n; ++k) {
+    const int u = permutation[static_cast<size_t>(k)];
+    valid = u >= 0 && u < n && position[static_cast<size_t>(u)] < 0;
+    if (valid) position[static_cast<size_t>(u)] = k;
+  }
+  if (!valid) throw std::invalid_argument("NormalEquations::permute: not a permutation of the unknowns");
+  // Natural entry (i, j), i <= j, is entry (a, b) = (position i, position j) of P H P^T: column
+  // min(a, b), row max(a, b) of its lower triangle (swapped for the upper one).
+  int* outer = hessian_.outerIndexPtr();
+  int* inner = hessian_.innerIndexPtr();
+  const int nnz = outer[n];
+  const auto place = [&](int i, int j, int& column, int& row) {
+    const int a = position[static_cast<size_t>(i)], b = position[static_cast<size_t>(j)];
+    column = lower ? std::min(a, b) : std::max(a, b);
+    row = lower ? std::max(a, b) : std::min(a, b);
+  };
+  std::vector<int> start(static_cast<size_t>(n) + 1, 0);
+  int column, row;
+  for (int j = 0; j < n; ++j)
+    for (int p = outer[j]; p < outer[j + 1]; ++p) {
+      place(inner[p], j, column, row);
+      ++start[static_cast<size_t>(column) + 1];
+    }
+  for (int k = 0; k < n; ++k) start[static_cast<size_t>(k) + 1] += start[static_cast<size_t>(k)];
+  std::vector<int> rows(static_cast<size_t>(nnz));
+  {
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (int j = 0; j < n; ++j)
+      for (int p = outer[j]; p < outer[j + 1]; ++p) {
+        place(inner[p], j, column, row);
+        rows[static_cast<size_t>(next[static_cast<size_t>(column)]++)] = row;
+      }
+  }
+  // Rows ascending, as CHOLMOD's transposes leave them; then each natural entry's place in them.
+  for (int k = 0; k < n; ++k) std::sort(rows.begin() + start[static_cast<size_t>(k)], rows.begin() + start[static_cast<size_t>(k) + 1]);
+  permutedPosition_.resize(static_cast<size_t>(nnz));
+  for (int j = 0; j < n; ++j)
+    for (int p = outer[j]; p < outer[j + 1]; ++p) {
+      place(inner[p], j, column, row);
+      const auto first = rows.begin() + start[static_cast<size_t>(column)];
+      permutedPosition_[static_cast<size_t>(p)] =
+          static_cast<int>(std::lower_bound(first, rows.begin() + start[static_cast<size_t>(column) + 1], row) - rows.begin());
+    }
+  // The new pattern goes into H's own arrays (same sizes): no second value array, even briefly.
+  // The values follow the cycles of the map.
+  double* values = hessian_.valuePtr();
+  std::vector<bool> moved(static_cast<size_t>(nnz), false);
+  for (int first = 0; first < nnz; ++first) {
+    double carried = values[first];
+    for (int p = first; !moved[static_cast<size_t>(p)];) {
+      moved[static_cast<size_t>(p)] = true;
+      p = permutedPosition_[static_cast<size_t>(p)];
+      std::swap(carried, values[p]);
+    }
+  }
+  naturalOuter_.assign(outer, outer + n + 1);
+  std::copy(start.begin(), start.end(), outer);
+  std::copy(rows.begin(), rows.end(), inner);
+}
+
 double NormalEquations::assemble() {
+  double* values = hessian_.valuePtr();
+  return permuted() ? assembleInto(PermutedLayout{values, permutedPosition_.data()}) : assembleInto(NaturalLayout{values});
+}
+
+template <class Layout>
+double NormalEquations::assembleInto(const Layout& h) {
   std::fill(hessian_.valuePtr(), hessian_.valuePtr() + hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double cost = 0.0;
@@ -154,17 +225,16 @@ double NormalEquations::assemble() {
     Linearization& lin = workspace_.forEdge(e);
     e.linearize(lin);
     cost += 0.5 * e.kernel().rho(lin.residual.squaredNorm());
-    addEdge(e, slots_.data() + slotStart_[k], lin);
+    addEdge(e, slots_.data() + slotStart_[k], lin, h);
   }
   // A vertex fixed after the pattern was built (pinned: e.g. an ambiguity held at its integer
   // between re-solves) keeps its unknowns: no edge adds to them (addEdge skips fixed vertices), and
   // a unit diagonal (the last entry of each of its columns) makes its step exactly zero and keeps
   // H positive definite; the rest of the system is that of the graph without the unknowns.
-  double* values = hessian_.valuePtr();
-  const int* outer = hessian_.outerIndexPtr();
+  const int* outer = naturalOuter();
   for (const Vertex* v : freeVertices_)
     if (v->fixed())
-      for (int k = 0; k < v->dimension(); ++k) values[outer[v->stateOffset() + k + 1] - 1] = 1.0;
+      for (int k = 0; k < v->dimension(); ++k) h[outer[v->stateOffset() + k + 1] - 1] = 1.0;
   return cost;
 }
 
@@ -172,11 +242,11 @@ double NormalEquations::assemble() {
 // blocks are m x d column-major (d = 1 or 3, m a few tens at most): plain dot products over their
 // columns, without Eigen's dynamic-size GEMV dispatch per vertex pair (a phase group of m DDs has
 // (m + 2)(m + 3) / 2 pairs; at 24 h of 1 Hz that overhead was most of an assembly).
-void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearization& lin) {
+template <class Layout>
+void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearization& lin, const Layout& h) {
   const auto& ev = e.vertices();
   const double w = e.irlsWeight();
-  const int* outer = hessian_.outerIndexPtr();
-  double* values = hessian_.valuePtr();
+  const int* outer = naturalOuter();
   double* gradient = gradient_.data();
   const int m = static_cast<int>(lin.residual.size());
   const double* residual = lin.residual.data();
@@ -199,8 +269,8 @@ void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearizati
       const int slot = slots[pairIndex(i, j)];
       if (i == j) {
         for (int k = 0; k < dj; ++k) {
-          double* column = values + outer[oj + k] + slot;
-          for (int r = 0; r <= k; ++r) column[r] += w * dot(jj + r * m, jj + k * m);
+          const int column = outer[oj + k] + slot;
+          for (int r = 0; r <= k; ++r) h[column + r] += w * dot(jj + r * m, jj + k * m);
         }
         continue;
       }
@@ -211,8 +281,8 @@ void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearizati
       const double* jHi = lin.jacobians[static_cast<size_t>(iLower ? j : i)].data();
       const int dLo = lo->dimension();
       for (int k = 0; k < hi->dimension(); ++k) {
-        double* column = values + outer[hi->stateOffset() + k] + slot;
-        for (int r = 0; r < dLo; ++r) column[r] += w * dot(jLo + r * m, jHi + k * m);
+        const int column = outer[hi->stateOffset() + k] + slot;
+        for (int r = 0; r < dLo; ++r) h[column + r] += w * dot(jLo + r * m, jHi + k * m);
       }
     }
   }

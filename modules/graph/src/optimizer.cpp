@@ -69,14 +69,20 @@ double Optimizer::startSolve(OptimizationReport& report, double& assemble_s) {
   report.initialCost = cost;
   if (!solver_.analyzed()) {
     t0 = Clock::now();
-    if (givenOrdering_.empty())
-      solver_.analyze(equations_.hessian());
-    else
-      solver_.analyze(equations_.hessian(), std::move(givenOrdering_));
-    givenOrdering_.clear();
+    analyze();
     report.analyze_s = secondsSince(t0);
   }
   return cost;
+}
+
+void Optimizer::analyze() {
+  if (givenOrdering_.empty())
+    solver_.analyze(equations_.hessian());
+  else
+    solver_.analyze(equations_.hessian(), std::move(givenOrdering_));
+  givenOrdering_.clear();
+  // H in the factor's order from now on: no copy of it in every factorisation.
+  equations_.permute(solver_.permutation(), solver_.permutedLower());
 }
 
 Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport& ir, OptimizationReport& report) {
@@ -220,7 +226,7 @@ bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, Itera
 Marginals Optimizer::marginals() {
   // After optimize() H is usually assembled and factorised undamped at the solution already.
   if (!assembledAtCurrentValues()) assemble();
-  if (!solver_.analyzed()) solver_.analyze(equations_.hessian());
+  if (!solver_.analyzed()) analyze();
   if (!undampedFactorIsCurrent_ && !factorize(0.0))
     throw std::runtime_error("Optimizer::marginals: H is not positive definite (gauge not fixed?)");
   return Marginals(equations_, solver_);
@@ -244,7 +250,8 @@ double Optimizer::assemble() {
 }
 
 bool Optimizer::factorize(double lambda) {
-  const bool ok = solver_.factorize(equations_.hessian(), lambda);
+  const bool ok = equations_.permuted() ? solver_.factorizePermuted(equations_.hessian(), lambda)
+                                         : solver_.factorize(equations_.hessian(), lambda);
   undampedFactorIsCurrent_ = ok && lambda == 0.0 && assembledAtCurrentValues();
   return ok;
 }

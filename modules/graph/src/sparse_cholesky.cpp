@@ -54,6 +54,35 @@ class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::
     m_analysisIsOk = true;
     m_factorizationIsOk = false;
   }
+  /** cholmod_factorize_p's symmetric path after its copy S of H: S = tril(P H P^T) into
+   *  cholmod_super_numeric, or S = triu(P H P^T) into cholmod_rowfac, then the conversion the
+   *  final_* settings ask for (final_resymbol is left off here, as CHOLMOD's default). */
+  bool factorizeTriangle(const SparseCholesky::SparseMatrix& triangle, double shift) {
+    cholmod_common& c = cholmod();
+    cholmod_factor* f = m_cholmodFactor;
+    cholmod_sparse s = Eigen::viewAsCholmod(triangle);
+    s.stype = f->is_super ? -1 : 1;
+    double beta[2] = {shift, 0.0};
+    const size_t n = f->n, nsuper = f->is_super ? f->nsuper : 0;
+    c.status = CHOLMOD_OK;
+    if (!cholmod_allocate_work(n, 2 * n + 2 * nsuper, 0, &c)) return false;
+    if (f->is_super) {
+      cholmod_super_numeric(&s, nullptr, beta, f, &c);
+      if (c.status >= CHOLMOD_OK && !c.final_asis)
+        cholmod_change_factor(f->xtype, c.final_ll, c.final_super, c.final_pack, c.final_monotonic, f, &c);
+    } else {
+      const int grow2 = c.grow2;
+      f->is_ll = c.final_ll ? 1 : 0;
+      if (f->xtype == CHOLMOD_PATTERN && c.final_pack) c.grow2 = 0;  // exactly the space required
+      cholmod_rowfac(&s, nullptr, beta, 0, n, f, &c);
+      c.grow2 = grow2;
+      if (c.status >= CHOLMOD_OK && !c.final_asis)
+        cholmod_change_factor(f->xtype, f->is_ll, 0, c.final_pack, c.final_monotonic, f, &c);
+    }
+    m_info = f->minor == f->n ? Eigen::Success : Eigen::NumericalIssue;
+    m_factorizationIsOk = true;
+    return m_info == Eigen::Success;
+  }
 };
 
 SparseCholesky::SparseCholesky(Ordering ordering, Factorization kind, double supernodalMinFactorNonZeros)
@@ -142,6 +171,14 @@ bool SparseCholesky::factorize(const SparseMatrix& upperH, double shift) {
   impl_->factorize(upperH);
   ++factorizeCount_;
   return impl_->info() == Eigen::Success;
+}
+
+bool SparseCholesky::factorizePermuted(const SparseMatrix& triangle, double shift) {
+  if (!analyzed_) throw std::logic_error("SparseCholesky::factorizePermuted before analyze");
+  if (triangle.rows() != static_cast<Eigen::Index>(impl_->factor()->n) || triangle.cols() != triangle.rows())
+    throw std::invalid_argument("SparseCholesky::factorizePermuted: matrix and factor sizes differ");
+  ++factorizeCount_;
+  return impl_->factorizeTriangle(triangle, shift);
 }
 
 void SparseCholesky::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const { x = impl_->solve(b); }

@@ -1,13 +1,16 @@
 // The sparse LM/GN optimiser against a dense solver, on gauge-free and robust problems, and the
 // once-only symbolic analysis.
+#include "rtk_shaped_problem.h"
 #include "small_problem.h"
 
 #include <gss/graph/optimizer.h>
 
+#include <cholmod.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -448,4 +451,81 @@ TEST(GraphOptimizer, RejectionsBelowTheCostRoundingFloorEndTheSolve) {
   EXPECT_LT((withFloor - Eigen::Vector3d::Ones()).lpNorm<Eigen::Infinity>(), 1e-8);
   EXPECT_LT((without - Eigen::Vector3d::Ones()).lpNorm<Eigen::Infinity>(), 1e-8);
   EXPECT_LT(withCount + 3, withoutCount);
+}
+
+TEST(GraphOptimizer, PermutedHessianFactorisesToTheSameBits) {
+  // H laid out as the triangle of P H P^T that CHOLMOD factorises (NormalEquations::permute) gives
+  // the factor cholmod_factorize gives from the natural upper H, bit for bit, simplicial (upper
+  // triangle) and supernodal (lower), also after re-assembling into the permuted layout.
+  test_support::RtkShapedOptions options;
+  options.epochs = 300;
+  options.motionEdges = true;
+  for (auto kind : {Factorization::Simplicial, Factorization::Supernodal}) {
+    auto natural = test_support::makeRtkShapedProblem(options);
+    auto permuted = test_support::makeRtkShapedProblem(options);
+    NormalEquations a(natural->graph), b(permuted->graph);
+    a.assemble();
+    b.assemble();
+    SparseCholesky sa(Ordering::Nesdis, kind), sb(Ordering::Nesdis, kind);
+    sa.analyze(a.hessian());
+    sb.analyze(b.hessian());
+    ASSERT_EQ(sa.permutation(), sb.permutation());
+    ASSERT_EQ(sb.permutedLower(), kind == Factorization::Supernodal);
+    const Eigen::MatrixXd full = NormalEquations::SparseMatrix(a.hessian().selfadjointView<Eigen::Upper>());
+    b.permute(sb.permutation(), sb.permutedLower());
+    EXPECT_TRUE(b.permuted());
+    EXPECT_THROW(b.permute(sb.permutation(), sb.permutedLower()), std::logic_error);
+    // The layout: P H P^T's triangle, rows ascending in every column.
+    const NormalEquations::SparseMatrix& t = b.hessian();
+    const std::vector<int> perm = sb.permutation();
+    for (int c = 0; c < t.cols(); ++c)
+      for (int q = t.outerIndexPtr()[c]; q < t.outerIndexPtr()[c + 1]; ++q) {
+        const int r = t.innerIndexPtr()[q];
+        EXPECT_TRUE(sb.permutedLower() ? r >= c : r <= c);
+        if (q > t.outerIndexPtr()[c]) EXPECT_LT(t.innerIndexPtr()[q - 1], r);
+        EXPECT_EQ(t.valuePtr()[q], full(perm[static_cast<size_t>(r)], perm[static_cast<size_t>(c)]));
+      }
+    EXPECT_EQ(t.nonZeros(), a.hessian().nonZeros());
+    for (int pass = 0; pass < 2; ++pass) {
+      if (pass == 1) {  // re-assembled at other values into the permuted layout
+        Eigen::VectorXd x;
+        a.getState(x);
+        x.array() += 0.01;
+        a.setState(x);
+        b.setState(x);
+        a.assemble();
+        b.assemble();
+      }
+      ASSERT_TRUE(sa.factorize(a.hessian(), 1e-3));
+      ASSERT_TRUE(sb.factorizePermuted(b.hessian(), 1e-3));
+      const cholmod_factor* fa = sa.cholmodFactor();
+      const cholmod_factor* fb = sb.cholmodFactor();
+      ASSERT_EQ(fa->is_super, fb->is_super);
+      ASSERT_EQ(fa->is_ll, fb->is_ll);
+      const size_t values = fa->is_super ? fa->xsize : static_cast<size_t>(static_cast<const int*>(fa->p)[fa->n]);
+      ASSERT_EQ(fa->xsize, fb->xsize);
+      EXPECT_EQ(0, std::memcmp(fa->x, fb->x, values * sizeof(double))) << (fa->is_super ? "supernodal" : "simplicial");
+      Eigen::VectorXd xa, xb;
+      sa.solve(-a.gradient(), xa);
+      sb.solve(-b.gradient(), xb);
+      EXPECT_TRUE(xa == xb);
+    }
+  }
+  // A permutation that is none is refused.
+  auto p = makeSmallProblem();
+  NormalEquations ne(p->graph);
+  std::vector<int> twice(static_cast<size_t>(ne.size()), 0);
+  EXPECT_THROW(ne.permute(twice, true), std::invalid_argument);
+  EXPECT_FALSE(ne.permuted());
+}
+
+TEST(GraphOptimizer, LaysHOutPermutedAfterItsAnalysis) {
+  // The optimiser factorises the permuted layout (its solutions are checked against dense
+  // Gauss-Newton above); marginals read the same factor.
+  auto p = makeSmallProblem();
+  Optimizer opt(p->graph);
+  EXPECT_FALSE(opt.normalEquations().permuted());
+  opt.optimize();
+  EXPECT_TRUE(opt.normalEquations().permuted());
+  EXPECT_EQ(opt.normalEquations().hessian().nonZeros(), NormalEquations(p->graph).hessian().nonZeros());
 }

@@ -29,8 +29,17 @@ class NormalEquations {
   double assemble();
   /** Vertices free when the pattern was built and fixed (pinned) now. */
   int pinnedVertices() const;
-  /** Upper triangle of H (diagonal last in every column). */
+  /** Upper triangle of H (diagonal last in every column); after permute(), the triangle of
+   *  P H P^T it asked for. */
   const SparseMatrix& hessian() const { return hessian_; }
+  /** Lays H out as the `lower` (else upper) triangle of P H P^T, P the fill-reducing permutation
+   *  (permutation[k] = unknown at factor position k), rows ascending in every column: what
+   *  SparseCholesky::factorizePermuted takes as it is, instead of CHOLMOD copying H that way in
+   *  every factorisation (24 h of 1 Hz: 97 MB at the memory peak). The edges' slots still address
+   *  the natural layout, through a map to the permuted entries (4 bytes per entry of H: 32 MB at
+   *  24 h). Values are kept (moved along); once per pattern. */
+  void permute(const std::vector<int>& permutation, bool lower);
+  bool permuted() const { return !permutedPosition_.empty(); }
   const Eigen::VectorXd& gradient() const { return gradient_; }
   Graph& graph() { return graph_; }
 
@@ -47,12 +56,30 @@ class NormalEquations {
  private:
   void buildPattern();
   void assignSlots();
-  void addEdge(const Edge& e, const int* slots, const Linearization& lin);
+  /** Where the natural layout's entry p lives in hessian_'s values (itself, or permuted). */
+  struct NaturalLayout {
+    double* values;
+    double& operator[](int p) const { return values[p]; }
+  };
+  struct PermutedLayout {
+    double* values;
+    const int* position;
+    double& operator[](int p) const { return values[position[p]]; }
+  };
+  const int* naturalOuter() const { return permuted() ? naturalOuter_.data() : hessian_.outerIndexPtr(); }
+  template <class Layout>
+  double assembleInto(const Layout& h);
+  template <class Layout>
+  void addEdge(const Edge& e, const int* slots, const Linearization& lin, const Layout& h);
 
   Graph& graph_;
   LinearizationWorkspace workspace_;
   std::vector<Vertex*> freeVertices_;
   SparseMatrix hessian_;
+  /** Column starts of the natural upper layout (the slots' frame); empty until permute(), when
+   *  hessian_'s own start the permuted columns. */
+  std::vector<int> naturalOuter_;
+  std::vector<int> permutedPosition_;  ///< natural entry -> entry of hessian_ after permute()
   Eigen::VectorXd gradient_;
   /** Edge k's slots: nv (nv + 1) / 2 value offsets (pairIndex order, -1 for a fixed vertex) from
    *  slots_[slotStart_[k]]. */

@@ -117,6 +117,9 @@ class Optimizer {
   /** Applies dx_ (x_ = the values before it) as a polishing step: kept, and recorded in `report`
    *  with `timings`, when the cost stays within its rounding floor of `cost`; else undone. */
   bool takePolishingStep(OptimizationReport& report, double cost, IterationReport* timings = nullptr);
+  /** Symbolic analysis of H (the given ordering, else the solver's own), then H laid out in the
+   *  factor's order (NormalEquations::permute). */
+  void analyze();
   /** Assembles H, g at the current values and remembers those values (xAssembled_). */
   double assemble();
   /** Factorises H + lambda I; tracks whether the factor is of the undamped H at the current values. */

@@ -68,6 +68,16 @@ class SparseCholesky {
   std::vector<int> permutation() const;
   /** Numeric factorisation of H + shift I; false if not positive definite. */
   bool factorize(const SparseMatrix& upperH, double shift = 0.0);
+  /** The same from `triangle`, the triangle of P H P^T (P = permutation()) that cholmod_factorize
+   *  would copy H into on every call: the lower one for a supernodal factor, the upper one for a
+   *  simplicial factor (permutedLower()), rows ascending in every column (what CHOLMOD's
+   *  transposes give; the simplicial factorisation's order of operations depends on it). CHOLMOD's
+   *  numeric routines are called on it directly (cholmod_super_numeric / cholmod_rowfac and the
+   *  final conversion, as cholmod_factorize_p does after its copy): the same factor bit for bit,
+   *  without the per-call copy of H (24 h of 1 Hz: 97 MB at the process's memory peak). */
+  bool factorizePermuted(const SparseMatrix& triangle, double shift = 0.0);
+  /** The triangle factorizePermuted() takes for the last analysis: lower (supernodal) or upper. */
+  bool permutedLower() const { return supernodal(); }
   /** x = (H + shift I)^-1 b with the last factorisation. */
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
