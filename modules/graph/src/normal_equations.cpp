@@ -59,10 +59,10 @@ void NormalEquations::buildPattern() {
   if (nnz > 2000000000LL) throw std::length_error("NormalEquations: H too large for 32-bit indices");
 
   const int n = size();
-  hessian_.resize(n, n);
-  hessian_.resizeNonZeros(static_cast<Eigen::Index>(nnz));
-  int* outer = hessian_.outerIndexPtr();
-  int* inner = hessian_.innerIndexPtr();
+  naturalOuter_.resize(static_cast<size_t>(n) + 1);
+  naturalInner_.resize(static_cast<size_t>(nnz));
+  int* outer = naturalOuter_.data();
+  int* inner = naturalInner_.data();
   int p = 0;
   for (Vertex* b : freeVertices_) {
     const auto& nb = lowerNeighbours[b->id()];
@@ -74,7 +74,6 @@ void NormalEquations::buildPattern() {
     }
   }
   outer[n] = p;
-  std::fill(hessian_.valuePtr(), hessian_.valuePtr() + nnz, 0.0);
 
   // Slots of every edge.
   const auto& edges = graph_.edges();
@@ -146,6 +145,7 @@ bool NormalEquations::transferSlots(std::size_t edgeIndex, const Edge& to) {
 
 void NormalEquations::permute(const std::vector<int>& permutation, bool lower) {
   if (permuted()) throw std::logic_error("NormalEquations::permute: H is permuted already");
+  const SparsePattern natural = pattern();
   const int n = size();
   std::vector<int> position(static_cast<size_t>(n), -1);  // unknown -> factor position
   bool valid = static_cast<int>(permutation.size()) == n;
@@ -157,8 +157,8 @@ void NormalEquations::permute(const std::vector<int>& permutation, bool lower) {
   if (!valid) throw std::invalid_argument("NormalEquations::permute: not a permutation of the unknowns");
   // Natural entry (i, j), i <= j, is entry (a, b) = (position i, position j) of P H P^T: column
   // min(a, b), row max(a, b) of its lower triangle (swapped for the upper one).
-  int* outer = hessian_.outerIndexPtr();
-  int* inner = hessian_.innerIndexPtr();
+  const int* outer = natural.outer;
+  const int* inner = natural.inner;
   const int nnz = outer[n];
   const auto place = [&](int i, int j, int& column, int& row) {
     const int a = position[static_cast<size_t>(i)], b = position[static_cast<size_t>(j)];
@@ -192,24 +192,46 @@ void NormalEquations::permute(const std::vector<int>& permutation, bool lower) {
       permutedPosition_[static_cast<size_t>(p)] =
           static_cast<int>(std::lower_bound(first, rows.begin() + start[static_cast<size_t>(column) + 1], row) - rows.begin());
     }
-  // The new pattern goes into H's own arrays (same sizes): no second value array, even briefly.
-  // The values follow the cycles of the map.
-  double* values = hessian_.valuePtr();
-  std::vector<bool> moved(static_cast<size_t>(nnz), false);
-  for (int first = 0; first < nnz; ++first) {
-    double carried = values[first];
-    for (int p = first; !moved[static_cast<size_t>(p)];) {
-      moved[static_cast<size_t>(p)] = true;
-      p = permutedPosition_[static_cast<size_t>(p)];
-      std::swap(carried, values[p]);
+  if (hessian_.nonZeros() == 0) {  // not assembled yet (the Optimizer's way): values start here
+    std::vector<int>().swap(naturalInner_);
+    hessian_.resize(n, n);
+    hessian_.resizeNonZeros(nnz);
+    std::fill(hessian_.valuePtr(), hessian_.valuePtr() + nnz, 0.0);
+  } else {
+    // Assembled: the new pattern goes into H's own arrays (same sizes), no second value array even
+    // briefly; the values follow the cycles of the map.
+    double* values = hessian_.valuePtr();
+    std::vector<bool> moved(static_cast<size_t>(nnz), false);
+    for (int first = 0; first < nnz; ++first) {
+      double carried = values[first];
+      for (int p = first; !moved[static_cast<size_t>(p)];) {
+        moved[static_cast<size_t>(p)] = true;
+        p = permutedPosition_[static_cast<size_t>(p)];
+        std::swap(carried, values[p]);
+      }
     }
   }
-  naturalOuter_.assign(outer, outer + n + 1);
-  std::copy(start.begin(), start.end(), outer);
-  std::copy(rows.begin(), rows.end(), inner);
+  std::copy(start.begin(), start.end(), hessian_.outerIndexPtr());
+  std::copy(rows.begin(), rows.end(), hessian_.innerIndexPtr());
+}
+
+SparsePattern NormalEquations::pattern() const {
+  if (permuted()) throw std::logic_error("NormalEquations::pattern: H is permuted");
+  return {size(), naturalOuter_.data(), hessian_.nonZeros() > 0 ? hessian_.innerIndexPtr() : naturalInner_.data()};
+}
+
+void NormalEquations::allocateNaturalHessian() {
+  // The pattern moves into H: it is held once.
+  const int n = size();
+  hessian_.resize(n, n);
+  hessian_.resizeNonZeros(naturalOuter_.back());
+  std::copy(naturalOuter_.begin(), naturalOuter_.end(), hessian_.outerIndexPtr());
+  std::copy(naturalInner_.begin(), naturalInner_.end(), hessian_.innerIndexPtr());
+  std::vector<int>().swap(naturalInner_);
 }
 
 double NormalEquations::assemble() {
+  if (hessian_.nonZeros() == 0) allocateNaturalHessian();
   double* values = hessian_.valuePtr();
   return permuted() ? assembleInto(PermutedLayout{values, permutedPosition_.data()}) : assembleInto(NaturalLayout{values});
 }

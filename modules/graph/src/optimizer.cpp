@@ -63,23 +63,25 @@ OptimizationReport Optimizer::optimize() {
 }
 
 double Optimizer::startSolve(OptimizationReport& report, double& assemble_s) {
-  auto t0 = Clock::now();
+  // The analysis first: it reads H's pattern only, and H's values come after it (its peak, the
+  // nested dissection's copies of the pattern, meets no value array).
+  if (!solver_.analyzed()) {
+    const auto ta = Clock::now();
+    analyze();
+    report.analyze_s = secondsSince(ta);
+  }
+  const auto t0 = Clock::now();
   const double cost = assemble();
   assemble_s = secondsSince(t0);
   report.initialCost = cost;
-  if (!solver_.analyzed()) {
-    t0 = Clock::now();
-    analyze();
-    report.analyze_s = secondsSince(t0);
-  }
   return cost;
 }
 
 void Optimizer::analyze() {
   if (givenOrdering_.empty())
-    solver_.analyze(equations_.hessian());
+    solver_.analyze(equations_.pattern());
   else
-    solver_.analyze(equations_.hessian(), std::move(givenOrdering_));
+    solver_.analyze(equations_.pattern(), std::move(givenOrdering_));
   givenOrdering_.clear();
   // H in the factor's order from now on: no copy of it in every factorisation.
   equations_.permute(solver_.permutation(), solver_.permutedLower());
@@ -225,8 +227,8 @@ bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, Itera
 
 Marginals Optimizer::marginals() {
   // After optimize() H is usually assembled and factorised undamped at the solution already.
-  if (!assembledAtCurrentValues()) assemble();
   if (!solver_.analyzed()) analyze();
+  if (!assembledAtCurrentValues()) assemble();
   if (!undampedFactorIsCurrent_ && !factorize(0.0))
     throw std::runtime_error("Optimizer::marginals: H is not positive definite (gauge not fixed?)");
   return Marginals(equations_, solver_);

@@ -35,24 +35,44 @@ class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::
   }
   cholmod_factor* factor() const { return m_cholmodFactor; }
   cholmod_common* common() const { return &const_cast<Impl*>(this)->cholmod(); }
-  /** analyzePattern with a given fill-reducing permutation (CHOLMOD_GIVEN, postordered). */
-  void analyzeGiven(const SparseCholesky::SparseMatrix& upperH, std::vector<int>& permutation) {
+  /** Eigen's analyzePattern from a pattern: cholmod_analyze (the configured ordering), or with a
+   *  given fill-reducing permutation (CHOLMOD_GIVEN, postordered). */
+  void analyzeUpper(const SparsePattern& upper, std::vector<int>* permutation) {
     if (m_cholmodFactor) {
       cholmod_free_factor(&m_cholmodFactor, &cholmod());
       m_cholmodFactor = nullptr;
     }
     cholmod_common& c = cholmod();
-    const int nmethods = c.nmethods, ordering = c.method[0].ordering;
-    c.nmethods = 1;
-    c.method[0].ordering = CHOLMOD_GIVEN;
-    cholmod_sparse a = Eigen::viewAsCholmod(upperH.selfadjointView<Eigen::Upper>());
-    m_cholmodFactor = cholmod_analyze_p(&a, permutation.data(), nullptr, 0, &c);
-    c.nmethods = nmethods;
-    c.method[0].ordering = ordering;
+    cholmod_sparse a = view(upper);
+    if (permutation == nullptr) {
+      m_cholmodFactor = cholmod_analyze(&a, &c);
+    } else {
+      const int nmethods = c.nmethods, ordering = c.method[0].ordering;
+      c.nmethods = 1;
+      c.method[0].ordering = CHOLMOD_GIVEN;
+      m_cholmodFactor = cholmod_analyze_p(&a, permutation->data(), nullptr, 0, &c);
+      c.nmethods = nmethods;
+      c.method[0].ordering = ordering;
+    }
     m_isInitialized = true;
     m_info = Eigen::Success;
     m_analysisIsOk = true;
     m_factorizationIsOk = false;
+  }
+  /** The pattern as CHOLMOD's symmetric upper-stored, pattern-only matrix (no values). */
+  static cholmod_sparse view(const SparsePattern& upper) {
+    cholmod_sparse a{};
+    a.nrow = a.ncol = static_cast<size_t>(upper.n);
+    a.nzmax = static_cast<size_t>(upper.outer[upper.n]);
+    a.p = const_cast<int*>(upper.outer);
+    a.i = const_cast<int*>(upper.inner);
+    a.stype = 1;
+    a.itype = CHOLMOD_INT;
+    a.xtype = CHOLMOD_PATTERN;
+    a.dtype = CHOLMOD_DOUBLE;
+    a.sorted = 1;
+    a.packed = 1;
+    return a;
   }
   /** cholmod_factorize_p's symmetric path after its copy S of H: S = tril(P H P^T) into
    *  cholmod_super_numeric, or S = triu(P H P^T) into cholmod_rowfac, then the conversion the
@@ -106,17 +126,28 @@ SparseCholesky::SparseCholesky(Ordering ordering, Factorization kind, double sup
 
 SparseCholesky::~SparseCholesky() = default;
 
-void SparseCholesky::analyze(const SparseMatrix& upperH) {
-  guessBySize(upperH);
-  impl_->analyzePattern(upperH);
+SparsePattern SparseCholesky::patternOf(const SparseMatrix& upperH) {
+  if (!upperH.isCompressed()) throw std::invalid_argument("SparseCholesky: H not in compressed form");
+  return {static_cast<int>(upperH.cols()), upperH.outerIndexPtr(), upperH.innerIndexPtr()};
+}
+
+void SparseCholesky::analyze(const SparseMatrix& upperH) { analyze(patternOf(upperH)); }
+
+void SparseCholesky::analyze(const SparseMatrix& upperH, std::vector<int> permutation) {
+  analyze(patternOf(upperH), std::move(permutation));
+}
+
+void SparseCholesky::analyze(const SparsePattern& upper) {
+  guessBySize(upper);
+  impl_->analyzeUpper(upper, nullptr);
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
-  chooseBySize(upperH);
+  chooseBySize(upper);
   analyzed_ = true;
   ++analyzeCount_;
 }
 
-void SparseCholesky::analyze(const SparseMatrix& upperH, std::vector<int> permutation) {
-  const int n = static_cast<int>(upperH.cols());
+void SparseCholesky::analyze(const SparsePattern& upper, std::vector<int> permutation) {
+  const int n = upper.n;
   std::vector<char> seen(static_cast<size_t>(n), 0);
   bool valid = static_cast<int>(permutation.size()) == n;
   for (size_t k = 0; valid && k < permutation.size(); ++k) {
@@ -125,24 +156,24 @@ void SparseCholesky::analyze(const SparseMatrix& upperH, std::vector<int> permut
     if (valid) seen[static_cast<size_t>(u)] = 1;
   }
   if (!valid) throw std::invalid_argument("SparseCholesky::analyze: not a permutation of the unknowns");
-  guessBySize(upperH);
-  impl_->analyzeGiven(upperH, permutation);
+  guessBySize(upper);
+  impl_->analyzeUpper(upper, &permutation);
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
-  chooseBySize(upperH);
+  chooseBySize(upper);
   analyzed_ = true;
   ++analyzeCount_;
 }
 
-void SparseCholesky::guessBySize(const SparseMatrix& upperH) {
+void SparseCholesky::guessBySize(const SparsePattern& upper) {
   if (kind_ != Factorization::BySize) return;
   // nnz(L) is known only after an analysis; these graphs fill little (24 h: nnz(L) = 1.3 nnz(H)),
   // so nnz(H) guesses the kind, and chooseBySize redoes the analysis (with its permutation) only
   // when the guess was wrong.
   impl_->common()->supernodal =
-      double(upperH.nonZeros()) >= 0.25 * supernodalMinFactorNonZeros_ ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+      double(upper.outer[upper.n]) >= 0.25 * supernodalMinFactorNonZeros_ ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
 }
 
-void SparseCholesky::chooseBySize(const SparseMatrix& upperH) {
+void SparseCholesky::chooseBySize(const SparsePattern& upper) {
   if (kind_ != Factorization::BySize) return;
   const bool super = impl_->common()->lnz >= supernodalMinFactorNonZeros_;
   if (super == supernodal()) return;
@@ -150,7 +181,7 @@ void SparseCholesky::chooseBySize(const SparseMatrix& upperH) {
   // nnz(L) 10.6M): no second ordering is computed.
   std::vector<int> p = permutation();
   impl_->common()->supernodal = super ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-  impl_->analyzeGiven(upperH, p);
+  impl_->analyzeUpper(upper, &p);
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
 }
 

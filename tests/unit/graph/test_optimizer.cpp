@@ -456,23 +456,33 @@ TEST(GraphOptimizer, RejectionsBelowTheCostRoundingFloorEndTheSolve) {
 TEST(GraphOptimizer, PermutedHessianFactorisesToTheSameBits) {
   // H laid out as the triangle of P H P^T that CHOLMOD factorises (NormalEquations::permute) gives
   // the factor cholmod_factorize gives from the natural upper H, bit for bit, simplicial (upper
-  // triangle) and supernodal (lower), also after re-assembling into the permuted layout.
+  // triangle) and supernodal (lower), permuted after the assembly (values moved) or before it (the
+  // Optimizer's way: analysed from the pattern alone), also after re-assembling.
   test_support::RtkShapedOptions options;
   options.epochs = 300;
   options.motionEdges = true;
-  for (auto kind : {Factorization::Simplicial, Factorization::Supernodal}) {
+  for (int variant = 0; variant < 4; ++variant) {
+    const Factorization kind = variant < 2 ? Factorization::Simplicial : Factorization::Supernodal;
+    const bool beforeAssembly = variant % 2 == 1;
     auto natural = test_support::makeRtkShapedProblem(options);
     auto permuted = test_support::makeRtkShapedProblem(options);
     NormalEquations a(natural->graph), b(permuted->graph);
     a.assemble();
-    b.assemble();
     SparseCholesky sa(Ordering::Nesdis, kind), sb(Ordering::Nesdis, kind);
     sa.analyze(a.hessian());
-    sb.analyze(b.hessian());
+    if (beforeAssembly) {
+      EXPECT_EQ(b.hessian().nonZeros(), 0);  // no values before the first assembly
+      sb.analyze(b.pattern());
+      b.permute(sb.permutation(), sb.permutedLower());
+      b.assemble();
+    } else {
+      b.assemble();
+      sb.analyze(b.hessian());
+      b.permute(sb.permutation(), sb.permutedLower());
+    }
     ASSERT_EQ(sa.permutation(), sb.permutation());
     ASSERT_EQ(sb.permutedLower(), kind == Factorization::Supernodal);
     const Eigen::MatrixXd full = NormalEquations::SparseMatrix(a.hessian().selfadjointView<Eigen::Upper>());
-    b.permute(sb.permutation(), sb.permutedLower());
     EXPECT_TRUE(b.permuted());
     EXPECT_THROW(b.permute(sb.permutation(), sb.permutedLower()), std::logic_error);
     // The layout: P H P^T's triangle, rows ascending in every column.
@@ -482,7 +492,9 @@ TEST(GraphOptimizer, PermutedHessianFactorisesToTheSameBits) {
       for (int q = t.outerIndexPtr()[c]; q < t.outerIndexPtr()[c + 1]; ++q) {
         const int r = t.innerIndexPtr()[q];
         EXPECT_TRUE(sb.permutedLower() ? r >= c : r <= c);
-        if (q > t.outerIndexPtr()[c]) EXPECT_LT(t.innerIndexPtr()[q - 1], r);
+        if (q > t.outerIndexPtr()[c]) {
+          EXPECT_LT(t.innerIndexPtr()[q - 1], r);
+        }
         EXPECT_EQ(t.valuePtr()[q], full(perm[static_cast<size_t>(r)], perm[static_cast<size_t>(c)]));
       }
     EXPECT_EQ(t.nonZeros(), a.hessian().nonZeros());
@@ -527,5 +539,6 @@ TEST(GraphOptimizer, LaysHOutPermutedAfterItsAnalysis) {
   EXPECT_FALSE(opt.normalEquations().permuted());
   opt.optimize();
   EXPECT_TRUE(opt.normalEquations().permuted());
-  EXPECT_EQ(opt.normalEquations().hessian().nonZeros(), NormalEquations(p->graph).hessian().nonZeros());
+  const NormalEquations natural(p->graph);
+  EXPECT_EQ(opt.normalEquations().hessian().nonZeros(), natural.pattern().outer[natural.size()]);
 }

@@ -9,6 +9,7 @@
  *  linearised one at a time into a shared LinearizationWorkspace and added at once, so no edge
  *  keeps Jacobians between assemblies. */
 #include <gss/graph/graph.h>
+#include <gss/graph/sparse_cholesky.h>
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
@@ -29,15 +30,20 @@ class NormalEquations {
   double assemble();
   /** Vertices free when the pattern was built and fixed (pinned) now. */
   int pinnedVertices() const;
-  /** Upper triangle of H (diagonal last in every column); after permute(), the triangle of
-   *  P H P^T it asked for. */
+  /** Upper triangle of H (diagonal last in every column) once assembled; after permute(), the
+   *  triangle of P H P^T it asked for. */
   const SparseMatrix& hessian() const { return hessian_; }
+  /** The pattern of H's upper triangle, there from construction (H's values only from the first
+   *  assemble() or permute()): what a symbolic analysis reads. Not after permute(). */
+  SparsePattern pattern() const;
   /** Lays H out as the `lower` (else upper) triangle of P H P^T, P the fill-reducing permutation
    *  (permutation[k] = unknown at factor position k), rows ascending in every column: what
    *  SparseCholesky::factorizePermuted takes as it is, instead of CHOLMOD copying H that way in
    *  every factorisation (24 h of 1 Hz: 97 MB at the memory peak). The edges' slots still address
    *  the natural layout, through a map to the permuted entries (4 bytes per entry of H: 32 MB at
-   *  24 h). Values are kept (moved along); once per pattern. */
+   *  24 h). Values are kept (moved along); once per pattern. Called before the first assembly
+   *  (as the Optimizer does), H's values never exist in the natural layout: the analysis runs
+   *  without them (24 h: 65 MB less at its peak, the NESDIS ordering's copies of the pattern). */
   void permute(const std::vector<int>& permutation, bool lower);
   bool permuted() const { return !permutedPosition_.empty(); }
   const Eigen::VectorXd& gradient() const { return gradient_; }
@@ -55,6 +61,7 @@ class NormalEquations {
 
  private:
   void buildPattern();
+  void allocateNaturalHessian();
   void assignSlots();
   /** Where the natural layout's entry p lives in hessian_'s values (itself, or permuted). */
   struct NaturalLayout {
@@ -66,7 +73,7 @@ class NormalEquations {
     const int* position;
     double& operator[](int p) const { return values[position[p]]; }
   };
-  const int* naturalOuter() const { return permuted() ? naturalOuter_.data() : hessian_.outerIndexPtr(); }
+  const int* naturalOuter() const { return naturalOuter_.data(); }
   template <class Layout>
   double assembleInto(const Layout& h);
   template <class Layout>
@@ -76,9 +83,9 @@ class NormalEquations {
   LinearizationWorkspace workspace_;
   std::vector<Vertex*> freeVertices_;
   SparseMatrix hessian_;
-  /** Column starts of the natural upper layout (the slots' frame); empty until permute(), when
-   *  hessian_'s own start the permuted columns. */
-  std::vector<int> naturalOuter_;
+  /** The natural upper layout (the slots' frame): column starts, and row indices until they move
+   *  into hessian_ (first assembly) or are replaced by the permuted ones (permute). */
+  std::vector<int> naturalOuter_, naturalInner_;
   std::vector<int> permutedPosition_;  ///< natural entry -> entry of hessian_ after permute()
   Eigen::VectorXd gradient_;
   /** Edge k's slots: nv (nv + 1) / 2 value offsets (pairIndex order, -1 for a fixed vertex) from

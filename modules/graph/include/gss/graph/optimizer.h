@@ -105,7 +105,7 @@ class Optimizer {
   /** Accepted: a step to evaluate (from solveDampedSystem) or taken (from evaluateStep); Retry:
    *  solve again with the damping raised or a fresh factor; Stop: report.termination says why. */
   enum class StepOutcome { Accepted, Retry, Stop };
-  /** Assembles H, g at the start values and analyses H (once per optimiser); returns the cost. */
+  /** Analyses H's pattern (once per optimiser), then assembles H, g at the start values; returns the cost. */
   double startSolve(OptimizationReport& report, double& assemble_s);
   /** Factorises H + lambda I (or reuses the factor: chord step) and solves for dx_. */
   StepOutcome solveDampedSystem(LmState& st, IterationReport& ir, OptimizationReport& report);

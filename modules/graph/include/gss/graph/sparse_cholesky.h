@@ -45,6 +45,13 @@ enum class Factorization {
   BySize,
 };
 
+/** The pattern of an upper-stored symmetric matrix in compressed columns (what an analysis reads). */
+struct SparsePattern {
+  int n = 0;
+  const int* outer = nullptr;  ///< n + 1 column starts
+  const int* inner = nullptr;  ///< row indices, ascending in every column
+};
+
 class SparseCholesky {
  public:
   using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
@@ -64,6 +71,10 @@ class SparseCholesky {
    *  permutation() returns; CHOLMOD postorders it): no ordering is computed. Throws
    *  std::invalid_argument unless it is a permutation of the unknowns. */
   void analyze(const SparseMatrix& upperH, std::vector<int> permutation);
+  /** Both from the pattern alone (CHOLMOD reads no values in an analysis): the matrix's values
+   *  need not exist yet. */
+  void analyze(const SparsePattern& upper);
+  void analyze(const SparsePattern& upper, std::vector<int> permutation);
   /** The fill-reducing permutation of the last analysis (empty before one). */
   std::vector<int> permutation() const;
   /** Numeric factorisation of H + shift I; false if not positive definite. */
@@ -102,8 +113,9 @@ class SparseCholesky {
   class Impl;
   /** BySize: the kind for the next analysis from nnz(H), and redoing an analysis of the wrong kind
    *  for its nnz(L) (same permutation). */
-  void guessBySize(const SparseMatrix& upperH);
-  void chooseBySize(const SparseMatrix& upperH);
+  void guessBySize(const SparsePattern& upper);
+  void chooseBySize(const SparsePattern& upper);
+  static SparsePattern patternOf(const SparseMatrix& upperH);
 
   std::unique_ptr<Impl> impl_;
   Ordering ordering_;
