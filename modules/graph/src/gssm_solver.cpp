@@ -721,11 +721,15 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
     reweighted = false;
     if (splitPasses < options_.maxSplitPasses) {
       ++splitPasses;
+      // A re-solve follows whatever the split test finds (a rebuild, or the reweighting pass's
+      // solve): the factor is not needed until then, and the test's residuals need not sit on it.
+      if (reweights < options_.reweightPasses) s.optimizer->releaseFactor();
       if (splitArcs(s) > 0) continue;
       splitPasses = options_.maxSplitPasses;  // none found: no need to look again
     }
     if (reweights >= options_.reweightPasses) break;
     ++reweights;
+    s.optimizer->releaseFactor();  // re-solved next (in place or rebuilt)
     reweight(s);
     reweighted = true;
   }

@@ -234,6 +234,11 @@ Marginals Optimizer::marginals() {
   return Marginals(equations_, solver_);
 }
 
+void Optimizer::releaseFactor() {
+  solver_.releaseFactor();
+  undampedFactorIsCurrent_ = false;
+}
+
 bool Optimizer::replaceEdge(std::size_t index, std::unique_ptr<Edge> edge) {
   Graph& graph = equations_.graph();
   if (!edge || index >= graph.edges().size() || !equations_.transferSlots(index, *edge)) return false;

@@ -59,6 +59,14 @@ class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::
     m_analysisIsOk = true;
     m_factorizationIsOk = false;
   }
+  /** Back to the symbolic factor of the analysis (simplicial or supernodal as it was). */
+  void releaseValues() {
+    cholmod_factor* f = m_cholmodFactor;
+    if (f == nullptr || f->xtype == CHOLMOD_PATTERN) return;
+    if (!cholmod_change_factor(CHOLMOD_PATTERN, f->is_ll, f->is_super, 1, 1, f, &cholmod()))
+      throw std::runtime_error("SparseCholesky: cannot free the factor's values");
+    m_factorizationIsOk = false;
+  }
   /** The pattern as CHOLMOD's symmetric upper-stored, pattern-only matrix (no values). */
   static cholmod_sparse view(const SparsePattern& upper) {
     cholmod_sparse a{};
@@ -211,6 +219,8 @@ bool SparseCholesky::factorizePermuted(const SparseMatrix& triangle, double shif
   ++factorizeCount_;
   return impl_->factorizeTriangle(triangle, shift);
 }
+
+void SparseCholesky::releaseFactor() { impl_->releaseValues(); }
 
 void SparseCholesky::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const { x = impl_->solve(b); }
 

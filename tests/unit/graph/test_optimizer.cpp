@@ -542,3 +542,47 @@ TEST(GraphOptimizer, LaysHOutPermutedAfterItsAnalysis) {
   const NormalEquations natural(p->graph);
   EXPECT_EQ(opt.normalEquations().hessian().nonZeros(), natural.pattern().outer[natural.size()]);
 }
+
+TEST(GraphOptimizer, ReleasedFactorRefactorisesToTheSameBits) {
+  // releaseFactor frees L's values between solves; the next factorisation allocates them again
+  // and gives the same factor (simplicial and supernodal), and an optimiser re-solves as before.
+  test_support::RtkShapedOptions options;
+  options.epochs = 200;
+  for (auto kind : {Factorization::Simplicial, Factorization::Supernodal}) {
+    auto p = test_support::makeRtkShapedProblem(options);
+    NormalEquations ne(p->graph);
+    SparseCholesky chol(Ordering::Nesdis, kind);
+    chol.analyze(ne.pattern());
+    ne.permute(chol.permutation(), chol.permutedLower());
+    ne.assemble();
+    ASSERT_TRUE(chol.factorizePermuted(ne.hessian(), 1e-3));
+    const cholmod_factor* f = chol.cholmodFactor();
+    const size_t values = f->is_super ? f->xsize : static_cast<size_t>(static_cast<const int*>(f->p)[f->n]);
+    const std::vector<double> before(static_cast<const double*>(f->x), static_cast<const double*>(f->x) + values);
+    Eigen::VectorXd x0, x1;
+    chol.solve(-ne.gradient(), x0);
+    chol.releaseFactor();
+    EXPECT_EQ(chol.cholmodFactor()->xtype, CHOLMOD_PATTERN);
+    EXPECT_EQ(chol.supernodal(), kind == Factorization::Supernodal);
+    ASSERT_TRUE(chol.factorizePermuted(ne.hessian(), 1e-3));
+    f = chol.cholmodFactor();
+    ASSERT_EQ(f->is_super ? f->xsize : static_cast<size_t>(static_cast<const int*>(f->p)[f->n]), values);
+    EXPECT_EQ(0, std::memcmp(before.data(), f->x, values * sizeof(double)));
+    chol.solve(-ne.gradient(), x1);
+    EXPECT_TRUE(x0 == x1);
+  }
+  auto a = makeSmallProblem(), b = makeSmallProblem();
+  Optimizer oa(a->graph), ob(b->graph);
+  oa.optimize();
+  ob.optimize();
+  ob.releaseFactor();
+  EXPECT_TRUE(stateOf(oa.normalEquations()) == stateOf(ob.normalEquations()));
+  const auto firstFree = [](const Graph& g) {
+    for (const auto& v : g.vertices())
+      if (!v->fixed()) return static_cast<const Vertex*>(v.get());
+    return static_cast<const Vertex*>(nullptr);
+  };
+  const auto ma = oa.marginals().blockDiagonal({firstFree(a->graph)});
+  const auto mb = ob.marginals().blockDiagonal({firstFree(b->graph)});  // factorised again
+  EXPECT_TRUE(ma.front() == mb.front());
+}

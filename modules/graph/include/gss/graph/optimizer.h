@@ -86,6 +86,10 @@ class Optimizer {
   bool replaceEdge(std::size_t index, std::unique_ptr<Edge> edge);
   /** Marginal covariances at the current values (re-linearises and factorizes H, no damping). */
   Marginals marginals();
+  /** Frees the factor's numeric values (keeping the symbolic analysis) until the next
+   *  factorisation, e.g. while the caller works between solves that will factorise again anyway
+   *  (24 h of 1 Hz: nnz(L) 10.6M, 112 MB). A later marginals() factorises again. */
+  void releaseFactor();
 
   const NormalEquations& normalEquations() const { return equations_; }
   const SparseCholesky& solver() const { return solver_; }

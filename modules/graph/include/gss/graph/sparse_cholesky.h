@@ -89,6 +89,9 @@ class SparseCholesky {
   bool factorizePermuted(const SparseMatrix& triangle, double shift = 0.0);
   /** The triangle factorizePermuted() takes for the last analysis: lower (supernodal) or upper. */
   bool permutedLower() const { return supernodal(); }
+  /** Frees the numeric values of the factor, keeping the analysis (the next factorize() allocates
+   *  them again, as the first one did: the same factor). No solve until then. */
+  void releaseFactor();
   /** x = (H + shift I)^-1 b with the last factorisation. */
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
   Eigen::MatrixXd solve(const Eigen::MatrixXd& b) const;
