@@ -2,7 +2,9 @@
 /** @file normal_equations.h
  *  Gauss-Newton normal equations H dx = -g of a graph, assembled block by block from the edges
  *  (g2o style): H = sum_e w_e J_e^T J_e, g = sum_e w_e J_e^T r_e with whitened J_e, r_e and IRLS
- *  weight w_e. Only the upper triangle of H is stored (compressed column). The sparsity pattern
+ *  weight w_e. Only one triangle of H is stored (compressed column): the upper one in the natural
+ *  order, or, once the solver's analysis is known (permute), the triangle of P H P^T it factorises
+ *  (CHOLMOD then copies nothing per factorisation). The sparsity pattern
  *  is built once; every edge receives the value-array offsets of its blocks, so re-assembly only
  *  refills values (never J^T J with a sparse product, measured 10-100x slower); the offsets of all
  *  edges live in one array here (not a heap block per edge: 24 h of 1 Hz holds ~0.9M edges). Edges are
