@@ -162,7 +162,8 @@ void SlidingWindowSolver::finish() {
   while (count_ > 0) slide();
 }
 
-void SlidingWindowSolver::prepareState() {
+void SlidingWindowSolver::prepareState(Window& previous) {
+  previous.reset();  // its DD edges read satellite positions in local_'s records, rewritten below
   // The window's epochs as a small store (record indices local), so that GssmBuilder reads only them.
   local_.epochs.clear();
   local_.sats.clear();
@@ -357,9 +358,8 @@ void SlidingWindowSolver::updateGauge() {
 }
 
 void SlidingWindowSolver::solveWindow(Window& w) {
-  w.reset();
   auto t0 = Clock::now();
-  prepareState();
+  prepareState(w);
   updateGauge();
   w.graph = std::make_unique<GssmGraph>();
   builder_.build(state_, *w.graph);

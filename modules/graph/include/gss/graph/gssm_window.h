@@ -154,8 +154,9 @@ class SlidingWindowSolver {
   bool livesLonger(const ActiveArc& a, const ActiveArc& b) const;
   ActiveArc* findArc(uint32_t id);
   Lattice* findLattice(uint32_t id);
-  /** Copies the window's epochs into the local store and the GssmState the builder reads. */
-  void prepareState();
+  /** Copies the window's epochs into the local store and the GssmState the builder reads. The
+   *  previous graph is freed first: its edges point into the local store's records. */
+  void prepareState(Window& previous);
   /** Lattices of the window's components: a new one (with a pivot) for unlinked arcs, merges when
    *  a component links two, re-originating one whose held arcs have ended. */
   void updateGauge();
