@@ -428,7 +428,13 @@ bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
     rec.innovation_m = float(row.innovation);
     if (!row.rejected) {
       rec.residual_m = float(row.innovation - H.row(j).dot(ws_.dx.head(n_)));
+      rec.sigma_m = float(std::sqrt(R(j, j)));  // kalmanUpdate leaves R as it was
       ++j;
+    } else {
+      const SdObs &d = obs_[std::size_t(row.obs)], &r = obs_[std::size_t(row.ref)];
+      rec.sigma_m = float(row.phase    ? std::sqrt(d.varPhase_m2 + r.varPhase_m2)
+                          : row.doppler ? std::sqrt(d.varDoppler_m2 + r.varDoppler_m2)
+                                        : std::sqrt(d.varCode_m2 + r.varCode_m2));
     }
     out.dds.push_back(rec);
   }

@@ -35,6 +35,9 @@ struct DdRecord {
   bool rejected = false;   ///< failed the innovation gate
   float innovation_m = 0;  ///< pre-fit
   float residual_m = 0;    ///< post-fit (0 when rejected)
+  /** DD sigma: sqrt of the R diagonal the update used (after adaptive weights and Huber
+   *  inflation); for a rejected DD the model sigma sqrt(var_sd(sat) + var_sd(ref)). */
+  float sigma_m = 0;
 };
 
 /** A validated integer DD ambiguity N_sat - N_ref [cycles] of one slot, with the arcs it ties. */

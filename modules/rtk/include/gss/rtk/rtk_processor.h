@@ -23,6 +23,15 @@ using PassProgress = std::function<void(std::size_t)>;
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
                          PassDirection dir, FilterStats* stats = nullptr, TrajectoryDetail detail = TrajectoryDetail::Full,
                          const PassProgress& progress = {});
+/** Called after each epoch of a pass with the trajectory and the epoch just appended, whose DDs
+ *  (every one, Full detail) are out.dds[te.firstDd, te.firstDd + te.numDd). */
+using EpochObserver = std::function<void(const FilterTrajectory& out, const TrajectoryEpoch& te)>;
+
+/** A Summary pass that shows each epoch's DDs to `observe` before dropping them: per-epoch output
+ *  (--sat-status) streams while the trajectory stays as small as a plain Summary pass. */
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats, const EpochObserver& observe,
+                         const PassProgress& progress = {});
 /** `details` true: what the graph stage reads (TrajectoryDetail::Graph); false: the summary only. */
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
                          PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress = {});
