@@ -38,14 +38,16 @@ if(TARGET gss_obs)
 endif()
 
 # Unit tests of CLI pieces that are not a library (tests/unit/app/test_*.cpp): each names the app
-# sources it exercises in GSS_APP_SOURCES_<test name>.
+# sources it exercises in GSS_APP_SOURCES_<test name> and the libraries they need in GSS_APP_LIBS_<test name>.
 set(GSS_APP_SOURCES_test_progress_meter ${PROJECT_SOURCE_DIR}/apps/gssrtk/progress_meter.cpp)
+set(GSS_APP_SOURCES_test_sat_status_writer ${PROJECT_SOURCE_DIR}/apps/gssrtk/sat_status_writer.cpp)
+set(GSS_APP_LIBS_test_sat_status_writer gss::rtk gss::io gss::gnss)
 file(GLOB app_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/app/test_*.cpp)
 foreach(src ${app_test_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(app_${name} ${src} ${GSS_APP_SOURCES_${name}})
   target_include_directories(app_${name} PRIVATE ${PROJECT_SOURCE_DIR}/apps/gssrtk)
-  target_link_libraries(app_${name} PRIVATE gss_test_common gss_warnings)
+  target_link_libraries(app_${name} PRIVATE ${GSS_APP_LIBS_${name}} gss_test_common gss_warnings)
   add_dependencies(gss_unit_tests app_${name})
   gtest_discover_tests(app_${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;app")
 endforeach()

@@ -95,7 +95,7 @@ int runSpp(const SolveArgs& a, const gnss::SppOptions& opt) {
 
   io::SolutionOutputSet outputs = openSolutionOutputs(a, makeHeader(in, opt), a.basePosition_m);
   std::optional<SatStatusWriter> satStatus;
-  if (!a.satStatus.empty()) satStatus.emplace(a.satStatus);
+  if (!a.satStatus.empty()) satStatus.emplace(a.satStatus, SatStatusLayout::Spp);
 
   gnss::SppSolver solver(opt);
   gnss::ObservationEpoch epoch;
@@ -183,8 +183,12 @@ void printSolveHelp() {
       "                   the first solution\n"
       "  --quiet, -q      nothing on stderr but errors (otherwise: progress with epochs/s and ETA on a\n"
       "                   terminal, a line every 10 s when redirected, notes, and a closing summary)\n"
-      "  --sat-status F   per-epoch satellite lines: week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m\n"
-      "                   (--mode spp only)\n"
+      "  --sat-status F   per-epoch satellite lines (CSV, doc/formats.md); spp: week,tow_s,sat,used,\n"
+      "                   az_deg,el_deg,residual_m,sigma_m; forward/backward/fbkf: one line per\n"
+      "                   satellite, frequency and filter pass with the DD reference, phase and code\n"
+      "                   DD residuals and sigmas, used/rejected flags, arc id and lock count (fbkf:\n"
+      "                   the forward pass's lines, then the backward pass's, pass column F/B); not\n"
+      "                   written by gss/gss-window yet\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
       "  --config F.conf  an RTKLIB options file (rnx2rtkp -k, rtkpost): pos1-posmode, -soltype (mode),\n"
@@ -245,10 +249,10 @@ int runSolve(const std::vector<std::string>& args) {
     if (isRtklibConfName(a.config)) applyRtklibConf(a, cfg);
     else if (!a.config.empty()) cfg.loadFile(a.config);
     for (const std::string& s : a.sets) cfg.set(s);
-    // Checked after the config: an RTKLIB .conf may set the mode. The RTK modes have no per-satellite
-    // writer yet; silently producing no file would look like a result.
-    if (!a.satStatus.empty() && a.mode != "spp")
-      throw UsageError("--sat-status is written by --mode spp only (this run is --mode " + a.mode + ")");
+    // Checked after the config: an RTKLIB .conf may set the mode. The graph modes have no
+    // per-satellite writer yet; silently producing no file would look like a result.
+    if (!a.satStatus.empty() && (a.mode == "gss" || a.mode == "gss-window"))
+      throw UsageError("--sat-status: not written by --mode " + a.mode + " yet (spp, forward, backward, fbkf write it)");
     if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));
   } catch (const UsageError& e) {

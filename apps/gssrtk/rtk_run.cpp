@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdarg>
 #include <cstdio>
+#include <optional>
 
 #include "gss/gnss/constants.h"
 #include "gss/gnss/ephemeris_store.h"
@@ -19,6 +20,7 @@
 #include "gss_settings.h"
 #include "progress_meter.h"
 #include "rtk_settings.h"
+#include "sat_status_writer.h"
 #include "solve_inputs.h"
 #include "solution_outputs.h"
 
@@ -263,6 +265,14 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   rtk::MeasurementBuilder builder(opt, eph, basePos);
   if (gssWindow) return runGssWindowStream(a, opt, gopt, in, builder, basePos, t0);
   rtk::MeasurementStore store;
+  // --sat-status (not gss, see runSolve): opened before the reading so that a bad path fails at
+  // once; the passes stream their lines into it; published only together with the .pos.
+  std::optional<SatStatusWriter> satStatus;
+  rtk::EpochObserver observe;
+  if (!a.satStatus.empty()) {
+    satStatus.emplace(a.satStatus, SatStatusLayout::Rtk);
+    observe = [&](const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch& te) { satStatus->write(store, t, te); };
+  }
   {
     ProgressMeter meter("gssrtk solve: reading", 0, "epochs", a.quiet);
     builder.build(rover, base, store, [&](std::size_t n) { meter.update(n); });
@@ -279,13 +289,13 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   rtk::FilterStats sf, sb;
   if (fwd) {
     ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
-    tf = rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, false, [&](std::size_t n) { meter.update(n); });
+    tf = rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, observe, [&](std::size_t n) { meter.update(n); });
     meter.finish();
     printPass(a, "forward", sf);
   }
   if (bwd) {
     ProgressMeter meter("gssrtk solve: backward", store.size(), "epochs", a.quiet);
-    tb = rtk::runPass(opt, store, arcs, rtk::PassDirection::Backward, &sb, false, [&](std::size_t n) { meter.update(n); });
+    tb = rtk::runPass(opt, store, arcs, rtk::PassDirection::Backward, &sb, observe, [&](std::size_t n) { meter.update(n); });
     meter.finish();
     printPass(a, "backward", sb);
   }
@@ -293,7 +303,9 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
       gss ? runGssm(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
   SolutionCounts n;
   for (const auto& c : sol) n.add(c);
+  if (satStatus) satStatus->finish();  // a write error fails the run before the .pos is committed
   n.written = writePos(a, makeHeader(a, in, opt, basePos), sol, basePos);
+  if (satStatus && n.written > 0) satStatus->publish();
   return finishRun(a, store.size(), n, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
                    rover, base);
 }

@@ -366,10 +366,14 @@ TEST(SppCli, UsageErrorsAreExit2) {
   const RunResult otherMode = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode fbkf --window 10", dir);
   EXPECT_EQ(otherMode.exitCode, 2);
   EXPECT_NE(otherMode.stderrText.find("--window is an option of --mode gss-window"), std::string::npos) << otherMode.stderrText;
-  const RunResult rtkSatStatus = run(exe + " solve --rover a.obs --base d.obs --nav b.nav --out c.pos --mode gss --sat-status s.csv", dir);
-  EXPECT_EQ(rtkSatStatus.exitCode, 2);
-  EXPECT_NE(rtkSatStatus.stderrText.find("--sat-status is written by --mode spp only"), std::string::npos) << rtkSatStatus.stderrText;
-  EXPECT_FALSE(fs::exists(dir + "/s.csv"));
+  for (const char* graphMode : {"gss", "gss-window"}) {
+    const RunResult rtkSatStatus = run(exe + " solve --rover a.obs --base d.obs --nav b.nav --out c.pos --mode " +
+                                           graphMode + " --sat-status s.csv", dir);
+    EXPECT_EQ(rtkSatStatus.exitCode, 2) << graphMode;
+    EXPECT_NE(rtkSatStatus.stderrText.find(std::string("--sat-status: not written by --mode ") + graphMode + " yet"),
+              std::string::npos) << rtkSatStatus.stderrText;
+    EXPECT_FALSE(fs::exists(dir + "/s.csv"));
+  }
   const RunResult noBase = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window --window 10", dir);
   EXPECT_EQ(noBase.exitCode, 2);
   EXPECT_NE(noBase.stderrText.find("--mode gss-window needs --base"), std::string::npos) << noBase.stderrText;
