@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 #include "gss/gnss/constants.h"
 
@@ -59,16 +61,102 @@ uint32_t lockCount(const rtk::FilterTrajectory& t, uint32_t arcId, uint32_t epoc
 
 }  // namespace
 
+namespace {
+
+/** Appends the decimal digits of `v`. */
+char* appendUnsigned(char* p, uint64_t v) {
+  char digits[20];
+  int n = 0;
+  do {
+    digits[n++] = char('0' + v % 10);
+    v /= 10;
+  } while (v);
+  while (n) *p++ = digits[--n];
+  return p;
+}
+
+char* appendInt(char* p, long long v) {
+  if (v < 0) *p++ = '-';
+  return appendUnsigned(p, v < 0 ? uint64_t(-(v + 1)) + 1 : uint64_t(v));
+}
+
+/** Appends `v` with `decimals` (<= 6) digits after the point, rounded half away from zero: %.Nf's
+ *  digits (but for exact ties) without the minus sign of a value rounding to zero. snprintf's
+ *  parsing of 21 fields and its digit generation were a fifth of a forward run's time. */
+char* appendFixed(char* p, double v, int decimals) {
+  static constexpr double kScale[] = {1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6};
+  const double scaled = std::round(v * kScale[decimals]);
+  if (!(std::abs(scaled) < 9e15)) return p + std::snprintf(p, 32, "%.*e", decimals, v);  // huge or not finite: bounded
+  const long long q = std::llabs((long long)scaled);
+  if (scaled < 0) *p++ = '-';
+  const long long unit = (long long)kScale[decimals];
+  p = appendUnsigned(p, uint64_t(q / unit));
+  if (decimals == 0) return p;
+  *p++ = '.';
+  long long frac = q % unit;
+  for (long long d = unit / 10; d > 0; d /= 10) {
+    *p++ = char('0' + frac / d);
+    frac %= d;
+  }
+  return p;
+}
+
+char* appendSat(char* p, gnss::SatId s) {
+  *p++ = gnss::systemLetter(s.sys);
+  *p++ = char('0' + s.prn / 10 % 10);
+  *p++ = char('0' + s.prn % 10);
+  return p;
+}
+
+char* appendDd(char* p, const DdStatus& d) {
+  p = appendFixed(p, d.residual_m, 4);
+  *p++ = ',';
+  p = appendFixed(p, d.sigma_m, 4);
+  *p++ = ',';
+  return appendInt(p, d.used);
+}
+
+}  // namespace
+
 std::size_t formatRtkSatLine(const RtkSatLine& l, char* buf, std::size_t size) {
-  char ref[8] = "-";
-  if (l.hasRef) std::snprintf(ref, sizeof ref, "%c%02d", gnss::systemLetter(l.ref.sys), int(l.ref.prn));
-  const int n = std::snprintf(
-      buf, size, "%d,%.3f,%c%02d,%d,%.4f,%.4f,%c,%d,%d,%c,%s,%.4f,%.4f,%d,%.4f,%.4f,%d,%u,%u,%d,%d\n", l.time.week(),
-      l.time.tow_s(), gnss::systemLetter(l.sat.sys), int(l.sat.prn), int(l.used), double(l.az_deg), double(l.el_deg),
-      l.pass, int(l.q), int(l.frq), l.band, ref, double(l.phase.residual_m), double(l.phase.sigma_m), int(l.phase.used),
-      double(l.code.residual_m), double(l.code.sigma_m), int(l.code.used), l.arc, l.lock, int(l.slip), int(l.lli));
-  if (n < 0 || size == 0) return 0;
-  return std::min(std::size_t(n), size - 1);
+  // Composed in a local buffer large enough for any line, then copied (truncated to `size`).
+  char line[kRtkSatLineMax];
+  char* p = appendInt(line, l.time.week());
+  *p++ = ',';
+  p = appendFixed(p, l.time.tow_s(), 3);
+  *p++ = ',';
+  p = appendSat(p, l.sat);
+  *p++ = ',';
+  p = appendInt(p, l.used);
+  *p++ = ',';
+  p = appendFixed(p, l.az_deg, 4);
+  *p++ = ',';
+  p = appendFixed(p, l.el_deg, 4);
+  *p++ = ',';
+  *p++ = l.pass;
+  *p++ = ',';
+  p = appendInt(p, l.q);
+  *p++ = ',';
+  p = appendInt(p, l.frq);
+  *p++ = ',';
+  *p++ = l.band;
+  *p++ = ',';
+  if (l.hasRef) p = appendSat(p, l.ref);
+  else *p++ = '-';
+  *p++ = ',';
+  p = appendDd(p, l.phase);
+  *p++ = ',';
+  p = appendDd(p, l.code);
+  for (const long long v : {(long long)l.arc, (long long)l.lock, (long long)l.slip, (long long)l.lli}) {
+    *p++ = ',';
+    p = appendInt(p, v);
+  }
+  *p++ = '\n';
+  if (size == 0) return 0;
+  const std::size_t n = std::min(std::size_t(p - line), size - 1);
+  std::memcpy(buf, line, n);
+  buf[n] = 0;
+  return n;
 }
 
 SatStatusWriter::SatStatusWriter(std::string path, SatStatusLayout layout) : file_(std::move(path)) {
@@ -96,7 +184,7 @@ void SatStatusWriter::write(const rtk::MeasurementStore& store, const rtk::Filte
   l.time = te.time;
   l.pass = t.backward ? 'B' : 'F';
   l.q = uint8_t(te.status);
-  char line[256];
+  char line[kRtkSatLineMax];
   for (const rtk::SatelliteRecord* s = store.begin(te.storeEpoch); s != store.end(te.storeEpoch); ++s) {
     l.sat = s->sat;
     l.az_deg = float(s->az_rad * gnss::kRadToDeg);

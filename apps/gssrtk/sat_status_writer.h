@@ -56,7 +56,10 @@ struct RtkSatLine {
 
 /** The RTK layout's header line (with '\n'). */
 extern const char kRtkSatStatusHeader[];
-/** Formats `l` as one CSV line with '\n' into `buf`; returns its length (< size, truncated if not). */
+/** Longest RTK line (with '\n' and the terminating 0). */
+constexpr std::size_t kRtkSatLineMax = 256;
+/** Formats `l` as one CSV line with '\n' into `buf` (0-terminated); returns its length (< size,
+ *  truncated if not). Fixed decimals as %.3f (tow), %.4f (angles, metres), no "-0.0000". */
 std::size_t formatRtkSatLine(const RtkSatLine& l, char* buf, std::size_t size);
 
 class SatStatusWriter {
