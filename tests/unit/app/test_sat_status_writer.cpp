@@ -50,6 +50,11 @@ TEST(RtkSatLine, FormatsEveryColumn) {
   l.hasRef = false;
   const std::size_t m = gss::app::formatRtkSatLine(l, buf, sizeof buf);
   EXPECT_NE(std::string(buf, m).find(",7,-,"), std::string::npos) << buf;
+  // Fixed decimals: rounding half away from zero, no "-0.0000", carries into the integer part.
+  l.phase = {-0.00004f, 0.99996f, 0};
+  l.code = {-123.45678f, 0.f, 0};
+  const std::string rounded(buf, gss::app::formatRtkSatLine(l, buf, sizeof buf));
+  EXPECT_NE(rounded.find(",0.0000,1.0000,0,-123.4568,0.0000,0,"), std::string::npos) << rounded;
   // A short buffer truncates and says how much it holds.
   EXPECT_EQ(gss::app::formatRtkSatLine(l, buf, 10), 9u);
 }
