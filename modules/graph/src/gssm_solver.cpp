@@ -302,6 +302,58 @@ void ArcResidualSteps::collect(const GssmGraph& g, std::size_t numArcs) {
   }
 }
 
+WhitenedSeries ArcResidualSteps::whitened(const GssmGraph& g) const {
+  WhitenedSeries out;
+  out.start = arcStart_.empty() ? std::vector<std::size_t>{0} : arcStart_;
+  out.position.resize(res_.size());
+  out.w.resize(res_.size());
+  for (std::size_t i = 0; i < res_.size(); ++i) {
+    out.position[i] = res_[i].position;
+    out.w[i] = res_[i].e_m / g.members[res_[i].member].sigma_m;
+  }
+  return out;
+}
+
+std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, const std::vector<double>& time_s,
+                                              double correlationTime_s, double halfWindow_s) {
+  const std::size_t n = time_s.size();
+  std::vector<double> factor(n, 1.0);
+  if (correlationTime_s <= 0 || n == 0) return factor;
+  // Per position: sum w_i^2 + 2 sum_j w_i w_j (j later in the series, < correlationTime_s after i),
+  // the residuals, and the pairs; then pooled over the window by prefix sums.
+  // (The 1e-6 s keeps a 1 Hz session's 1.000 s pairs out at correlationTime_s = 1.)
+  const double lagMax = correlationTime_s - 1e-6;
+  std::vector<double> sumS(n + 1, 0.0), sumN(n + 1, 0.0), sumPairs(n + 1, 0.0);
+  for (std::size_t a = 0; a + 1 < series.start.size(); ++a) {
+    const std::size_t lo = series.start[a], hi = series.start[a + 1];
+    for (std::size_t i = lo; i < hi; ++i) {
+      const uint32_t p = series.position[i];
+      if (p >= n) continue;
+      double s = series.w[i] * series.w[i];
+      for (std::size_t j = i + 1; j < hi && series.position[j] < n && time_s[series.position[j]] - time_s[p] < lagMax; ++j) {
+        s += 2.0 * series.w[i] * series.w[j];
+        sumPairs[p + 1] += 1;
+      }
+      sumS[p + 1] += s;
+      sumN[p + 1] += 1;
+    }
+  }
+  std::partial_sum(sumS.begin(), sumS.end(), sumS.begin());
+  std::partial_sum(sumN.begin(), sumN.end(), sumN.begin());
+  std::partial_sum(sumPairs.begin(), sumPairs.end(), sumPairs.begin());
+  if (sumPairs[n] == 0) return factor;
+  std::size_t lo = 0, hi = 0;  // window [lo, hi) of positions (times increasing)
+  for (std::size_t p = 0; p < n; ++p) {
+    while (lo < p && time_s[lo] < time_s[p] - halfWindow_s) ++lo;
+    if (hi < p + 1) hi = p + 1;
+    while (hi < n && time_s[hi] <= time_s[p] + halfWindow_s) ++hi;
+    const double m = sumN[hi] - sumN[lo];
+    if (m < 3 || sumPairs[hi] - sumPairs[lo] == 0) continue;
+    factor[p] = std::max(1.0, (sumS[hi] - sumS[lo]) / m);
+  }
+  return factor;
+}
+
 ArcResidualSteps::Step ArcResidualSteps::best(const GssmGraph& g, uint32_t arc) const {
   Step out;
   if (std::size_t(arc) + 1 >= arcStart_.size()) return out;
@@ -654,9 +706,27 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   const GssmGraph& g = *s.graph;
   const std::size_t n = state_.positions_m.size();
   auto t0 = Clock::now();
+  // Time-correlated phase errors (correlationTime_s): the covariance of a position the graph
+  // averaged over correlated epochs as if independent is scaled by the residuals' long-run factor.
+  std::vector<double> correlationFactor(n, 1.0);
+  if (options_.correlationTime_s > 0 && n > 1) {
+    std::vector<double> time_s(n);
+    bool dense = false;  // any two positions closer than the correlation time
+    for (std::size_t p = 0; p < n; ++p) {
+      time_s[p] = state_.times[p] - state_.times[0];
+      dense = dense || (p > 0 && time_s[p] - time_s[p - 1] < options_.correlationTime_s - 1e-6);
+    }
+    if (dense) {
+      ArcResidualSteps steps;
+      steps.collect(g, state_.numArcs());
+      correlationFactor = correlatedVarianceFactors(steps.whitened(g), time_s, options_.correlationTime_s,
+                                                    options_.correlationHalfWindow_s);
+    }
+  }
   const Marginals marginals = s.optimizer->marginals();
   const std::vector<const Vertex*> pv(g.positions.begin(), g.positions.end());
-  const std::vector<Eigen::MatrixXd> cov = marginals.blockDiagonal(pv);
+  std::vector<Eigen::MatrixXd> cov = marginals.blockDiagonal(pv);
+  for (std::size_t p = 0; p < n && p < cov.size(); ++p) cov[p] *= correlationFactor[p];
   report_.marginals_s += secondsSince(t0);
   std::vector<int> fixedDds(n, 0), phaseDds(n, 0);
   std::vector<float> ratio(n, 1e9f);

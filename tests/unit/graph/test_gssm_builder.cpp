@@ -461,3 +461,39 @@ TEST(GssmGlonass, ArcsFixToTheTrueIntegersWithGlonassAr) {
   EXPECT_EQ(solver.report().fixedEpochs, 140u);
   for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
 }
+
+TEST(GssmSolver, CorrelatedPhaseNoiseAt10HzWidensTheOutputSigmas) {
+  // 10 Hz static session (30 s), rover phase noise 5 mm either white or AR(1) with lag-1
+  // correlation 0.95 (a Gauss-Markov time of 2 s): the graph weights every epoch as independent,
+  // so with correlation_time = 1 s the correlated session's position covariances grow by the
+  // residuals' long-run factor (1 + 2 sum_{k<10} 0.95^k ~ 13 for the raw noise; the post-fit
+  // residuals keep part of it), the white one's hardly; positions are the same either way.
+  auto run = [](double rho, double correlationTime_s, std::vector<rtk::CombinedEpoch>& sol) {
+    Prepared p;
+    p.s.interval_s = 0.1;
+    p.s.phaseNoiseCorrelation = rho;
+    prepare(p, 300, false, 0.3, 0.005);
+    graph::GssmOptions go;
+    go.correlationTime_s = correlationTime_s;
+    graph::GssmSolver solver(filterOptions(), go, p.s.store);
+    sol = solver.solve(p.forward, p.arcs);
+  };
+  for (const double rho : {0.95, 0.0}) {
+    std::vector<rtk::CombinedEpoch> on, off;
+    run(rho, 1.0, on);
+    run(rho, 0.0, off);
+    ASSERT_EQ(on.size(), off.size());
+    ASSERT_GT(on.size(), 200u);
+    double ratio = 0;
+    for (std::size_t k = 50; k < on.size() - 50; ++k) {
+      EXPECT_EQ(on[k].position_m, off[k].position_m);
+      ratio += on[k].covariance_m2.trace() / off[k].covariance_m2.trace() / double(on.size() - 100);
+    }
+    // Measured: 2.5 correlated, 1.000 white (1.000 for both without the scaling).
+    if (rho > 0) {
+      EXPECT_GT(ratio, 2.0);
+    } else {
+      EXPECT_LT(ratio, 1.3);
+    }
+  }
+}

@@ -25,6 +25,9 @@ struct SyntheticSession {
   std::vector<SyntheticSat> sats;
   MeasurementStore store;
   double codeNoise_m = 0.0, phaseNoise_m = 0.0;
+  /** Epoch interval [s], and the rover phase noise's lag-1 correlation (AR(1) per satellite and
+   *  band, stationary sigma phaseNoise_m; 0: white). */
+  double interval_s = 1.0, phaseNoiseCorrelation = 0.0;
 
   static Eigen::Vector3d satPosition(const Eigen::Vector3d& base, double az_deg, double el_deg) {
     const gnss::Geodetic g = gnss::ecefToGeodetic(base);
@@ -34,7 +37,7 @@ struct SyntheticSession {
     return base + R.transpose() * enu * 2.2e7;
   }
 
-  /** Builds `epochs` epochs at 1 Hz; `visible(epoch, satIndex)` decides visibility. */
+  /** Builds `epochs` epochs every interval_s; `visible(epoch, satIndex)` decides visibility. */
   template <class Visible>
   void build(int epochs, Visible visible, unsigned seed = 1) {
     std::mt19937 rng(seed);
@@ -43,9 +46,13 @@ struct SyntheticSession {
     store.basePosition_m = base;
     store.numFrequencies = 2;
     const double f[2] = {gnss::kFreqL1_Hz, gnss::kFreqL2_Hz};
+    std::vector<double> phaseNoise(2 * sats.size(), 0.0);
+    const double rho = phaseNoiseCorrelation, innovation = std::sqrt(1.0 - rho * rho);
+    if (rho != 0.0)  // (white noise draws the same numbers as before)
+      for (double& x : phaseNoise) x = nd(rng);
     for (int e = 0; e < epochs; ++e) {
       EpochRecord rec;
-      rec.time = gnss::GpsTime::fromWeekTow(2300, 3600.0 + e);
+      rec.time = gnss::GpsTime::fromWeekTow(2300, 3600.0 + e * interval_s);
       rec.solutionTime = rec.time;
       rec.sppOk = true;
       rec.sppRedundant = true;
@@ -67,7 +74,10 @@ struct SyntheticSession {
         for (int k = 0; k < 2; ++k) {
           const double lambda = gnss::kSpeedOfLight_mps / f[k];
           SlotObservation& o = r.slot[k];
-          o.roverPhase_cyc = (rr + clkR + phaseNoise_m * nd(rng)) / lambda + double(nr[k]);
+          double& x = phaseNoise[2 * i + std::size_t(k)];
+          const double noise = rho == 0.0 ? nd(rng) : x;
+          if (rho != 0.0) x = rho * x + innovation * nd(rng);
+          o.roverPhase_cyc = (rr + clkR + phaseNoise_m * noise) / lambda + double(nr[k]);
           o.roverCode_m = rr + clkR + codeNoise_m * nd(rng);
           o.basePhaseResidual_m = lambda * double(nb[k]) + clkB;
           o.baseCodeResidual_m = clkB;

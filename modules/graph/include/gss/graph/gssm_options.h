@@ -147,6 +147,18 @@ struct GssmOptions {
   double minFixedDdFraction = 0.7;
   /** ... and a 3-D marginal position sigma below this [m]. */
   double maxFixedPositionSigma_m = 0.03;
+  /** Output covariances (and so the Q=1 sigma test above) are scaled per position by the long-run
+   *  variance factor of the post-fit phase residuals, F = (sum w_i^2 + 2 sum w_i w_j) / n over the
+   *  residual pairs of one arc less than correlationTime_s apart (w = SD residual / its sigma, common
+   *  mode removed), pooled over +- correlationHalfWindow_s, F >= 1 (correlatedVarianceFactors). The
+   *  graph weights every epoch as independent; at 10 Hz the canyon multipath (Gauss-Markov, tau 8 s)
+   *  makes consecutive residuals correlated (kinematic-10hz-1h: lag 0.1 s 0.47, 1 s 0.36, 5 s 0.17)
+   *  and the white-jerk chain averages tens of them as if independent: 7 mm sigmas on 11 cm errors.
+   *  Below correlationTime_s every pair counts, so a session sampled at >= correlationTime_s (1 Hz
+   *  at 1 s) is unchanged (no pair): the information per second no longer grows with the rate
+   *  beyond the 1 Hz sessions the rules were chosen on. Positions are not changed. 0: off. */
+  double correlationTime_s = 1.0;
+  double correlationHalfWindow_s = 5.0;
 
   // ---- sliding window (`--mode gss-window`, gssm_window.h)
   /** Positions in the fixed-lag window (>= 3): an epoch is output with this many - 1 epochs of

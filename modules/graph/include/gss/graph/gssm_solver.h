@@ -35,6 +35,14 @@ struct GssmReport {
   double finalCost = 0;
 };
 
+/** Whitened residual series, one per arc: series a is w[start[a] .. start[a + 1]), at positions
+ *  position[...] in increasing order (w = residual / sigma). */
+struct WhitenedSeries {
+  std::vector<std::size_t> start{0};
+  std::vector<uint32_t> position;
+  std::vector<double> w;
+};
+
 /** Post-fit residual steps of a solved GSSM graph's arcs (arc splitting: GssmSolver over the
  *  session, SlidingWindowSolver over its window). Per arc, the SD phase residuals of the phase
  *  groups with >= 3 members (each group's common mode removed: e_i - sum e_j / s_j^2 / sum 1 / s_j^2,
@@ -64,12 +72,24 @@ class ArcResidualSteps {
     return s.k > 0 && s.score > o.splitSigmaFactor && std::fabs(s.step_m) > o.splitMinStep_m;
   }
   std::size_t numArcs() const { return arcStart_.empty() ? 0 : arcStart_.size() - 1; }
+  /** The collected residuals whitened by their members' sigmas, one series per arc. */
+  WhitenedSeries whitened(const GssmGraph& g) const;
 
  private:
   std::vector<std::size_t> arcStart_, next_;
   std::vector<Residual> res_;
   Eigen::VectorXd r_;
 };
+
+/** Long-run variance factor per position of time-correlated residuals (a Bartlett-free truncated
+ *  sum of the autocovariance): F_p = (sum w_i^2 + 2 sum_{i<j} w_i w_j) / n over the residuals in
+ *  [t_p - halfWindow_s, t_p + halfWindow_s], the pairs of one series less than correlationTime_s
+ *  apart (by time_s of their positions), clamped to >= 1. For white residuals of the right sigma
+ *  F ~ 1; for residuals equal over the interval F ~ the epochs in it. A position whose window holds
+ *  no such pair (a session sampled at >= correlationTime_s) keeps 1; so do all when
+ *  correlationTime_s <= 0. */
+std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, const std::vector<double>& time_s,
+                                              double correlationTime_s, double halfWindow_s);
 
 class GssmSolver {
  public:
