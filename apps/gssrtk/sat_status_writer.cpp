@@ -1,6 +1,7 @@
 #include "sat_status_writer.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -63,22 +64,9 @@ uint32_t lockCount(const rtk::FilterTrajectory& t, uint32_t arcId, uint32_t epoc
 
 namespace {
 
-/** Appends the decimal digits of `v`. */
-char* appendUnsigned(char* p, uint64_t v) {
-  char digits[20];
-  int n = 0;
-  do {
-    digits[n++] = char('0' + v % 10);
-    v /= 10;
-  } while (v);
-  while (n) *p++ = digits[--n];
-  return p;
-}
-
-char* appendInt(char* p, long long v) {
-  if (v < 0) *p++ = '-';
-  return appendUnsigned(p, v < 0 ? uint64_t(-(v + 1)) + 1 : uint64_t(v));
-}
+/** Appends the decimal digits of `v` (std::to_chars: no locale, no format parsing). */
+char* appendUnsigned(char* p, uint64_t v) { return std::to_chars(p, p + 20, v).ptr; }
+char* appendInt(char* p, long long v) { return std::to_chars(p, p + 20, v).ptr; }
 
 /** Appends `v` with `decimals` (<= 6) digits after the point, rounded half away from zero: %.Nf's
  *  digits (but for exact ties) without the minus sign of a value rounding to zero. snprintf's
