@@ -65,8 +65,12 @@ double klobucharGpsL1Delay_m(const KlobucharCoefficients& k, const Geodetic& rx,
   const double amp = std::max(poly3(k.alpha, phiM), 0.0);
   const double per = std::max(poly3(k.beta, phiM), 72000.0);
   const double x = 2.0 * kPi * (t - 50400.0) / per;
-  const double T_s = std::fabs(x) < 1.57 ? F * (kNightDelay_s + amp * (1.0 - x * x / 2.0 + x * x * x * x / 24.0))
-                                         : F * kNightDelay_s;
+  // The ICD cuts its 4th-order cosine series at |x| = 1.57, where it is still 0.023: a step of
+  // 0.023 amp F (centimetres) that the rover's and the base's pierce points cross seconds apart, a
+  // box in every between-receiver difference of simulated data. Continued to its zero (|x| =
+  // 1.5925) the delay is continuous, and the ICD's for |x| < 1.57.
+  const double series = 1.0 - x * x / 2.0 + x * x * x * x / 24.0;
+  const double T_s = std::fabs(x) < 1.6 && series > 0.0 ? F * (kNightDelay_s + amp * series) : F * kNightDelay_s;
   return kSpeedOfLight_mps * T_s;
 }
 

@@ -82,6 +82,24 @@ TEST(KlobucharGps, NightTimeIsFiveNanosecondsTimesObliquity) {
   EXPECT_NEAR(d, kSpeedOfLight_mps * 5e-9 * F, 1e-9);
 }
 
+TEST(KlobucharGps, ContinuousWhereTheIcdCutsItsSeries) {
+  // The ICD switches to the night constant at |x| = 1.57 where its cosine series is still 0.023: a
+  // step of 0.023 amp F. Stepping the time through that local time, the delay changes smoothly
+  // (the largest 1 s change stays below 1 mm while the ICD's cut would jump by centimetres).
+  const Geodetic rx = geodeticDeg(0.0, 0.0, 0.0);
+  KlobucharCoefficients k;
+  k.alpha = {4.0e-8, 0.0, 0.0, 0.0};
+  k.beta = {1.0e5, 0.0, 0.0, 0.0};  // x = 2 pi (t - 50400) / 1e5: |x| = 1.57 at t = 50400 +- 24987 s
+  double previous = klobucharGpsL1Delay_m(k, rx, azElDeg(0.0, 90.0), 74000.0), maxStep = 0.0;
+  for (double t = 74001.0; t <= 76000.0; t += 1.0) {
+    const double d = klobucharGpsL1Delay_m(k, rx, azElDeg(0.0, 90.0), t);
+    maxStep = std::max(maxStep, std::fabs(d - previous));
+    previous = d;
+  }
+  EXPECT_LT(maxStep, 1e-3);
+  EXPECT_NEAR(previous, kSpeedOfLight_mps * 5e-9 * (1.0 + 16.0 * std::pow(0.03, 3)), 1e-9);  // night constant
+}
+
 TEST(KlobucharGps, NoDelayBelowHorizonOrAtEarthCentre) {
   EXPECT_EQ(klobucharGpsL1Delay_m(textbookCoefficients(), geodeticDeg(40, -100, 0), azElDeg(210, -1), 593100.0), 0.0);
   EXPECT_EQ(klobucharGpsL1Delay_m(textbookCoefficients(), geodeticDeg(0, 0, -6.3e6), azElDeg(0, 90), 0.0), 0.0);
