@@ -71,6 +71,8 @@ const Table::Table& setters() {
       {"slip_gf", number(0, 100, [](Opt& o, double d) { o.slipGeometryFree_m = d; })},
       {"slip_mw", number(0, 1000, [](Opt& o, double d) { o.slipMelbourneWubbena_cyc = d; })},
       {"slip_doppler", number(0, 1e6, [](Opt& o, double d) { o.slipDoppler_cyc = d; })},
+      {"slip_gf_window", number(0, 1000, [](Opt& o, double d) { o.slipGfWindow_epochs = int(d); })},
+      {"slip_gf_window_step", number(0, 100, [](Opt& o, double d) { o.slipGfWindowStep_m = d; })},
       {"armode",
        [](Opt& o, const std::string& v, std::string& problem) {
          if (!rtk::parseArMode(v.c_str(), o.arMode)) problem = "expected off, continuous, instantaneous or fix-and-hold";
@@ -108,7 +110,7 @@ const char* rtkSettingsHelp() {
   return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
          "    systems exclude freqs elmask err_a err_b eratio eratio_converged eratio_init_epochs glonass_err_factor iono trop trop_humidity max_age\n"
          "    gate_phase gate_code reset_when_lost postfit_sigma max_postfit_resets adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics accel_h accel_v bias_noise init_bias_std max_outage\n"
-         "    slip_gf slip_mw slip_doppler armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
+         "    slip_gf slip_mw slip_doppler slip_gf_window slip_gf_window_step armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
          "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n"
          "    fbkf_fix_float_chi2 fbkf_float_float_chi2\n";
 }

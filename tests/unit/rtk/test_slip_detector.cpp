@@ -3,6 +3,7 @@
 // no false alarm on common-mode phase steps (wind-up) thanks to the median removal.
 #include <gtest/gtest.h>
 
+#include "gss/gnss/constants.h"
 #include "gss/rtk/slip_detector.h"
 #include "synthetic_session.h"
 
@@ -26,9 +27,29 @@ void addSlip(SyntheticSession& s, int fromEpoch, int satIndex, int k, double dn)
   for (std::size_t e = std::size_t(fromEpoch); e < s.store.size(); ++e) rec(s, int(e), satIndex).slot[k].roverPhase_cyc += dn;
 }
 
+/** Rover Doppler consistent with the phase rate (D = -dPhi/dt) on every satellite and slot. */
+void setConsistentDoppler(SyntheticSession& s) {
+  for (std::size_t e = 1; e < s.store.size(); ++e)
+    for (int i = 0; i < int(s.sats.size()); ++i)
+      for (int k = 0; k < 2; ++k) {
+        const double rate = rec(s, int(e), i).slot[k].roverPhase_cyc - rec(s, int(e) - 1, i).slot[k].roverPhase_cyc;
+        rec(s, int(e), i).slot[k].roverDoppler_Hz = float(-rate);
+        if (e == 1) rec(s, 0, i).slot[k].roverDoppler_Hz = float(-rate);
+      }
+}
+
 RtkOptions options() {
   RtkOptions o;
   o.slipDoppler_cyc = 0;  // no Doppler in these sessions unless a test adds it
+  return o;
+}
+
+/** The Doppler test alone, at `threshold_cyc`. */
+RtkOptions dopplerTestOnly(double threshold_cyc) {
+  RtkOptions o = options();
+  o.slipDoppler_cyc = threshold_cyc;
+  o.slipGeometryFree_m = 0;
+  o.slipMelbourneWubbena_cyc = 0;
   return o;
 }
 
@@ -102,24 +123,91 @@ TEST(SlipDetector, CommonModeStepIsNotASlip) {
 TEST(SlipDetector, DopplerDisagreementFlagsSlip) {
   SyntheticSession s = cleanSession();
   // Doppler consistent with the phase rate (D = -dPhi/dt), then a 10-cycle slip on both carriers.
-  for (std::size_t e = 1; e < s.store.size(); ++e)
-    for (int i = 0; i < int(s.sats.size()); ++i)
-      for (int k = 0; k < 2; ++k) {
-        const double rate = rec(s, int(e), i).slot[k].roverPhase_cyc - rec(s, int(e) - 1, i).slot[k].roverPhase_cyc;
-        rec(s, int(e), i).slot[k].roverDoppler_Hz = float(-rate);
-        if (e == 1) rec(s, 0, i).slot[k].roverDoppler_Hz = float(-rate);
-      }
+  setConsistentDoppler(s);
   addSlip(s, 18, 0, 0, 10.0);
   addSlip(s, 18, 0, 1, 10.0);
-  RtkOptions o = options();
-  o.slipDoppler_cyc = 5.0;
-  o.slipGeometryFree_m = 0;  // isolate the Doppler test
-  o.slipMelbourneWubbena_cyc = 0;
-  SlipDetector d(o);
+  SlipDetector d(dopplerTestOnly(5.0));
   d.run(s.store);
   EXPECT_TRUE(rec(s, 18, 0).slot[0].arcStartCause & kArcDoppler);
   EXPECT_TRUE(rec(s, 18, 0).slot[1].arcStartCause & kArcDoppler);
   EXPECT_EQ(d.counts().doppler, 2u);
+}
+
+TEST(SlipDetector, ReceiverClockJumpIsNoDopplerSlip) {
+  SyntheticSession s = cleanSession();
+  setConsistentDoppler(s);
+  // A -1 ms receiver clock jump at epoch 18 (clock steering): every phase moves by c dT and the time
+  // tag by dT, i.e. by dT (c / lambda + D) cycles (~ -5e6 cycles), the same in metres to a few
+  // decimetres across satellites; satellite 2 also slips 3 cycles on L1 there.
+  const double jump_s = -1e-3;
+  for (std::size_t e = 18; e < s.store.size(); ++e)
+    for (int i = 0; i < int(s.sats.size()); ++i)
+      for (int k = 0; k < 2; ++k) {
+        SatelliteRecord& r = rec(s, int(e), i);
+        const SatelliteRecord& at18 = rec(s, 18, i);
+        r.slot[k].roverPhase_cyc += jump_s * (gnss::kSpeedOfLight_mps / r.wavelength_m(k) + double(at18.slot[k].roverDoppler_Hz));
+      }
+  addSlip(s, 18, 2, 0, 3.0);
+  SlipDetector d(dopplerTestOnly(1.0));
+  d.run(s.store);
+  EXPECT_EQ(d.counts().doppler, 1u);
+  EXPECT_TRUE(rec(s, 18, 2).slot[0].arcStartCause & kArcDoppler);
+  EXPECT_EQ(rec(s, 18, 2).slot[1].arcStartCause, 0);
+  EXPECT_EQ(rec(s, 18, 0).slot[0].arcStartCause, 0);
+}
+
+/** The windowed geometry-free test alone (per-epoch GF above a 1/1 slip's 5.4 cm, no Doppler, MW
+ *  blind to equal cycles anyway). */
+RtkOptions windowedGeometryFreeOnly() {
+  RtkOptions o = options();
+  o.slipGeometryFree_m = 0.08;
+  o.slipMelbourneWubbena_cyc = 0;
+  return o;
+}
+
+TEST(SlipDetector, WindowedGeometryFreeFindsASameCycleSlipTheEpochTestMisses) {
+  SyntheticSession s = SyntheticSession::standard();
+  s.phaseNoise_m = 0.003;
+  s.build(120, [](int, int) { return true; });
+  addSlip(s, 60, 2, 0, 1.0);
+  addSlip(s, 60, 2, 1, 1.0);  // GF -5.4 cm, MW unchanged
+  SlipDetector d(windowedGeometryFreeOnly());
+  const auto arcs = d.run(s.store);
+  EXPECT_EQ(d.counts().geometryFree, 0u);
+  EXPECT_EQ(d.counts().geometryFreeWindow, 2u);
+  ASSERT_EQ(arcs.size(), s.sats.size() * 2 + 2);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(rec(s, 60, 2).slot[k].arcStartCause, kArcGeometryFreeWindow);
+    EXPECT_NE(rec(s, 60, 2).slot[k].arcId, rec(s, 59, 2).slot[k].arcId);
+    EXPECT_EQ(rec(s, 60, 2).slot[k].arcId, rec(s, 119, 2).slot[k].arcId);
+    const ArcInfo& before = arcs[rec(s, 59, 2).slot[k].arcId - 1];
+    const ArcInfo& after = arcs[rec(s, 60, 2).slot[k].arcId - 1];
+    EXPECT_EQ(before.lastEpoch, 59u);
+    EXPECT_EQ(before.numEpochs, 60u);
+    EXPECT_EQ(after.firstEpoch, 60u);
+    EXPECT_EQ(after.numEpochs, 60u);
+  }
+  for (std::size_t a = 1; a < arcs.size(); ++a) EXPECT_LE(arcs[a - 1].firstEpoch, arcs[a].firstEpoch);  // ids by start
+  for (std::size_t e = 0; e < s.store.size(); ++e)  // every record points at an arc of its satellite-slot
+    for (int i = 0; i < int(s.sats.size()); ++i)
+      for (int k = 0; k < 2; ++k) {
+        const ArcInfo& a = arcs[rec(s, int(e), i).slot[k].arcId - 1];
+        EXPECT_EQ(a.sat, rec(s, int(e), i).sat);
+        EXPECT_EQ(a.slot, k);
+        EXPECT_TRUE(a.firstEpoch <= e && e <= a.lastEpoch);
+      }
+}
+
+TEST(SlipDetector, WindowedGeometryFreeQuietOnNoise) {
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    SyntheticSession s = SyntheticSession::standard();
+    s.phaseNoise_m = 0.005;
+    s.build(300, [](int, int) { return true; }, seed);
+    SlipDetector d(windowedGeometryFreeOnly());
+    const auto arcs = d.run(s.store);
+    EXPECT_EQ(d.counts().geometryFreeWindow, 0u) << "seed " << seed;
+    EXPECT_EQ(arcs.size(), s.sats.size() * 2);
+  }
 }
 
 TEST(SlipDetector, LongGapStartsNewArcShortGapDoesNot) {

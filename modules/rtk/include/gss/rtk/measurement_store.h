@@ -27,6 +27,7 @@ enum SlipCause : uint8_t {
   kArcGeometryFree = 8, ///< jump of the SD geometry-free combination
   kArcMw = 16,          ///< Melbourne-Wubbena deviation
   kArcDoppler = 32,     ///< phase step disagrees with the integrated Doppler
+  kArcGeometryFreeWindow = 64,  ///< step between the SD geometry-free means of the epochs before and after
 };
 
 /** One frequency slot of one satellite at one epoch (40 bytes). Phase and code stay double: phase

@@ -86,6 +86,11 @@ struct RtkOptions {
   double slipGeometryFree_m = 0.05;   ///< jump of the SD geometry-free phase (per-epoch median removed)
   double slipMelbourneWubbena_cyc = 5.0;  ///< MW deviation from the arc mean (widelane cycles)
   double slipDoppler_cyc = 1.0;       ///< |phase step + mean Doppler * dt| per second of dt; 0 = off
+  /** Session test (not in the streaming gss-window): step of the SD geometry-free phase between the
+   *  means of the slipGfWindow_epochs samples before and after an epoch, above slipGfWindowStep_m
+   *  and 4 of its sigmas; 0 = off. */
+  int slipGfWindow_epochs = 10;
+  double slipGfWindowStep_m = 0.03;
 
   // ---- ambiguity resolution
   ArMode arMode = ArMode::FixAndHold;

@@ -5,12 +5,20 @@
  *  and k is a property of the data, not of the direction). Tests, per satellite and slot:
  *   - first observation, or an outage longer than maxOutage_epochs;
  *   - the loss-of-lock indicator of rover or base (bit 0);
- *   - rover phase step vs integrated Doppler: |dPhi + (D_k + D_k-1)/2 dt| > thr * max(1, dt);
+ *   - rover phase step vs integrated Doppler: |dPhi + (D_k + D_k-1)/2 dt - common| > thr * max(1, dt),
+ *     `common` = dT (c + lambda D) for a receiver clock jump dT >= 1 us (the median over the
+ *     epoch's satellites, >= 3: a ms clock jump moves every phase by c dT and the time tag by dT);
  *   - the single-difference geometry-free phase lambda_1 Phi_1 - lambda_f Phi_f: its step minus
  *     the median step of all satellites of the epoch (removes common-mode phase wind-up and clock
  *     effects) above thr flags both slots;
  *   - the single-difference Melbourne-Wubbena combination (widelane cycles) against its running arc
- *     mean flags both slots (catches slips the geometry-free test cannot see, ratio 77:60 on L1/L2).
+ *     mean flags both slots (catches slips the geometry-free test cannot see, ratio 77:60 on L1/L2);
+ *   - run() only, after the causal tests: the step between the means of the SD geometry-free phase
+ *     over the slipGfWindow_epochs samples before and after each epoch of an arc, minus the epoch's
+ *     median step, flags both slots at its peak when above slipGfWindowStep_m and 4 sigmas (a
+ *     1-cycle slip on L1 and L2 moves GF by 5.4 cm, at the per-epoch test's 5 cm; the window's mean
+ *     brings the noise down by sqrt(W / 2)). It needs the epochs after the slip, so the stream
+ *     (detect) does not have it. NLOS excess path is the same on every carrier: GF does not see it.
  *  Every arc gets an id (1, 2, ...) stored in SlotObservation::arcId. Every test is causal (epoch k
  *  and the slot's past), so the same per-epoch step (detect) serves the whole session (run) and a
  *  stream (the streaming `gss-window`), where an arc's end is known once it cannot go on: a new arc
@@ -38,7 +46,7 @@ struct ArcInfo {
 };
 
 struct SlipCounts {
-  std::size_t lli = 0, gap = 0, geometryFree = 0, melbourneWubbena = 0, doppler = 0;
+  std::size_t lli = 0, gap = 0, geometryFree = 0, melbourneWubbena = 0, doppler = 0, geometryFreeWindow = 0;
 };
 
 class SlipDetector {
@@ -73,11 +81,18 @@ class SlipDetector {
   };
   void testSlot(std::size_t e, const SatelliteRecord& s, int f, uint8_t& cause);
   void testPairs(std::size_t e, MeasurementStore& store, std::vector<uint8_t>& causes);
+  /** The windowed geometry-free test over the whole session: splits arcs, renumbers them by start. */
+  void splitAtGeometryFreeSteps(MeasurementStore& store, std::vector<ArcInfo>& arcs);
 
   RtkOptions opt_;
   std::vector<SlotTrack> slots_;  // by denseIndex * kMaxFreqSlots + slot
   std::vector<PairTrack> pairs_;
   std::vector<double> steps_;
+  /** Rover phase step minus integrated Doppler [m] per record and slot of the epoch (kNoDopplerStep: not tested). */
+  std::vector<double> dopplerSteps_m_;
+  static constexpr double kNoDopplerStep = 1e300;
+  /** Smallest receiver clock jump the Doppler test models [s] (c x 1 us = 300 m; ms steering: 300 km). */
+  static constexpr double kMinClockJump_s = 1e-6;
   std::vector<uint8_t> causes_;     // per record and slot of the epoch
   std::vector<uint32_t> openArcs_;  // ids of the open arcs (at most one per satellite-slot)
   SlipCounts counts_;
