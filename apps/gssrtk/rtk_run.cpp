@@ -134,9 +134,9 @@ void printReadSummary(const SolveArgs& a, const rtk::BuildStats& bs, std::size_t
                       std::size_t storeBytes, const char* storeNote) {
   info(a,
                "gssrtk solve: %zu rover epochs, %zu paired with the base (%zu before the base, %zu base too old), "
-               "%zu without SPP; %zu arcs (slips: LLI %zu, gap %zu, GF %zu, MW %zu, Doppler %zu); store %.1f MB%s\n",
+               "%zu without SPP; %zu arcs (slips: LLI %zu, gap %zu, GF %zu, MW %zu, Doppler %zu, GF window %zu); store %.1f MB%s\n",
                bs.roverEpochs, bs.pairedEpochs, bs.noBase, bs.baseTooOld, bs.sppFailed, arcs, sc.lli, sc.gap,
-               sc.geometryFree, sc.melbourneWubbena, sc.doppler, double(storeBytes) / 1e6, storeNote);
+               sc.geometryFree, sc.melbourneWubbena, sc.doppler, sc.geometryFreeWindow, double(storeBytes) / 1e6, storeNote);
 }
 
 void printWindowSummary(const SolveArgs& a, int window, double filter_s, double window_s, const graph::WindowReport& r) {
@@ -198,11 +198,11 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
                "gssrtk solve: gss: filter %.3f s, graph %.3f s (build %.3f = gauge %.3f + graph %.3f + pattern %.3f, solve %.3f "
                "= analyse %.3f + assemble %.3f + factorize %.3f + solves %.3f + rest, AR %.3f, marginals %.3f); "
                "%zu unknowns, %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
-               "(%d LAMBDA calls), %d solves (%d in place) / %d LM iterations; %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
+               "(%d LAMBDA calls), %d solves (%d in place) / %d LM iterations (%d assemblies, %d factorisations); %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
                "%zu epochs fixed\n",
                filter_s, graph_s, r.build_s, r.gauge_s, r.graph_s, r.pattern_s, r.solve_s, r.analyze_s, r.assemble_s,
                r.factorize_s, r.linearSolve_s, r.ar_s, r.marginals_s, r.unknowns, r.positions, r.arcs,
-               r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.refreshes, r.iterations, r.arcSplits, r.excludedPhase,
+               r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.refreshes, r.iterations, r.assemblies, r.factorizations, r.arcSplits, r.excludedPhase,
                r.excludedCode, r.fixedEpochs);
   return sol;
 }

@@ -71,6 +71,15 @@ void GssmSolver::solveState(Solution& s) {
   // Chord steps (OptimizerOptions::chordStepMax) below 1 mm / 1e-3 cycles: 24 h open sky 14
   // instead of 21 factorisations over its 4 solves, .pos identical.
   oo.chordStepMax = 1e-3;
+  // Newton near the minimum: the Huber edges' exact curvature once steps are below 0.1 m (from the
+  // filter's start they are metres, and the exact model overshoots). 24 h open sky: 23 -> 20 LM
+  // iterations (its first solve 9 -> 7); the 9 float-heavy runs (with convergedStepMax in both)
+  // 873 -> 683 assemblies, 633 -> 537 factorisations; .pos within 0.14 mm, the same Q everywhere.
+  oo.exactCurvatureStepMax = 0.1;
+  // Converged once an accepted step moves nothing by more than 0.1 mm (the .pos resolution): the
+  // step that would confirm it (a chord solve and an assembly) is spared (1 h: the first solve 3 ->
+  // 2 iterations).
+  oo.convergedStepMax = 1e-4;
   s.optimizer = std::make_unique<Optimizer>(s.graph->graph, oo);
   // Re-solves change little (weights, a few SDs, held arcs): the previous solve's fill-reducing
   // ordering, restricted to this graph's unknowns, spares the nested dissection (1.7 s per solve
@@ -140,11 +149,11 @@ void GssmSolver::optimizeSolution(Solution& s) {
   const OptimizationReport r = s.optimizer->optimize();
   report_.solve_s += secondsSince(t0);
   report_.analyze_s += r.analyze_s;
-  for (const IterationReport& ir : r.iterations) {
-    report_.assemble_s += ir.assemble_s;
-    report_.factorize_s += ir.factorize_s;
-    report_.linearSolve_s += ir.solve_s;
-  }
+  report_.assemble_s += r.assemble_s;
+  report_.factorize_s += r.factorize_s;
+  report_.linearSolve_s += r.solve_s;
+  report_.assemblies += r.assemblies;
+  report_.factorizations += r.factorizations;
   rememberOrdering(*s.graph, s.optimizer->solver().permutation());
   ++report_.solves;
   report_.iterations += int(r.iterations.size());
@@ -195,8 +204,9 @@ std::vector<int> GssmSolver::mappedOrdering(const GssmGraph& g) const {
   return order;
 }
 
-void GssmSolver::reweight(const Solution& s) {
+bool GssmSolver::reweight(const Solution& s) {
   const GssmGraph& g = *s.graph;
+  bool changed = false;
   const std::size_t n = state_.positions_m.size();
   // Per position and type: sum of squared whitened group norms and of their dimensions.
   std::vector<double> sumS[5], sumM[5];  // phase, code, Doppler, motion horizontal, vertical
@@ -239,6 +249,7 @@ void GssmSolver::reweight(const Solution& s) {
     if (worst < 0) continue;
     const GssmMember& bad = g.members[grp.firstMember + std::size_t(worst)];
     state_.excluded[state_.excludedIndex(bad.storeSat, bad.slot)] |= kExcludedBit[t];
+    changed = true;
     ++(t == 0 ? report_.excludedPhase : t == 1 ? report_.excludedCode : report_.excludedDoppler);
   }
   Eigen::VectorXd jerk(3);
@@ -268,9 +279,12 @@ void GssmSolver::reweight(const Solution& s) {
       const double ratio = (sumS[t][hi] - sumS[t][lo]) / dm;
       const double floor = t == 0 || t >= 3 ? 1.0 : std::min(1.0, options_.minCodeVarianceFactor);
       const double cap = t >= 3 ? options_.maxMotionVarianceFactor : options_.maxVarianceFactor;
-      factor[p] = float(std::clamp(double(factor[p]) * ratio, floor, cap));
+      const float updated = float(std::clamp(double(factor[p]) * ratio, floor, cap));
+      changed = changed || std::fabs(updated - factor[p]) > options_.reweightTolerance * factor[p];
+      factor[p] = updated;
     }
   }
+  return changed;
 }
 
 void ArcResidualSteps::collect(const GssmGraph& g, std::size_t numArcs) {
@@ -314,16 +328,11 @@ WhitenedSeries ArcResidualSteps::whitened(const GssmGraph& g) const {
   return out;
 }
 
-std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, const std::vector<double>& time_s,
-                                              double correlationTime_s, double halfWindow_s) {
+std::vector<CorrelationSums> correlationSums(const WhitenedSeries& series, const std::vector<double>& time_s,
+                                             double correlationTime_s) {
   const std::size_t n = time_s.size();
-  std::vector<double> factor(n, 1.0);
-  if (correlationTime_s <= 0 || n == 0) return factor;
-  // Per position: sum w_i^2 + 2 sum_j w_i w_j (j later in the series, < correlationTime_s after i),
-  // the residuals, and the pairs; then pooled over the window by prefix sums.
-  // (The 1e-6 s keeps a 1 Hz session's 1.000 s pairs out at correlationTime_s = 1.)
-  const double lagMax = correlationTime_s - 1e-6;
-  std::vector<double> sumS(n + 1, 0.0), sumN(n + 1, 0.0), sumPairs(n + 1, 0.0);
+  std::vector<CorrelationSums> sums(n);
+  const double lagMax = correlationTime_s - kCorrelationLagMargin_s;
   for (std::size_t a = 0; a + 1 < series.start.size(); ++a) {
     const std::size_t lo = series.start[a], hi = series.start[a + 1];
     for (std::size_t i = lo; i < hi; ++i) {
@@ -332,24 +341,31 @@ std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, cons
       double s = series.w[i] * series.w[i];
       for (std::size_t j = i + 1; j < hi && series.position[j] < n && time_s[series.position[j]] - time_s[p] < lagMax; ++j) {
         s += 2.0 * series.w[i] * series.w[j];
-        sumPairs[p + 1] += 1;
+        sums[p].pairs += 1;
       }
-      sumS[p + 1] += s;
-      sumN[p + 1] += 1;
+      sums[p].s += s;
+      sums[p].residuals += 1;
     }
   }
-  std::partial_sum(sumS.begin(), sumS.end(), sumS.begin());
-  std::partial_sum(sumN.begin(), sumN.end(), sumN.begin());
-  std::partial_sum(sumPairs.begin(), sumPairs.end(), sumPairs.begin());
-  if (sumPairs[n] == 0) return factor;
+  return sums;
+}
+
+std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, const std::vector<double>& time_s,
+                                              double correlationTime_s, double halfWindow_s) {
+  const std::size_t n = time_s.size();
+  std::vector<double> factor(n, 1.0);
+  if (correlationTime_s <= 0 || n == 0) return factor;
+  // Per position, then pooled over the window by prefix sums.
+  const std::vector<CorrelationSums> sums = correlationSums(series, time_s, correlationTime_s);
+  std::vector<CorrelationSums> prefix(n + 1);
+  for (std::size_t p = 0; p < n; ++p) (prefix[p + 1] = prefix[p]) += sums[p];
+  if (prefix[n].pairs == 0) return factor;
   std::size_t lo = 0, hi = 0;  // window [lo, hi) of positions (times increasing)
   for (std::size_t p = 0; p < n; ++p) {
     while (lo < p && time_s[lo] < time_s[p] - halfWindow_s) ++lo;
     if (hi < p + 1) hi = p + 1;
     while (hi < n && time_s[hi] <= time_s[p] + halfWindow_s) ++hi;
-    const double m = sumN[hi] - sumN[lo];
-    if (m < 3 || sumPairs[hi] - sumPairs[lo] == 0) continue;
-    factor[p] = std::max(1.0, (sumS[hi] - sumS[lo]) / m);
+    factor[p] = (prefix[hi] - prefix[lo]).factor();
   }
   return factor;
 }
@@ -714,7 +730,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
     bool dense = false;  // any two positions closer than the correlation time
     for (std::size_t p = 0; p < n; ++p) {
       time_s[p] = state_.times[p] - state_.times[0];
-      dense = dense || (p > 0 && time_s[p] - time_s[p - 1] < options_.correlationTime_s - 1e-6);
+      dense = dense || (p > 0 && time_s[p] - time_s[p - 1] < options_.correlationTime_s - kCorrelationLagMargin_s);
     }
     if (dense) {
       ArcResidualSteps steps;
@@ -799,8 +815,9 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
     }
     if (reweights >= options_.reweightPasses) break;
     ++reweights;
+    const bool moved = reweight(s);
+    if (!moved) break;  // converged: its re-solve would move nothing
     s.optimizer->releaseFactor();  // re-solved next (in place or rebuilt)
-    reweight(s);
     reweighted = true;
   }
   if (options_.ambiguityResolution)

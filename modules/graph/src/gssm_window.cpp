@@ -65,6 +65,7 @@ SlidingWindowSolver::SlidingWindowSolver(const rtk::RtkOptions& rtkOptions, cons
       arcs_(arcs),
       startValues_(std::move(startValues)),
       sink_(std::move(sink)),
+      correlation_(options.correlationHalfWindow_s),
       builder_(rtkOptions, options_, local_),
       resolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale,
                                   options.minAmbiguities, options.maxConditionalSigma_cyc, 0.25}),
@@ -596,10 +597,30 @@ void SlidingWindowSolver::reweight(const Window& w) {
   }
 }
 
+double OutputCorrelation::leave(gnss::GpsTime time, const CorrelationSums& own) {
+  while (!left_.empty() && left_.front().time < time - halfWindow_s_) left_.pop_front();
+  CorrelationSums pooled = own;
+  for (const Left& l : left_) pooled += l.sums;
+  left_.push_back({time, own});
+  return pooled.factor();
+}
+
+double SlidingWindowSolver::oldestCorrelationFactor(const GssmGraph& g) {
+  if (options_.correlationTime_s <= 0) return 1.0;
+  // The oldest epoch's residuals in this, its last, solve and their pairs with the later epochs'
+  // in it (whitened with this solve's weights: the epochs from earlyReweightPosition() on have not
+  // had a reweighting pass yet; doc/design.md "gss-window": why their own sums are not pooled).
+  windowTimes_s_.resize(count_);
+  for (std::size_t p = 0; p < count_; ++p) windowTimes_s_[p] = at(p).time - at(0).time;
+  steps_.collect(g, active_.size() + 1);
+  const std::vector<CorrelationSums> sums = correlationSums(steps_.whitened(g), windowTimes_s_, options_.correlationTime_s);
+  return correlation_.leave(at(0).time, sums.at(0));
+}
+
 void SlidingWindowSolver::emitOldest(Window& w) {
   const auto t0 = Clock::now();
   const GssmGraph& g = *w.graph;
-  const Eigen::Matrix3d cov = w.marginalsAtSolution().covariance(*g.positions[0]);
+  const Eigen::Matrix3d marginal = w.marginalsAtSolution().covariance(*g.positions[0]);
   // Q=1 as the global solver's output(): phase DDs between held arcs to >= minFixedDds satellites,
   // >= minFixedDdFraction of the epoch's phase DDs, at least one validated arc, 3-D sigma small.
   int fixedDds = 0, phaseDds = 0;
@@ -624,13 +645,15 @@ void SlidingWindowSolver::emitOldest(Window& w) {
         if (roleOf(a) == ArcRole::Fixed) ratio = std::min(ratio, active_[a - 1].fixRatio);
     }
   }
-  if (!g.positions[0]->value().allFinite() || !cov.allFinite()) {
+  if (!g.positions[0]->value().allFinite() || !marginal.allFinite()) {
     // A diverged window (never seen): no output for this epoch rather than a non-finite one.
     ++report_.nonFinite;
     for (std::size_t i = 0; i < count_; ++i)
       if (!at(i).position_m.allFinite()) at(i).position_m = at(i).filterPosition_m;
     return;
   }
+  // Scaled for time-correlated phase errors (the Q=1 sigma test sees it), as the global output().
+  const Eigen::Matrix3d cov = marginal * oldestCorrelationFactor(g);
   rtk::CombinedEpoch c;
   c.time = at(0).time;
   c.position_m = g.positions[0]->value();

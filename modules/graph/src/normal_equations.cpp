@@ -241,13 +241,17 @@ double NormalEquations::assembleInto(const Layout& h) {
   std::fill(hessian_.valuePtr(), hessian_.valuePtr() + hessian_.nonZeros(), 0.0);
   gradient_.setZero();
   double cost = 0.0;
+  curvatureCorrectedEdges_ = 0;
   const auto& edges = graph_.edges();
   for (std::size_t k = 0; k < edges.size(); ++k) {
     Edge& e = *edges[k];
     Linearization& lin = workspace_.forEdge(e);
     e.linearize(lin);
-    cost += 0.5 * e.kernel().rho(lin.residual.squaredNorm());
-    addEdge(e, slots_.data() + slotStart_[k], lin, h);
+    const double s = lin.residual.squaredNorm();
+    cost += 0.5 * e.kernel().rho(s);
+    const bool exact = exactRobustCurvature_ && e.kernel().linearInNorm(s);
+    curvatureCorrectedEdges_ += exact;
+    addEdge(e, slots_.data() + slotStart_[k], lin, exact, h);
   }
   // A vertex fixed after the pattern was built (pinned: e.g. an ambiguity held at its integer
   // between re-solves) keeps its unknowns: no edge adds to them (addEdge skips fixed vertices), and
@@ -265,7 +269,7 @@ double NormalEquations::assembleInto(const Layout& h) {
 // columns, without Eigen's dynamic-size GEMV dispatch per vertex pair (a phase group of m DDs has
 // (m + 2)(m + 3) / 2 pairs; at 24 h of 1 Hz that overhead was most of an assembly).
 template <class Layout>
-void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearization& lin, const Layout& h) {
+void NormalEquations::addEdge(const Edge& e, const int* slots, Linearization& lin, bool exactCurvature, const Layout& h) {
   const auto& ev = e.vertices();
   const double w = e.irlsWeight();
   const int* outer = naturalOuter();
@@ -282,9 +286,15 @@ void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearizati
     const Vertex* vj = ev[static_cast<size_t>(j)];
     if (vj->fixed()) continue;
     const double* jj = lin.jacobians[static_cast<size_t>(j)].data();
+    for (int k = 0; k < vj->dimension(); ++k) gradient[vj->stateOffset() + k] += w * dot(jj + k * m, residual);
+  }
+  if (exactCurvature) projectOutResidual(lin);
+  for (int j = 0; j < nv; ++j) {
+    const Vertex* vj = ev[static_cast<size_t>(j)];
+    if (vj->fixed()) continue;
+    const double* jj = lin.jacobians[static_cast<size_t>(j)].data();
     const int oj = vj->stateOffset();
     const int dj = vj->dimension();
-    for (int k = 0; k < dj; ++k) gradient[oj + k] += w * dot(jj + k * m, residual);
     for (int i = 0; i <= j; ++i) {
       const Vertex* vi = ev[static_cast<size_t>(i)];
       if (vi->fixed()) continue;
@@ -307,6 +317,15 @@ void NormalEquations::addEdge(const Edge& e, const int* slots, const Linearizati
         for (int r = 0; r < dLo; ++r) h[column + r] += w * dot(jLo + r * m, jHi + k * m);
       }
     }
+  }
+}
+
+void NormalEquations::projectOutResidual(Linearization& lin) {
+  const double s = lin.residual.squaredNorm();
+  if (!(s > 0.0)) return;
+  for (Eigen::MatrixXd& j : lin.jacobians) {
+    const Eigen::RowVectorXd t = lin.residual.transpose() * j / s;
+    j.noalias() -= lin.residual * t;
   }
 }
 

@@ -35,11 +35,13 @@ bool Optimizer::stepConverged(const Eigen::VectorXd& dx, const Eigen::VectorXd& 
 OptimizationReport Optimizer::optimize() {
   OptimizationReport report;
   report.unknowns = equations_.size();
+  const Work before = work_;
   LmState st;
   st.lm = options_.method == OptimizerOptions::Method::LevenbergMarquardt;
   st.cost = startSolve(report, st.assemble_s);
   st.lambda = st.lm ? options_.initialLambdaFactor * equations_.hessian().diagonal().maxCoeff() : 0.0;
   st.factorLambda = st.lambda;
+  st.exactStepMax = options_.exactCurvatureStepMax;
   report.termination = "iteration limit";
   for (int it = 1; it <= options_.maxIterations; ++it) {
     const auto tIteration = Clock::now();
@@ -59,6 +61,11 @@ OptimizationReport Optimizer::optimize() {
   if (st.lm && report.converged && !st.polished) polish(report);
   report.finalCost = assembledAtCurrentValues() ? assembledCost_ : equations_.graph().cost();
   report.analyzeCount = solver_.analyzeCount();
+  report.assemblies = work_.assemblies - before.assemblies;
+  report.factorizations = work_.factorizations - before.factorizations;
+  report.assemble_s = work_.assemble_s - before.assemble_s;
+  report.factorize_s = work_.factorize_s - before.factorize_s;
+  report.solve_s = work_.solve_s - before.solve_s;
   return report;
 }
 
@@ -95,7 +102,10 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
   // it never counts as a rejection.
   st.chord = st.lm && options_.chordStepMax > 0.0 && st.chordFactor && st.lastStepMax <= options_.chordStepMax;
   const bool ok = st.chord || factorize(st.lambda);
-  if (!st.chord) st.factorLambda = st.lambda;
+  if (!st.chord) {
+    st.factorLambda = st.lambda;
+    st.exact = equations_.curvatureCorrectedEdges() > 0;
+  }
   st.chordFactor = ok;
   ir.factorize_s += secondsSince(t);
   if (!ok) {
@@ -107,9 +117,10 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
   }
   t = Clock::now();
   rhs_ = -equations_.gradient();
-  solver_.solve(rhs_, dx_);
+  solveStep();
   ir.solve_s += secondsSince(t);
   ir.stepNorm = dx_.norm();
+  ir.stepMax = dx_.lpNorm<Eigen::Infinity>();
   equations_.getState(x_);
   if (!dx_.allFinite()) return stop(report, false, "non-finite step");
   if (stepConverged(dx_, x_)) {
@@ -127,12 +138,16 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
 
 Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir, OptimizationReport& report) {
   xBackup_ = x_;
+  const double stepMax = dx_.lpNorm<Eigen::Infinity>();
   equations_.applyStep(dx_);
   // The cost at the new values comes with their normal equations: an accepted step (nearly all of
   // them from a Gauss-Newton start) needs those next, a rejected one re-assembles at the restored
-  // values (one pass over the edges per accepted step instead of two).
+  // values (one pass over the edges per accepted step instead of two). Their H in the form the
+  // next step takes if this one is accepted; a step that ends the solve (convergedStepMax) has no
+  // next one, and the IRLS H is what marginals() factorises next (no second assembly for it).
+  const bool exactNext = st.lm && stepMax <= st.exactStepMax && stepMax > options_.convergedStepMax;
   auto t = Clock::now();
-  const double newCost = st.lm ? assemble() : equations_.graph().cost();
+  const double newCost = st.lm ? assemble(exactNext) : equations_.graph().cost();
   const double stepAssemble_s = secondsSince(t);
   const double predicted = 0.5 * dx_.dot(st.factorLambda * dx_ + rhs_);
   const double gain = predicted > 0.0 ? (st.cost - newCost) / predicted : -1.0;
@@ -143,7 +158,7 @@ Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir,
   }
   if (!st.lm || (std::isfinite(newCost) && gain > 0.0)) {
     ir.lambda = st.factorLambda;
-    st.lastStepMax = dx_.lpNorm<Eigen::Infinity>();
+    st.lastStepMax = stepMax;
     if (st.lm && !st.chord) {
       st.lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * gain - 1.0, 3));
       st.nu = 2.0;
@@ -157,19 +172,29 @@ Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir,
       st.cost = assemble();
       st.assemble_s = secondsSince(t);
     }
+    if (st.lm && stepMax <= options_.convergedStepMax) {
+      st.polished = true;  // below the resolution asked for: nothing left to polish
+      return stop(report, true, "accepted step below the converged step");
+    }
     if (std::abs(relativeDecrease) < options_.relativeCostTolerance)
       return stop(report, true, "relative cost decrease below tolerance");
     return StepOutcome::Accepted;
   }
   equations_.setState(xBackup_);
   t = Clock::now();
-  assemble();  // H, g at the restored values again (bitwise the previous assembly)
+  // H, g at the restored values again: the IRLS H (bitwise the previous assembly unless the step
+  // came from the exact curvature, whose retry takes the IRLS H).
+  assemble();
   ir.assemble_s += stepAssemble_s + secondsSince(t);
   st.chordFactor = false;  // the retry factorises (with more damping unless it was a chord step)
   // The model promised less than the cost can resolve: the gain ratio is rounding noise, and more
   // damping only repeats factorisations until the step is below tolerance.
   if (predicted < options_.costRoundingFloor * st.cost) return stop(report, true, "predicted decrease below the cost's rounding floor");
   if (st.chord) return StepOutcome::Retry;  // the old factor did not carry: a fresh one, no rejection
+  if (st.exact) {  // the exact model did not carry: the IRLS one, no rejection
+    st.exactStepMax *= 0.1;
+    return StepOutcome::Retry;
+  }
   st.lambda *= st.nu;
   st.nu *= 2.0;
   if (++ir.rejectedSteps > options_.maxRejectedSteps) return stop(report, true, "no cost decrease");  // at a minimum to the damping's resolution
@@ -196,7 +221,7 @@ void Optimizer::polish(OptimizationReport& report) {
     if (!ok) return;  // singular without damping
     t = Clock::now();
     rhs_ = -equations_.gradient();
-    solver_.solve(rhs_, dx_);
+    solveStep();
     ir.solve_s = secondsSince(t);
     equations_.getState(x_);
     if (!dx_.allFinite() || !takePolishingStep(report, cost, &ir)) return;
@@ -219,6 +244,7 @@ bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, Itera
   ir.iteration = static_cast<int>(report.iterations.size()) + 1;
   ir.cost = newCost;
   ir.stepNorm = dx_.norm();
+  ir.stepMax = dx_.lpNorm<Eigen::Infinity>();
   ir.rejectedSteps = 0;
   ir.lambda = 0.0;
   report.iterations.push_back(ir);
@@ -228,7 +254,9 @@ bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, Itera
 Marginals Optimizer::marginals() {
   // After optimize() H is usually assembled and factorised undamped at the solution already.
   if (!solver_.analyzed()) analyze();
-  if (!assembledAtCurrentValues()) assemble();
+  // H with the exact robust curvature differs from the IRLS one where a Huber edge is beyond its
+  // threshold: the covariance is the IRLS H's (as without it), so assembled again in that form.
+  if (!assembledAtCurrentValues() || equations_.curvatureCorrectedEdges() > 0) assemble();
   if (!undampedFactorIsCurrent_ && !factorize(0.0))
     throw std::runtime_error("Optimizer::marginals: H is not positive definite (gauge not fixed?)");
   return Marginals(equations_, solver_);
@@ -248,8 +276,18 @@ bool Optimizer::replaceEdge(std::size_t index, std::unique_ptr<Edge> edge) {
   return true;
 }
 
-double Optimizer::assemble() {
+void Optimizer::solveStep() {
+  const auto t = Clock::now();
+  solver_.solve(rhs_, dx_);
+  work_.solve_s += secondsSince(t);
+}
+
+double Optimizer::assemble(bool exact) {
+  const auto t = Clock::now();
+  equations_.setExactRobustCurvature(exact);
   assembledCost_ = equations_.assemble();
+  ++work_.assemblies;
+  work_.assemble_s += secondsSince(t);
   equations_.getState(xAssembled_);
   pinnedAtAssembly_ = equations_.pinnedVertices();
   undampedFactorIsCurrent_ = false;
@@ -257,9 +295,12 @@ double Optimizer::assemble() {
 }
 
 bool Optimizer::factorize(double lambda) {
+  const auto t = Clock::now();
   const bool ok = equations_.permuted() ? solver_.factorizePermuted(equations_.hessian(), lambda)
                                          : solver_.factorize(equations_.hessian(), lambda);
   undampedFactorIsCurrent_ = ok && lambda == 0.0 && assembledAtCurrentValues();
+  ++work_.factorizations;
+  work_.factorize_s += secondsSince(t);
   return ok;
 }
 

@@ -14,6 +14,7 @@
 #include <set>
 
 #include "../rtk/synthetic_session.h"
+#include "covariance_ratio.h"
 #include "glonass_session.h"
 
 using namespace gss;
@@ -142,6 +143,21 @@ TEST(GssmSolver, FloatSolutionRecoversTruthOnNoiseFreeData) {
     EXPECT_EQ(c.status, rtk::EpochStatus::Float);
     EXPECT_GT(c.covariance_m2.trace(), 0.0);
   }
+}
+
+TEST(GssmSolver, ReweightingEndsWhenAPassChangesNothing) {
+  // Noise-free: every pooled residual ratio is ~0, so the factors stay at their floor of 1 and the
+  // post-fit test finds nothing; the first pass has converged and no re-solve follows it (without
+  // the rule: 1 + reweightPasses solves).
+  Prepared p;
+  prepare(p, 100, false, 0.0, 0.0);
+  graph::GssmOptions go;
+  go.ambiguityResolution = false;
+  graph::GssmSolver solver(filterOptions(), go, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(sol.size(), 100u);
+  EXPECT_EQ(solver.report().solves, 1);
+  for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 1e-4);
 }
 
 TEST(GssmSolver, ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed) {
@@ -482,13 +498,7 @@ TEST(GssmSolver, CorrelatedPhaseNoiseAt10HzWidensTheOutputSigmas) {
     std::vector<rtk::CombinedEpoch> on, off;
     run(rho, 1.0, on);
     run(rho, 0.0, off);
-    ASSERT_EQ(on.size(), off.size());
-    ASSERT_GT(on.size(), 200u);
-    double ratio = 0;
-    for (std::size_t k = 50; k < on.size() - 50; ++k) {
-      EXPECT_EQ(on[k].position_m, off[k].position_m);
-      ratio += on[k].covariance_m2.trace() / off[k].covariance_m2.trace() / double(on.size() - 100);
-    }
+    const double ratio = meanCovarianceRatio(on, off);
     // Measured: 2.5 correlated, 1.000 white (1.000 for both without the scaling).
     if (rho > 0) {
       EXPECT_GT(ratio, 2.0);

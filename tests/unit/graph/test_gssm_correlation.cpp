@@ -1,7 +1,8 @@
-// Long-run variance factors of time-correlated residuals (correlatedVarianceFactors, gssm_solver.h):
-// the output covariance of a position that the graph averaged over correlated epochs as if they
-// were independent is scaled by them (GssmOptions::correlationTime_s).
+// Long-run variance factors of time-correlated residuals (correlatedVarianceFactors, gssm_solver.h;
+// OutputCorrelation, gssm_window.h): the output covariance of a position that the graph averaged
+// over correlated epochs as if they were independent is scaled by them (GssmOptions::correlationTime_s).
 #include <gss/graph/gssm_solver.h>
+#include <gss/graph/gssm_window.h>
 
 #include <gtest/gtest.h>
 
@@ -67,7 +68,25 @@ TEST(GssmCorrelation, OneHertzSessionsAndOffAreUnchanged) {
   const WhitenedSeries s = ar1Series(6, n, 0.9, 3);
   for (double tc : {1.0, 0.0})
     for (double v : correlatedVarianceFactors(s, times(n, tc == 0.0 ? 0.1 : 1.0), tc, 5.0)) EXPECT_EQ(v, 1.0);
+  // Solution times (tag - receiver clock) jitter: severe seed 1 at 1 Hz has steps of 0.999994 s.
+  std::vector<double> jittered = times(n, 1.0);
+  for (uint32_t p = 1; p < n; p += 2) jittered[p] -= 6e-6;
+  for (double v : correlatedVarianceFactors(s, jittered, 1.0, 5.0)) EXPECT_EQ(v, 1.0);
   // Pairs 1 s apart count from a correlation time above 1 s.
   const std::vector<double> f = correlatedVarianceFactors(s, times(n, 1.0), 2.0, 30.0);
   EXPECT_GT(f[n / 2], 1.5);
+}
+
+TEST(GssmCorrelation, WindowOutputPoolsTheEpochsLeftInTheHalfWindowBeforeIt) {
+  // OutputCorrelation (gssm_window.h): an epoch's factor pools its own sums with those of the
+  // epochs that left in the half window before it, never with later ones.
+  gss::graph::OutputCorrelation c(5.0);
+  const gss::gnss::GpsTime t0 = gss::gnss::GpsTime::fromWeekTow(2300, 3600.0);
+  const gss::graph::CorrelationSums correlated{20.0, 2.0, 4.0}, white{2.0, 2.0, 4.0}, noPair{2.0, 2.0, 0.0};
+  EXPECT_EQ(c.leave(t0, correlated), 1.0);  // 2 residuals: too few
+  EXPECT_EQ(c.leave(t0 + 1.0, white), 22.0 / 4.0);  // with the first epoch's
+  EXPECT_EQ(c.leave(t0 + 2.0, white), 24.0 / 6.0);
+  EXPECT_EQ(c.leave(t0 + 5.5, white), 6.0 / 6.0);  // the first epoch is > 5 s before
+  gss::graph::OutputCorrelation oneHertz(5.0);  // no pair: exactly 1
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(oneHertz.leave(t0 + k, noPair), 1.0);
 }

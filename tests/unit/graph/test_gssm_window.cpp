@@ -21,6 +21,7 @@
 #include <random>
 
 #include "../rtk/synthetic_session.h"
+#include "covariance_ratio.h"
 #include "glonass_session.h"
 #include "window_test_options.h"
 #include "numeric_jacobian.h"
@@ -445,6 +446,7 @@ TEST(SlidingWindowSolver, SplitsAnArcAtAnUndetectedSlipAfterItsFix) {
   Prepared p;
   rtk::RtkOptions o = filterOptions();
   o.slipGeometryFree_m = 0;
+  o.slipGfWindow_epochs = 0;  // (the session's windowed GF would see it: the stream has no such test)
   o.slipMelbourneWubbena_cyc = 0;
   p.s.codeNoise_m = 0.3;
   p.s.phaseNoise_m = 0.002;
@@ -518,4 +520,32 @@ TEST(SlidingWindowSolver, RejectsAWindowShorterThanThree) {
   Prepared p;
   prepare(p, 10, false, 0.3, 0.002);
   EXPECT_THROW(SlidingWindowSolver(filterOptions(), GssmOptions{}, p.s.store, p.arcs, 2, {}, {}), std::invalid_argument);
+}
+
+TEST(SlidingWindowSolver, CorrelatedPhaseNoiseAt10HzWidensTheOutputSigmas) {
+  // As the global graph's test (GssmSolver.CorrelatedPhaseNoiseAt10HzWidensTheOutputSigmas): a
+  // 10 Hz static session (30 s), rover phase noise 5 mm white or AR(1) with lag-1 correlation 0.95;
+  // with correlation_time = 1 s each epoch's output covariance grows by the long-run factor of the
+  // window's residuals (its own and their pairs with the window's later epochs, pooled with the
+  // epochs output in the 5 s before it), the white session's hardly; positions are the same.
+  for (const int window : {10, 30})
+    for (const double rho : {0.95, 0.0}) {
+      Prepared p;
+      p.s.interval_s = 0.1;
+      p.s.phaseNoiseCorrelation = rho;
+      prepare(p, 300, false, 0.3, 0.005);
+      std::vector<rtk::CombinedEpoch> sol[2];
+      for (const double correlationTime_s : {1.0, 0.0}) {
+        GssmOptions go;
+        go.correlationTime_s = correlationTime_s;
+        sol[correlationTime_s > 0 ? 0 : 1] = SlidingWindowSolver::solve(filterOptions(), go, p.s.store, p.forward, p.arcs, window);
+      }
+      const double ratio = test_support::meanCovarianceRatio(sol[0], sol[1]);
+      // Measured: 2.56 / 2.62 correlated (windows 10 / 30), 1.000 white (1.000 for both before).
+      if (rho > 0) {
+        EXPECT_GT(ratio, 2.0) << "window " << window;
+      } else {
+        EXPECT_LT(ratio, 1.3) << "window " << window;
+      }
+    }
 }

@@ -186,6 +186,57 @@ TEST(GraphOptimizer, ChordStepsReachTheSameMinimumWithFewerFactorisations) {
   EXPECT_LT(chordCount, plainCount);
 }
 
+TEST(GraphOptimizer, ExactHuberCurvatureReachesTheSameMinimumInFewerFactorisations) {
+  // Huber priors most of which lie beyond their threshold at the minimum: IRLS converges linearly
+  // there (the weights chase the residuals), Newton with their exact curvature in a few steps. Same
+  // minimum, and the marginals are those of the IRLS H either way.
+  auto solve = [](double exactStepMax, Eigen::Vector3d& x, Eigen::MatrixXd& cov, int& factorizations) {
+    const Eigen::Vector3d truth(1.0, 2.0, 3.0);
+    Graph g;
+    auto* v = g.addVertex<PositionVertex>(Eigen::Vector3d::Zero());
+    for (double d : {-3.0, -2.0, -1.2, -0.6, 0.1, 0.7, 1.5, 2.5, 4.0})
+      g.addEdge<PositionPriorEdge>(v, truth + Eigen::Vector3d(d, -0.5 * d, 0.3 * d * d), NoiseModel::isotropic(3, 0.3),
+                                   RobustKernel::huber(1.345));
+    g.addEdge<PositionPriorEdge>(v, truth, NoiseModel::isotropic(3, 3.0));
+    OptimizerOptions o;
+    o.exactCurvatureStepMax = exactStepMax;
+    o.absoluteStepTolerance = 1e-12;
+    o.relativeCostTolerance = 1e-15;  // IRLS creeps: run both to the floor
+    Optimizer opt(g, o);
+    const OptimizationReport rep = opt.optimize();
+    EXPECT_TRUE(rep.converged) << rep.termination;
+    x = v->value();
+    cov = opt.marginals().covariance(*v);
+    factorizations = rep.factorizations;
+  };
+  Eigen::Vector3d irls, exact;
+  Eigen::MatrixXd irlsCov, exactCov;
+  int irlsCount = 0, exactCount = 0;
+  solve(0.0, irls, irlsCov, irlsCount);
+  solve(1e3, exact, exactCov, exactCount);
+  EXPECT_LT((irls - exact).lpNorm<Eigen::Infinity>(), 1e-7);  // IRLS at its floor is still ~2e-8 off
+  EXPECT_LT(2 * exactCount, irlsCount) << exactCount << " vs " << irlsCount;
+  // The IRLS H's covariance (the exact H's would differ by O(1): beyond k a Huber edge carries no
+  // information along its residual).
+  EXPECT_LT((irlsCov - exactCov).norm(), 1e-7 * irlsCov.norm());
+}
+
+TEST(GraphOptimizer, AnAcceptedStepBelowTheConvergedStepEndsTheSolve) {
+  // The confirming step (a solve and an assembly) is spared; the solution is within the tolerance
+  // of the fully converged one.
+  auto full = makeSmallProblem(), early = makeSmallProblem();
+  Optimizer fullOpt(full->graph);
+  const OptimizationReport fullRep = fullOpt.optimize();
+  OptimizerOptions o;
+  o.convergedStepMax = 1e-3;
+  Optimizer earlyOpt(early->graph, o);
+  const OptimizationReport earlyRep = earlyOpt.optimize();
+  EXPECT_TRUE(earlyRep.converged);
+  EXPECT_EQ(earlyRep.termination, "accepted step below the converged step");
+  EXPECT_LT(earlyRep.assemblies, fullRep.assemblies);
+  EXPECT_LT((stateOf(earlyOpt.normalEquations()) - stateOf(fullOpt.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
 TEST(GraphOptimizer, GivenOrderingAndBothFactorisationsGiveTheSameSolution) {
   // The reference: NESDIS ordering computed, simplicial factor (the default).
   auto ref = makeSmallProblem();

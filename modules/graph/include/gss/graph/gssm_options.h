@@ -63,6 +63,10 @@ struct GssmOptions {
   Ordering ordering = Ordering::Nesdis;
   /** Re-solves with variance factors from the post-fit residuals (0 = none). */
   int reweightPasses = 2;
+  /** A reweighting pass that excludes nothing and moves no variance factor by more than this
+   *  fraction has converged: the passes end there, without its re-solve (clean 1 Hz data: the
+   *  factors stay at 1, and both re-solves moved positions by < 2e-6 m). */
+  double reweightTolerance = 0.01;
   /** Half-width [epochs] of the window over which the variance factor of an epoch is pooled. */
   int reweightHalfWindow_epochs = 5;
   /** Bounds of the variance factors: phase factors stay >= 1 (the elevation model is the open-sky
@@ -145,8 +149,9 @@ struct GssmOptions {
   int minFixedDds = 5;
   /** ... and at least this fraction of its phase DDs between fixed arcs ... */
   double minFixedDdFraction = 0.7;
-  /** ... and a 3-D marginal position sigma below this [m]. */
-  double maxFixedPositionSigma_m = 0.03;
+  /** ... and a 3-D marginal position sigma below this [m] (config/default.ini: 0.03 left 29 wrong
+   *  fixes on kinematic-10hz-1h, 0.025 none). */
+  double maxFixedPositionSigma_m = 0.025;
   /** Output covariances (and so the Q=1 sigma test above) are scaled per position by the long-run
    *  variance factor of the post-fit phase residuals, F = (sum w_i^2 + 2 sum w_i w_j) / n over the
    *  residual pairs of one arc less than correlationTime_s apart (w = SD residual / its sigma, common
@@ -156,7 +161,8 @@ struct GssmOptions {
    *  and the white-jerk chain averages tens of them as if independent: 7 mm sigmas on 11 cm errors.
    *  Below correlationTime_s every pair counts, so a session sampled at >= correlationTime_s (1 Hz
    *  at 1 s) is unchanged (no pair): the information per second no longer grows with the rate
-   *  beyond the 1 Hz sessions the rules were chosen on. Positions are not changed. 0: off. */
+   *  beyond the 1 Hz sessions the rules were chosen on. Positions are not changed. gss-window does
+   *  it causally (SlidingWindowSolver: the pairs with the window's later epochs). 0: off. */
   double correlationTime_s = 1.0;
   double correlationHalfWindow_s = 5.0;
 

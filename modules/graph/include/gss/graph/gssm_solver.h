@@ -7,6 +7,7 @@
  *  worst-determined arcs until ratio and bootstrapped success rate validate, fixing by elimination
  *  (held vertices) and re-solving while new arcs fix. Output sigmas from the selected inversion of
  *  the position blocks. */
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -28,6 +29,7 @@ struct GssmReport {
    *  numeric factorisation, triangular solves). */
   double gauge_s = 0, graph_s = 0, pattern_s = 0, analyze_s = 0, assemble_s = 0, factorize_s = 0, linearSolve_s = 0;
   int solves = 0, iterations = 0, arRounds = 0, lambdaCalls = 0;
+  int assemblies = 0, factorizations = 0;  ///< of the solves (the marginals' own are in marginals_s / ar_s)
   int refreshes = 0;  ///< solves on the previous graph updated in place (reweighting) or with pinned arcs (AR)
   std::size_t unknowns = 0, positions = 0, arcs = 0, components = 0, arcsFixed = 0, edges = 0;
   std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0, arcPairs = 0;
@@ -81,13 +83,46 @@ class ArcResidualSteps {
   Eigen::VectorXd r_;
 };
 
+/** The sums a long-run variance factor pools, of one position or of several: s = sum w_i^2 +
+ *  2 sum w_i w_j over the residuals i at the position(s) and their pairs j (later in i's series,
+ *  less than the correlation time after i), the residuals and the pairs counted. */
+struct CorrelationSums {
+  double s = 0, residuals = 0, pairs = 0;
+  CorrelationSums& operator+=(const CorrelationSums& o) {
+    s += o.s;
+    residuals += o.residuals;
+    pairs += o.pairs;
+    return *this;
+  }
+  friend CorrelationSums operator-(CorrelationSums a, const CorrelationSums& b) {
+    a.s -= b.s;
+    a.residuals -= b.residuals;
+    a.pairs -= b.pairs;
+    return a;
+  }
+  /** F = max(1, s / residuals); 1 without a pair or with fewer than 3 residuals. */
+  double factor() const { return residuals < 3 || pairs == 0 ? 1.0 : std::max(1.0, s / residuals); }
+};
+
+/** Residuals "less than the correlation time apart" are less than it minus this [s] apart: the
+ *  positions' times are solution times (tag - SPP receiver clock), which jitter by microseconds
+ *  (severe seed 1 at 1 Hz: steps of 0.999994 s); 10 ms keeps a 1 Hz session's ~1 s pairs out at
+ *  1 s and a 10 Hz session's 0.9 s ones in. */
+constexpr double kCorrelationLagMargin_s = 0.01;
+
+/** CorrelationSums per position p < time_s.size() of `series`: its residuals at p, each with the
+ *  later residuals of its series less than correlationTime_s after it (by time_s of their
+ *  positions, kCorrelationLagMargin_s). */
+std::vector<CorrelationSums> correlationSums(const WhitenedSeries& series, const std::vector<double>& time_s,
+                                             double correlationTime_s);
+
 /** Long-run variance factor per position of time-correlated residuals (a Bartlett-free truncated
  *  sum of the autocovariance): F_p = (sum w_i^2 + 2 sum_{i<j} w_i w_j) / n over the residuals in
  *  [t_p - halfWindow_s, t_p + halfWindow_s], the pairs of one series less than correlationTime_s
- *  apart (by time_s of their positions), clamped to >= 1. For white residuals of the right sigma
- *  F ~ 1; for residuals equal over the interval F ~ the epochs in it. A position whose window holds
- *  no such pair (a session sampled at >= correlationTime_s) keeps 1; so do all when
- *  correlationTime_s <= 0. */
+ *  apart (by time_s of their positions), clamped to >= 1 (correlationSums pooled, factor()). For
+ *  white residuals of the right sigma F ~ 1; for residuals equal over the interval F ~ the epochs
+ *  in it. A position whose window holds no such pair (a session sampled at >= correlationTime_s)
+ *  keeps 1; so do all when correlationTime_s <= 0. */
 std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, const std::vector<double>& time_s,
                                               double correlationTime_s, double halfWindow_s);
 
@@ -117,8 +152,9 @@ class GssmSolver {
   bool refreshAndOptimize(Solution& s, std::chrono::steady_clock::time_point t0);
   /** Optimises the built graph and reads the values back. */
   void optimizeSolution(Solution& s);
-  /** Variance factors from the post-fit residuals (pooled over a window) and the post-fit test. */
-  void reweight(const Solution& s);
+  /** Variance factors from the post-fit residuals (pooled over a window) and the post-fit test;
+   *  false when the pass converged (no exclusion, no factor moved by more than reweightTolerance). */
+  bool reweight(const Solution& s);
   /** Splits arcs at steps of their post-fit residual series; returns the number of splits. */
   std::size_t splitArcs(const Solution& s);
   /** One AR round on the solved graph; returns the number of arcs fixed. */

@@ -8,9 +8,10 @@
  *  prior) is built and solved (LM), integer AR runs on the window's marginal covariance of its free
  *  arcs (PartialAmbiguityResolver; validated arcs are held; fewer than minAmbiguities free arcs may
  *  join as many validated ones); the oldest position is output with its marginal covariance (N - 1
- *  epochs of future information, the whole past through the prior) and the Q=1 rule of the global
- *  graph; the window's variance factors and post-fit exclusions are updated from the residuals for
- *  the next slide (a running IRLS); then the oldest position is marginalised together with the arcs
+ *  epochs of future information, the whole past through the prior), scaled for time-correlated
+ *  phase errors (OutputCorrelation), and the Q=1 rule of the global graph; the window's variance
+ *  factors and post-fit exclusions are updated from the residuals for the next slide (a running
+ *  IRLS); then the oldest position is marginalised together with the arcs
  *  whose last epoch it was (once known to have ended: ArcInfo::open): every edge touching them and the previous prior are linearised at the
  *  solution and Schur-complemented onto the vertices that stay (marginal_prior_edge.h). The
  *  session's first codeRatioInitEpochs epochs weight code with the filter's initial ratio.
@@ -41,6 +42,7 @@
  *  arEligibleSystem. Not in the window: the Doppler curvature of the window's first pair. */
 #include <algorithm>
 #include <cstdint>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -66,6 +68,27 @@ struct WindowReport {
   std::size_t marginalisations = 0, handovers = 0, latticeMerges = 0, excludedPhase = 0, excludedCode = 0, arcSplits = 0;
   std::size_t maxUnknowns = 0, maxPriorDimension = 0, maxActiveArcs = 0;
   double build_s = 0, solve_s = 0, ar_s = 0, output_s = 0, marginalise_s = 0;
+};
+
+/** Time-correlated phase errors in the window's output sigmas (GssmOptions::correlationTime_s),
+ *  with what the window knows when an epoch leaves it: the epoch's CorrelationSums in its last
+ *  solve (its post-fit phase residuals and their pairs with the window's later epochs: N - 1 epochs
+ *  of future, every pair below the correlation time once they span it), pooled with the sums the
+ *  epochs output in the halfWindow_s before it had when they left. The global graph pools +- the
+ *  half window over the session's final residuals (correlatedVarianceFactors). */
+class OutputCorrelation {
+ public:
+  explicit OutputCorrelation(double halfWindow_s) : halfWindow_s_(halfWindow_s) {}
+  /** The long-run variance factor (>= 1) of the epoch leaving at `time` with `own`; keeps `own`. */
+  double leave(gnss::GpsTime time, const CorrelationSums& own);
+
+ private:
+  struct Left {
+    gnss::GpsTime time;
+    CorrelationSums sums;
+  };
+  double halfWindow_s_;
+  std::deque<Left> left_;  ///< the epochs output in the last halfWindow_s, oldest first
 };
 
 class SlidingWindowSolver {
@@ -173,6 +196,8 @@ class SlidingWindowSolver {
   /** The window position of an epoch's first reweighting pass, max(2, N / 4). */
   std::size_t earlyReweightPosition() const { return std::max<std::size_t>(2, ring_.size() / 4); }
   void emitOldest(Window& w);
+  /** The oldest epoch's long-run variance factor from the solved window (OutputCorrelation). */
+  double oldestCorrelationFactor(const GssmGraph& g);
   void marginaliseOldest(Window& w);
   /** Removes the common shift of `lattice`'s arcs from the prior. */
   void removeLatticeShift(uint32_t lattice);
@@ -195,6 +220,8 @@ class SlidingWindowSolver {
   std::vector<ArcSegment> segments_;  ///< of split arcs still in the window
   uint32_t nextSplitArc_ = kSplitArcBit + 1;
   ArcResidualSteps steps_;
+  OutputCorrelation correlation_;
+  std::vector<double> windowTimes_s_;  // correlation scratch: the window's epochs since the oldest
   // prior: keys, H, b, x0 (no vertices between rebuilds)
   std::vector<PriorKey> priorKeys_;
   Eigen::MatrixXd priorH_;

@@ -30,6 +30,15 @@ class NormalEquations {
    *  setFixed(true) after construction is pinned: its unknowns stay (unit diagonal, zero gradient:
    *  zero step) and it acts as a constant on the others. */
   double assemble();
+  /** Huber edges beyond their threshold enter H with their exact curvature, w J^T (I - r r^T / s) J
+   *  (the rho'' term IRLS drops: the cost is linear in |r| there), instead of w J^T J; g is the
+   *  same. Newton on the robust cost then converges quadratically where IRLS creeps (24 h of 1 Hz:
+   *  8 iterations at a rate of ~0.6 from the Huber weights). H stays positive semi-definite per
+   *  edge. Off by default. */
+  void setExactRobustCurvature(bool on) { exactRobustCurvature_ = on; }
+  bool exactRobustCurvature() const { return exactRobustCurvature_; }
+  /** Edges of the last assembly that entered H with the exact curvature (0: H is the IRLS one). */
+  std::size_t curvatureCorrectedEdges() const { return curvatureCorrectedEdges_; }
   /** Vertices free when the pattern was built and fixed (pinned) now. */
   int pinnedVertices() const;
   /** Upper triangle of H (diagonal last in every column) once assembled; after permute(), the
@@ -79,7 +88,9 @@ class NormalEquations {
   template <class Layout>
   double assembleInto(const Layout& h);
   template <class Layout>
-  void addEdge(const Edge& e, const int* slots, const Linearization& lin, const Layout& h);
+  void addEdge(const Edge& e, const int* slots, Linearization& lin, bool exactCurvature, const Layout& h);
+  /** J_v <- (I - r r^T / |r|^2) J_v for every block (after g has taken the unprojected J). */
+  static void projectOutResidual(Linearization& lin);
 
   Graph& graph_;
   LinearizationWorkspace workspace_;
@@ -95,6 +106,8 @@ class NormalEquations {
   std::vector<int> slots_;
   std::vector<std::size_t> slotStart_;
   std::vector<int> transferScratch_;
+  bool exactRobustCurvature_ = false;
+  std::size_t curvatureCorrectedEdges_ = 0;
 };
 
 }  // namespace gss::graph

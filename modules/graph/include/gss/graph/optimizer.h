@@ -28,6 +28,12 @@ struct OptimizerOptions {
   double relativeStepTolerance = 1e-14;
   /** Stop when max |dx_i| <= this (0 disables); e.g. 1e-6 m for ECEF positions, where |x| is huge. */
   double absoluteStepTolerance = 0.0;
+  /** LM: an accepted step with max |dx_i| <= this ends the iterations as converged, without
+   *  polishing (0 disables): the next step would be smaller still (by the convergence rate: ~0.6
+   *  per iteration for IRLS, far less for Newton), e.g. 1e-4 m below an output's 0.1 mm
+   *  resolution. Spares the step that would only confirm it (a solve, an assembly, often a
+   *  factorisation). */
+  double convergedStepMax = 0.0;
   /** LM: lambda_0 = tau * max diag(H). */
   double initialLambdaFactor = 1e-6;
   /** LM: a rejected step whose predicted decrease L(0) - L(dx) is below this x F ends the
@@ -49,12 +55,22 @@ struct OptimizerOptions {
    *  decreases the cost; 0 disables. Near the minimum the iterations are paced by the robust
    *  kernels' weights, not by H. */
   double chordStepMax = 0.0;
+  /** LM: after an accepted step with max |dx_i| <= this, H takes the exact curvature of the Huber
+   *  edges beyond their threshold (NormalEquations::setExactRobustCurvature); 0 disables. Same
+   *  minimum; near it Newton converges in a step or two where IRLS creeps (24 h of 1 Hz: 8
+   *  iterations at a rate of ~0.6). Far from it the Huber edges' set is not yet the minimum's and
+   *  the exact model overshoots (24 h from the filter's start: 30 iterations): hence the step
+   *  bound, and an exact step that fails is retried with the IRLS H at the same damping, the bound
+   *  cut tenfold for the rest of the solve (the simulated severe canyon: every exact step failed,
+   *  each a wasted factorisation). */
+  double exactCurvatureStepMax = 0.0;
 };
 
 struct IterationReport {
   int iteration = 0;
   double cost = 0.0;        ///< after the iteration
   double stepNorm = 0.0;    ///< |dx| of the accepted (or last tried) step
+  double stepMax = 0.0;     ///< max |dx_i| of that step
   double lambda = 0.0;      ///< damping used for the accepted step (0 for Gauss-Newton)
   int rejectedSteps = 0;
   double assemble_s = 0.0, factorize_s = 0.0, solve_s = 0.0, total_s = 0.0;
@@ -68,6 +84,11 @@ struct OptimizationReport {
   double analyze_s = 0.0;
   int analyzeCount = 0;
   std::vector<IterationReport> iterations;
+  /** The work of this optimize() call, all of it (the iterations' timings leave out e.g. the
+   *  assembly that confirms the last step): passes over the edges, numeric factorisations,
+   *  triangular solves, and their times. */
+  int assemblies = 0, factorizations = 0;
+  double assemble_s = 0.0, factorize_s = 0.0, solve_s = 0.0;
 };
 
 class Optimizer {
@@ -84,7 +105,8 @@ class Optimizer {
    *  among the old edge's: a subset keeps the pattern valid, with explicit zeros where blocks
    *  vanished); false, changing nothing, otherwise. The next optimize() reuses the analysis. */
   bool replaceEdge(std::size_t index, std::unique_ptr<Edge> edge);
-  /** Marginal covariances at the current values (re-linearises and factorizes H, no damping). */
+  /** Marginal covariances at the current values (re-linearises and factorizes H, no damping; the
+   *  IRLS H, w J^T J, with or without exactCurvatureStepMax). */
   Marginals marginals();
   /** Frees the factor's numeric values (keeping the symbolic analysis) until the next
    *  factorisation, e.g. while the caller works between solves that will factorise again anyway
@@ -103,6 +125,8 @@ class Optimizer {
     double lastStepMax = std::numeric_limits<double>::infinity();  ///< max |dx_i| of the last accepted step
     bool chordFactor = false;   ///< a factorisation of this solve is there to take a chord step with
     bool chord = false;         ///< the current step is a chord step
+    bool exact = false;         ///< the factor the step was solved with is of H with the exact robust curvature
+    double exactStepMax = 0.0;  ///< exactCurvatureStepMax, cut by the exact steps that failed
     bool polished = false;
     double assemble_s = 0.0;    ///< time of the assembly the next iteration starts from
   };
@@ -124,8 +148,9 @@ class Optimizer {
   /** Symbolic analysis of H (the given ordering, else the solver's own), then H laid out in the
    *  factor's order (NormalEquations::permute). */
   void analyze();
-  /** Assembles H, g at the current values and remembers those values (xAssembled_). */
-  double assemble();
+  /** Assembles H, g at the current values and remembers those values (xAssembled_); `exact`:
+   *  with the exact robust curvature. */
+  double assemble(bool exact = false);
   /** Factorises H + lambda I; tracks whether the factor is of the undamped H at the current values. */
   bool factorize(double lambda);
   /** H, g were assembled at exactly the current vertex values and pins (nothing changed since). */
@@ -140,6 +165,13 @@ class Optimizer {
   double assembledCost_ = 0.0;
   int pinnedAtAssembly_ = 0;  ///< vertices pinned (fixed after the pattern) when H was assembled
   bool undampedFactorIsCurrent_ = false;
+  /** Running totals of the work (OptimizationReport takes the difference over one optimize()). */
+  struct Work {
+    int assemblies = 0, factorizations = 0;
+    double assemble_s = 0.0, factorize_s = 0.0, solve_s = 0.0;
+  } work_;
+  /** solver_.solve(rhs_, dx_), timed into work_. */
+  void solveStep();
 };
 
 }  // namespace gss::graph

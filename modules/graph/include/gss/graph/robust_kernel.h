@@ -28,6 +28,9 @@ class RobustKernel {
   double rho(double s) const;
   /** rho'(s): the IRLS weight. */
   double weight(double s) const;
+  /** Huber beyond k: rho is linear in |r|, so the cost has no curvature along r (the exact
+   *  Hessian there is w J^T (I - r r^T / s) J; NormalEquations::setExactRobustCurvature). */
+  bool linearInNorm(double s) const { return type_ == Type::Huber && s > threshold_ * threshold_; }
 
  private:
   RobustKernel(Type t, double threshold);
