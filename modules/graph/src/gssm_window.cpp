@@ -416,7 +416,8 @@ std::size_t SlidingWindowSolver::splitArcs(const Window& w) {
   ArcResidualSteps::Step st;
   for (uint32_t a = 1; a <= active_.size(); ++a) {
     const ArcResidualSteps::Step s = steps_.best(g, a);
-    if (ArcResidualSteps::splits(s, options_) && s.n - s.k >= kMinEpochsAfterStep &&
+    const double minStep_m = active_[a - 1].role == ArcRole::Fixed ? options_.windowFixedSplitMinStep_m : options_.splitMinStep_m;
+    if (ArcResidualSteps::splits(s, options_, minStep_m) && s.n - s.k >= kMinEpochsAfterStep &&
         s.firstPositionAfter > earlyReweightPosition() && s.score > st.score) {
       st = s;
       local = a;

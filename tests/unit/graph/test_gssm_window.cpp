@@ -438,51 +438,78 @@ Errors errorsOf(const std::vector<rtk::CombinedEpoch>& sol, const Eigen::Vector3
 }
 }  // namespace
 
-TEST(SlidingWindowSolver, SplitsAnArcAtAnUndetectedSlipAfterItsFix) {
-  // G11 slips by +4 cycles on L1 and L2 at epoch 80 without LLI, and the slip detector's GF and MW
-  // tests are off (a same-cycle slip is invisible to MW; the session has no Doppler): one arc per
-  // satellite-slot for the whole session. The window has fixed G11's arcs by then; the later
-  // residuals of both step by 4 cycles and must end them there, with new arcs for the rest.
+namespace {
+
+/** G11 slips by `cycles` on L1 and L2 at epoch 80 without LLI, and the slip detector's GF and MW
+ *  tests are off (a same-cycle slip is invisible to MW; the session has no Doppler): one arc per
+ *  satellite-slot for the whole session. Runs the window (10 epochs) on it. */
+struct UndetectedSlip {
+  static constexpr int kSlipEpoch = 80;
   Prepared p;
   rtk::RtkOptions o = filterOptions();
-  o.slipGeometryFree_m = 0;
-  o.slipGfWindow_epochs = 0;  // (the session's windowed GF would see it: the stream has no such test)
-  o.slipMelbourneWubbena_cyc = 0;
-  p.s.codeNoise_m = 0.3;
-  p.s.phaseNoise_m = 0.002;
-  p.s.build(160, [](int, int) { return true; });
-  constexpr int kSlipEpoch = 80;
-  for (std::size_t e = kSlipEpoch; e < p.s.store.size(); ++e)
-    for (rtk::SatelliteRecord* r = p.s.store.sats.data() + p.s.store.epochs[e].firstSat;
-         r != p.s.store.sats.data() + p.s.store.epochs[e].firstSat + p.s.store.epochs[e].numSats; ++r)
-      if (r->sat.prn == 11)
-        for (int k = 0; k < 2; ++k) r->slot[k].roverPhase_cyc += 4.0;
-  rtk::SlipDetector d(o);
-  p.arcs = d.run(p.s.store);
-  ASSERT_EQ(p.arcs.size(), 14u);  // undetected
-  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
   GssmOptions go;
-  go.arCovarianceScale = 1.0;  // white synthetic noise
-  WindowReport r;
-  const std::vector<rtk::CombinedEpoch> sol = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, 10, &r);
-  ASSERT_EQ(sol.size(), 160u);
-  EXPECT_EQ(r.arcSplits, 2u);  // G11 L1 and L2, once
-  const Errors all = errorsOf(sol, p.s.rover);
+  WindowReport report;
+  std::vector<rtk::CombinedEpoch> sol;
+
+  explicit UndetectedSlip(double cycles, double fixedSplitMinStep_m) {
+    o.slipGeometryFree_m = 0;
+    o.slipGfWindow_epochs = 0;  // (the session's windowed GF would see it: the stream has no such test)
+    o.slipMelbourneWubbena_cyc = 0;
+    p.s.codeNoise_m = 0.3;
+    p.s.phaseNoise_m = 0.002;
+    p.s.build(160, [](int, int) { return true; });
+    for (std::size_t e = kSlipEpoch; e < p.s.store.size(); ++e)
+      for (rtk::SatelliteRecord* r = p.s.store.sats.data() + p.s.store.epochs[e].firstSat;
+           r != p.s.store.sats.data() + p.s.store.epochs[e].firstSat + p.s.store.epochs[e].numSats; ++r)
+        if (r->sat.prn == 11)
+          for (int k = 0; k < 2; ++k) r->slot[k].roverPhase_cyc += cycles;
+    p.arcs = rtk::SlipDetector(o).run(p.s.store);
+    p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+    go.arCovarianceScale = 1.0;  // white synthetic noise
+    go.windowFixedSplitMinStep_m = fixedSplitMinStep_m;
+    sol = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, 10, &report);
+  }
+  Errors after() const { return errorsOf({sol.begin() + kSlipEpoch, sol.end()}, p.s.rover); }
+};
+
+}  // namespace
+
+TEST(SlidingWindowSolver, SplitsAnArcAtAnUndetectedSlipAfterItsFix) {
+  // The window has fixed G11's arcs by then; the later residuals of both step by 4 cycles and must
+  // end them there, with new arcs for the rest.
+  const UndetectedSlip x(4.0, GssmOptions().windowFixedSplitMinStep_m);
+  ASSERT_EQ(x.p.arcs.size(), 14u);  // undetected
+  ASSERT_EQ(x.sol.size(), 160u);
+  EXPECT_EQ(x.report.arcSplits, 2u);  // G11 L1 and L2, once
+  const Errors all = errorsOf(x.sol, x.p.s.rover);
   EXPECT_EQ(all.wrong, 0u);
   EXPECT_LT(all.rms_m, 0.1);
-  const Errors after = errorsOf({sol.begin() + kSlipEpoch, sol.end()}, p.s.rover);
-  EXPECT_GT(after.fixed, 60u);
-  EXPECT_LT(after.rms_m, 0.02);
+  EXPECT_GT(x.after().fixed, 60u);
+  EXPECT_LT(x.after().rms_m, 0.02);
   // Clean data: no split.
   Prepared clean;
   clean.s.codeNoise_m = 0.3;
   clean.s.phaseNoise_m = 0.002;
   clean.s.build(160, [](int, int) { return true; });
-  clean.arcs = rtk::SlipDetector(o).run(clean.s.store);
-  clean.forward = rtk::runPass(o, clean.s.store, clean.arcs, rtk::PassDirection::Forward, nullptr, true);
+  clean.arcs = rtk::SlipDetector(x.o).run(clean.s.store);
+  clean.forward = rtk::runPass(x.o, clean.s.store, clean.arcs, rtk::PassDirection::Forward, nullptr, true);
   WindowReport rc;
-  SlidingWindowSolver::solve(o, go, clean.s.store, clean.forward, clean.arcs, 10, &rc);
+  SlidingWindowSolver::solve(x.o, x.go, clean.s.store, clean.forward, clean.arcs, 10, &rc);
   EXPECT_EQ(rc.arcSplits, 0u);
+}
+
+TEST(SlidingWindowSolver, SplitsAFixedArcAtAOneCycleSlipBelowTheFloatArcsStep) {
+  // 1 cycle on L1 and L2 (0.19 / 0.24 m, below splitMinStep_m = 0.3): a fixed arc's step counts
+  // from windowFixedSplitMinStep_m (static-24h's G20 slip: 4679 float epochs without it). At the
+  // float arcs' 0.3 m the arcs keep the slip and the epochs after it lose their fix.
+  const UndetectedSlip fixedRule(1.0, GssmOptions().windowFixedSplitMinStep_m);
+  EXPECT_EQ(fixedRule.report.arcSplits, 2u);
+  EXPECT_EQ(fixedRule.after().wrong, 0u);
+  EXPECT_GT(fixedRule.after().fixed, 60u);
+  EXPECT_LT(fixedRule.after().rms_m, 0.02);
+  const UndetectedSlip asFloat(1.0, GssmOptions().splitMinStep_m);
+  EXPECT_EQ(asFloat.report.arcSplits, 0u);
+  EXPECT_LT(asFloat.after().fixed, fixedRule.after().fixed);
 }
 
 TEST(SlidingWindowSolver, UsesGlonassAsFloatUnlessGlonassAr) {

@@ -94,6 +94,12 @@ struct GssmOptions {
   int maxSplitPasses = 4;
   double splitMinStep_m = 0.3;
   double splitSigmaFactor = 6.0;
+  /** gss-window: the smallest step that splits an arc the window has fixed (not a pivot: its value
+   *  is a gauge, not a validated integer). The integer and the other fixed arcs keep the positions,
+   *  so a 1-cycle slip on L1 and L2 without LLI (0.19 / 0.24 m on the SDs) stands out; the batch
+   *  modes' windowed geometry-free test finds it, but the stream cannot look ahead for that
+   *  (static-24h: 4679 float epochs to the arc's lock loss at splitMinStep_m). */
+  double windowFixedSplitMinStep_m = 0.1;
 
   // ---- ambiguity resolution in the graph
   bool ambiguityResolution = true;

@@ -70,8 +70,9 @@ class ArcResidualSteps {
   /** The best step of `arc`'s series (k = 0 when it has fewer than two positions). */
   Step best(const GssmGraph& g, uint32_t arc) const;
   /** Whether a step is a split: above splitSigmaFactor sigmas and splitMinStep_m. */
-  static bool splits(const Step& s, const GssmOptions& o) {
-    return s.k > 0 && s.score > o.splitSigmaFactor && std::fabs(s.step_m) > o.splitMinStep_m;
+  static bool splits(const Step& s, const GssmOptions& o) { return splits(s, o, o.splitMinStep_m); }
+  static bool splits(const Step& s, const GssmOptions& o, double minStep_m) {
+    return s.k > 0 && s.score > o.splitSigmaFactor && std::fabs(s.step_m) > minStep_m;
   }
   std::size_t numArcs() const { return arcStart_.empty() ? 0 : arcStart_.size() - 1; }
   /** The collected residuals whitened by their members' sigmas, one series per arc. */
