@@ -14,6 +14,7 @@
 #include "gss/gnss/constants.h"
 #include "gss/gnss/error.h"
 #include "gss/gnss/geodesy.h"
+#include "gss/gnss/median.h"
 #include "gss/gnss/rinex_nav.h"
 #include "gss/gnss/rinex_obs.h"
 #include "gss/io/plot_figures.h"
@@ -181,8 +182,7 @@ double typicalLimit_m(const std::vector<io::plot::LabelledErrors>& errors) {
     for (const io::EpochError& e : s.errors) m.push_back(e.enu_m.cwiseAbs().maxCoeff());
     p95.push_back(io::errorStats(m).p95_m);
   }
-  std::nth_element(p95.begin(), p95.begin() + long(p95.size() / 2), p95.end());
-  const double raw = std::max(0.01, 1.5 * p95[p95.size() / 2]);
+  const double raw = std::max(0.01, 1.5 * gnss::medianInPlace(p95));
   return io::plot::niceRange({0.0, raw}, 1).hi;
 }
 

@@ -9,6 +9,7 @@
 
 #include "gss/gnss/constants.h"
 #include "gss/gnss/geodesy.h"
+#include "gss/gnss/median.h"
 #include "gss/gnss/spp.h"
 
 namespace gss::io::plot {
@@ -30,8 +31,7 @@ double timeOfDay_s(const gnss::GpsTime& t, const gnss::GpsTime& origin) { return
 
 double medianStep(std::vector<double> steps) {
   if (steps.empty()) return 1.0;
-  std::nth_element(steps.begin(), steps.begin() + long(steps.size() / 2), steps.end());
-  const double m = steps[steps.size() / 2];
+  const double m = gnss::medianInPlace(steps);
   return m > 0 ? m : 1.0;
 }
 

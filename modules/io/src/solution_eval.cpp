@@ -10,6 +10,7 @@
 #include "gss/gnss/constants.h"
 #include "gss/gnss/error.h"
 #include "gss/gnss/geodesy.h"
+#include "gss/gnss/median.h"
 
 namespace gss::io {
 
@@ -168,8 +169,7 @@ double medianSolutionStep_s(std::vector<SolutionEpoch> sol) {
     if (dt > kTimeTolerance_s) steps.push_back(dt);
   }
   if (steps.empty()) return 0.0;
-  std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
-  return std::round(steps[steps.size() / 2] * 1e3) / 1e3;  // to the printed millisecond
+  return std::round(gnss::medianInPlace(steps) * 1e3) / 1e3;  // to the printed millisecond
 }
 
 ClassStats classStats(std::vector<double>& h, std::vector<double>& v, std::vector<double>& s) {
@@ -330,8 +330,7 @@ double TruthTrajectory::medianStep_s() const {
   std::vector<double> steps;
   steps.reserve(samples_.size() - 1);
   for (std::size_t i = 1; i < samples_.size(); ++i) steps.push_back(samples_[i].time - samples_[i - 1].time);
-  std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
-  return steps[steps.size() / 2];
+  return gnss::medianInPlace(steps);
 }
 
 gnss::GpsTime TruthTrajectory::firstTime() const { return samples_.empty() ? gnss::GpsTime() : samples_.front().time; }

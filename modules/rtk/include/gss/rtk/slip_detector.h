@@ -13,11 +13,8 @@
  *     effects) above thr flags both slots;
  *   - the single-difference Melbourne-Wubbena combination (widelane cycles) against its running arc
  *     mean flags both slots (catches slips the geometry-free test cannot see, ratio 77:60 on L1/L2);
- *   - run() only, after the causal tests: the step between the means of the SD geometry-free phase
- *     over the slipGfWindow_epochs samples before and after each epoch of an arc, minus the epoch's
- *     median step, flags both slots at its peak when above slipGfWindowStep_m and 4 sigmas (a
- *     1-cycle slip on L1 and L2 moves GF by 5.4 cm, at the per-epoch test's 5 cm; the window's mean
- *     brings the noise down by sqrt(W / 2)). It needs the epochs after the slip, so the stream
+ *   - run() only, after the causal tests: the windowed geometry-free test (GeometryFreeWindowTest,
+ *     slipGfWindow_epochs, slipGfWindowStep_m). It needs the epochs after the slip, so the stream
  *     (detect) does not have it. NLOS excess path is the same on every carrier: GF does not see it.
  *  Every arc gets an id (1, 2, ...) stored in SlotObservation::arcId. Every test is causal (epoch k
  *  and the slot's past), so the same per-epoch step (detect) serves the whole session (run) and a
@@ -81,8 +78,6 @@ class SlipDetector {
   };
   void testSlot(std::size_t e, const SatelliteRecord& s, int f, uint8_t& cause);
   void testPairs(std::size_t e, MeasurementStore& store, std::vector<uint8_t>& causes);
-  /** The windowed geometry-free test over the whole session: splits arcs, renumbers them by start. */
-  void splitAtGeometryFreeSteps(MeasurementStore& store, std::vector<ArcInfo>& arcs);
 
   RtkOptions opt_;
   std::vector<SlotTrack> slots_;  // by denseIndex * kMaxFreqSlots + slot
@@ -97,6 +92,10 @@ class SlipDetector {
   std::vector<uint32_t> openArcs_;  // ids of the open arcs (at most one per satellite-slot)
   SlipCounts counts_;
 };
+
+/** Single-difference geometry-free phase [m] of slot 0 and slot f of a record (the base residuals
+ *  carry the same geometry for both carriers, so it cancels). */
+double sdGeometryFree_m(const SatelliteRecord& s, int f);
 
 /** Widelane-cycle Melbourne-Wubbena value from phases [cycles] and codes [m] of two carriers. */
 double melbourneWubbena_cyc(double phi1_cyc, double phi2_cyc, double p1_m, double p2_m, double f1_Hz, double f2_Hz);
