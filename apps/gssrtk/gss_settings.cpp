@@ -75,6 +75,7 @@ const Table::Table& setters() {
          else problem = "expected epochs, chunks or windows";
        }},
       {"ar_window", number(2, 1e7, [](Opt& o, double d) { o.arWindow_epochs = int(d); })},
+      {"ar_small_window", number(0, 1e6, [](Opt& o, double d) { o.arSmallWindow_s = d; })},
       {"ar_partial",
        [](Opt& o, const std::string& v, std::string& problem) {
          if (v == "decorrelated") o.arPartial = graph::GssmOptions::ArPartial::Decorrelated;
@@ -122,7 +123,7 @@ const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
          "    code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma max_iterations ordering\n"
          "    reweight_passes reweight_tolerance reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
-         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n"
+         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma\n"
          "    correlation_time correlation_window\n"
          "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"
          "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step (--mode gss-window)\n";

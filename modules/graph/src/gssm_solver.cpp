@@ -5,10 +5,11 @@
 #include <climits>
 #include <cmath>
 #include <memory>
-
-#include <Eigen/Cholesky>
 #include <numeric>
 
+#include <Eigen/Cholesky>
+
+#include "gss/gnss/median.h"
 #include "gss/graph/optimizer.h"
 
 namespace gss::graph {
@@ -444,6 +445,16 @@ std::size_t GssmSolver::splitArcs(const Solution& s) {
   return splits;
 }
 
+int GssmSolver::smallArWindow_positions() const {
+  const std::size_t n = state_.times.size();
+  if (options_.arSmallWindow_s <= 0 || n < 2) return 0;
+  std::vector<double> steps(n - 1);
+  for (std::size_t p = 1; p < n; ++p) steps[p - 1] = state_.times[p] - state_.times[p - 1];
+  const double interval_s = gnss::medianInPlace(steps);
+  const int positions = interval_s > 0 ? int(std::lround(options_.arSmallWindow_s / interval_s)) : 0;
+  return positions >= 2 && positions < options_.arWindow_epochs ? positions : 0;
+}
+
 std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   const GssmGraph& g = *s.graph;
   const Marginals marginals = s.optimizer->marginals();
@@ -483,15 +494,20 @@ std::size_t GssmSolver::resolveAmbiguities(Solution& s) {
   const std::size_t maxSet = std::size_t(std::max(options_.minAmbiguities, options_.maxAmbiguitySet));
   if (options_.arSets == GssmOptions::ArSets::Windows) {
     // Time-overlapping arcs: the candidates seen in [w, w + W), windows advancing by W / 2.
-    const uint32_t W = uint32_t(std::max(2, options_.arWindow_epochs)), n = uint32_t(state_.positions_m.size());
+    const uint32_t n = uint32_t(state_.positions_m.size());
     std::vector<uint32_t> cur, last;
-    for (uint32_t w = 0; w < n; w += std::max(1u, W / 2)) {
-      cur.clear();
-      for (uint32_t a : cands)
-        if (firstPosition[a] < w + W && lastPosition[a] >= w) cur.push_back(a);
-      if (cur != last && !cur.empty()) sets.push_back(cur);
-      last.swap(cur);
-      if (w + W >= n) break;
+    for (int length : {options_.arWindow_epochs, smallArWindow_positions()}) {
+      if (length <= 0) continue;
+      const uint32_t W = uint32_t(std::max(2, length));
+      last.clear();
+      for (uint32_t w = 0; w < n; w += std::max(1u, W / 2)) {
+        cur.clear();
+        for (uint32_t a : cands)
+          if (firstPosition[a] < w + W && lastPosition[a] >= w) cur.push_back(a);
+        if (cur != last && !cur.empty()) sets.push_back(cur);
+        last.swap(cur);
+        if (w + W >= n) break;
+      }
     }
   } else if (options_.arSets == GssmOptions::ArSets::Epochs) {
     std::vector<char> isCand(state_.numArcs(), 0);

@@ -250,6 +250,54 @@ TEST(GssmSolver, WithoutDopplerTheCodeCarriesTheSessionToCorrectFixes) {
   EXPECT_GT(fixed, 100);
 }
 
+TEST(GssmSolver, ShortAmbiguityWindowsFixAnOpenStretchNextToBiasedArcs) {
+  // Epochs 0-11: the 7 satellites in the open. From 12 on the three lowest come over reflected
+  // paths (new arcs, LLI): their code and phase are metres long, so their floats sit a fraction of
+  // a cycle off any integer. A 30-position LAMBDA set joins the open stretch's arcs to theirs; a
+  // 10 s window holds the open stretch alone and must fix it (to the true integers).
+  constexpr int kOpen = 12;
+  const double extraPath_m[3] = {2.71, 4.13, 3.37};
+  auto session = [&](double smallWindow_s, int& fixedOpen, int& fixedTotal) {
+    Prepared p;
+    p.s.codeNoise_m = 0.3;
+    p.s.phaseNoise_m = 0.002;
+    p.s.build(40, [](int, int) { return true; });
+    for (std::size_t e = kOpen; e < p.s.store.size(); ++e)
+      for (uint32_t i = 0; i < p.s.store.epochs[e].numSats; ++i) {
+        rtk::SatelliteRecord& r = p.s.store.sats[p.s.store.epochs[e].firstSat + i];
+        const int low = r.sat.prn == 24 ? 0 : r.sat.prn == 28 ? 1 : r.sat.prn == 19 ? 2 : -1;
+        if (low < 0) continue;
+        for (int k = 0; k < 2; ++k) {
+          r.slot[k].roverPhase_cyc += extraPath_m[low] / r.wavelength_m(k);
+          r.slot[k].roverCode_m += extraPath_m[low];
+          r.slot[k].lli = e == kOpen;
+        }
+      }
+    p.arcs = rtk::SlipDetector(filterOptions()).run(p.s.store);
+    p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+    graph::GssmOptions go;
+    go.arCovarianceScale = 1.0;  // white synthetic noise
+    go.arSmallWindow_s = smallWindow_s;
+    graph::GssmSolver solver(filterOptions(), go, p.s.store);
+    const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+    checkFixedIntegers(p, solver.state());
+    fixedOpen = fixedTotal = 0;
+    for (std::size_t e = 0; e < sol.size(); ++e) {
+      if (sol[e].status != rtk::EpochStatus::Fixed) continue;
+      EXPECT_LT((sol[e].position_m - p.s.rover).norm(), 0.05) << "epoch " << e;
+      fixedOpen += e < std::size_t(kOpen);
+      ++fixedTotal;
+    }
+  };
+  int openWithout = 0, totalWithout = 0, openWith = 0, totalWith = 0;
+  session(0.0, openWithout, totalWithout);
+  session(10.0, openWith, totalWith);
+  EXPECT_EQ(openWith, kOpen);
+  EXPECT_EQ(openWithout, 0);  // (and none later: the reflected arcs never validate)
+  EXPECT_EQ(totalWithout, 0);
+  EXPECT_EQ(totalWith, kOpen);
+}
+
 TEST(GssmSolver, NoFixWhenAmbiguitiesAreNotDetermined) {
   // Code noise of 30 m and a 6-epoch session: the float ambiguities are metres wide; the graph must
   // not call anything fixed (a wrong fix would be worse than a float).

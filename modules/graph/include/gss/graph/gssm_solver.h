@@ -160,6 +160,9 @@ class GssmSolver {
   std::size_t splitArcs(const Solution& s);
   /** One AR round on the solved graph; returns the number of arcs fixed. */
   std::size_t resolveAmbiguities(Solution& s);
+  /** GssmOptions::arSmallWindow_s in positions at the session's median interval; 0 when off or
+   *  not shorter than arWindow_epochs (10 s at 10 Hz is longer than the 30-position windows). */
+  int smallArWindow_positions() const;
   /** Decorrelated partial AR of one set (joint covariance Q, relative to the anchors): fixes the
    *  arcs the validated combinations determine; returns how many. */
   std::size_t fixDecorrelated(const std::vector<uint32_t>& set, const Eigen::MatrixXd& Q);
