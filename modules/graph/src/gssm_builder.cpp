@@ -132,7 +132,7 @@ void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gns
     m.arcId = arc;
     const double factor = phase ? state.phaseFactor[position] : state.codeFactor[position];
     const double ratio = phase ? 1.0 : codeRatio;
-    m.sigma_m = ratio * std::sqrt(rtk::sdPhaseVariance_m2(rtkOptions_, sys, s->el_rad) * factor);
+    m.sigma_m = ratio * std::sqrt(rtk::sdPhaseVariance_m2(rtkOptions_, *s) * factor);
     out.push_back(m);
     if (s->el_rad > bestEl) {  // reference first: the highest satellite
       bestEl = s->el_rad;

@@ -253,6 +253,8 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
         so.basePhaseResidual_m = b.phaseResidual_m[f];
       }
       if (gnss::hasValue(o->doppler_Hz)) so.roverDoppler_Hz = float(o->doppler_Hz);
+      if (r.roverCn0_dBHz == 0 && gnss::hasValue(o->cn0_dBHz))
+        r.roverCn0_dBHz = uint8_t(std::clamp(std::lround(o->cn0_dBHz), 1L, 255L));
       so.lli = uint8_t((o->lli & gnss::kLliSlip) | b.lli[f]);
       any = true;
     }

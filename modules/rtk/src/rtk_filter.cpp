@@ -69,7 +69,7 @@ void RtkFilter::ensureCapacity(int n) {
   P_.conservativeResize(cap, cap);
 }
 
-double RtkFilter::phaseVariance(gnss::GnssSystem sys, double el) const { return sdPhaseVariance_m2(opt_, sys, el); }
+double RtkFilter::phaseVariance(const SatelliteRecord& s) const { return sdPhaseVariance_m2(opt_, s); }
 
 bool RtkFilter::initialise(const EpochRecord& ep) {
   // A start (or restart) only from a position its residuals verified: with as many satellites as
@@ -200,7 +200,7 @@ void RtkFilter::buildObservations(std::size_t e) {
     const double range = gnss::geometricRangeSagnac_m(s->satPos_m, rx);
     const Eigen::Vector3d los = (s->satPos_m - rx) / (s->satPos_m - rx).norm();
     const double model = roverModel_m(*s, range);
-    const double varPhase = phaseVariance(s->sat.sys, s->el_rad);
+    const double varPhase = phaseVariance(*s);
     for (int f = 0; f < store_.numFrequencies; ++f) {
       const SlotObservation& o = s->slot[f];
       const int state = stateOfKey_[std::size_t(slotKey(s->sat, f))];

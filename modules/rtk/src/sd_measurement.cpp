@@ -39,11 +39,14 @@ double roverRangeRate_mps(const SatelliteRecord& s, const Eigen::Vector3d& rx, c
          gnss::kSpeedOfLight_mps * s.satClockDrift_sps - sagnacRate;
 }
 
-double sdPhaseVariance_m2(const RtkOptions& opt, gnss::GnssSystem sys, double el_rad) {
-  const double fact = sys == gnss::GnssSystem::GLONASS ? opt.glonassErrorFactor : 1.0;
-  const double s = std::max(std::sin(el_rad), 0.05);
+double sdPhaseVariance_m2(const RtkOptions& opt, const SatelliteRecord& rec) {
+  const double fact = rec.sat.sys == gnss::GnssSystem::GLONASS ? opt.glonassErrorFactor : 1.0;
+  const double s = std::max(std::sin(double(rec.el_rad)), 0.05);
   // Single difference of two receivers: twice the zero-difference variance.
-  return 2.0 * fact * fact * (opt.phaseErrorA_m * opt.phaseErrorA_m + opt.phaseErrorB_m * opt.phaseErrorB_m / (s * s));
+  double var = 2.0 * (opt.phaseErrorA_m * opt.phaseErrorA_m + opt.phaseErrorB_m * opt.phaseErrorB_m / (s * s));
+  if (opt.snrErrorFactor_m > 0 && rec.roverCn0_dBHz > 0 && rec.roverCn0_dBHz < opt.snrMax_dBHz)
+    var += opt.snrErrorFactor_m * opt.snrErrorFactor_m * std::pow(10.0, 0.1 * (opt.snrMax_dBHz - rec.roverCn0_dBHz));
+  return fact * fact * var;
 }
 
 }  // namespace gss::rtk

@@ -3,12 +3,14 @@
 // reference-satellite switching, arcs and state bookkeeping.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include <Eigen/LU>
 
 #include "gss/rtk/rtk_filter.h"
 #include "gss/rtk/rtk_processor.h"
+#include "gss/rtk/sd_measurement.h"
 #include "gss/rtk/slip_detector.h"
 #include "synthetic_session.h"
 
@@ -72,6 +74,30 @@ int checkFixedIntegers(const SyntheticSession& s, const FilterTrajectory& t) {
     ++n;
   }
   return n;
+}
+
+TEST(SdPhaseVariance, ElevationModelPlusTheRoversCn0Term) {
+  RtkOptions o;
+  o.phaseErrorA_m = 0.003;
+  o.phaseErrorB_m = 0.004;
+  SatelliteRecord r;
+  r.sat = gnss::SatId(gnss::GnssSystem::GPS, 5);
+  r.el_rad = float(30.0 * gnss::kDegToRad);
+  const double sinEl = std::sin(double(r.el_rad));  // ~0.5 (the record keeps a float)
+  const double el = 2.0 * (0.003 * 0.003 + 0.004 * 0.004 / (sinEl * sinEl));
+  r.roverCn0_dBHz = 30;
+  EXPECT_NEAR(sdPhaseVariance_m2(o, r), el, 1e-12);  // off by default
+  o.snrErrorFactor_m = 0.002;
+  o.snrMax_dBHz = 50.0;
+  EXPECT_NEAR(sdPhaseVariance_m2(o, r), el + 0.002 * 0.002 * 100.0, 1e-12);  // 20 dB below snrMax: x 10^2
+  r.roverCn0_dBHz = 52;
+  EXPECT_NEAR(sdPhaseVariance_m2(o, r), el, 1e-12);  // above snrMax: nothing
+  r.roverCn0_dBHz = 0;
+  EXPECT_NEAR(sdPhaseVariance_m2(o, r), el, 1e-12);  // no C/N0 in the data
+  r.roverCn0_dBHz = 40;
+  r.sat = gnss::SatId(gnss::GnssSystem::GLONASS, 3);
+  const double f = o.glonassErrorFactor;
+  EXPECT_NEAR(sdPhaseVariance_m2(o, r), f * f * (el + 0.002 * 0.002 * 10.0), 1e-12);
 }
 
 TEST(RtkFilter, ConvergesAndFixesTrueIntegersOnSyntheticSession) {

@@ -58,6 +58,7 @@ double slotWavelength_m(gnss::GnssSystem sys, int slot, int glonassChannel);
 struct SatelliteRecord {
   gnss::SatId sat;
   int8_t glonassChannel = 0;
+  uint8_t roverCn0_dBHz = 0;  ///< rover C/N0 of its first slot with a signal, whole dB-Hz (0: none)
   float az_rad = 0, el_rad = 0;                           ///< at the rover's SPP position
   Eigen::Vector3d satPos_m = Eigen::Vector3d::Zero();      ///< at the rover's transmission time (its ECEF frame)
   double satClock_s = 0;                                   ///< at the rover's transmission time

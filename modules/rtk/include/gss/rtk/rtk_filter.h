@@ -116,7 +116,7 @@ class RtkFilter {
   void updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out, bool& ok);
   void resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTrajectory& out);
   void holdAmbiguities(const ArResult& ar);
-  double phaseVariance(gnss::GnssSystem sys, double el) const;
+  double phaseVariance(const SatelliteRecord& s) const;
   /** Code sigma / phase sigma of this epoch (codePhaseRatio .. codePhaseRatioConverged, see options). */
   double codeRatio() const;
 

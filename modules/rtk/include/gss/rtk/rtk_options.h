@@ -34,6 +34,11 @@ struct RtkOptions {
   double codePhaseRatioConverged = 3000.0;
   int codeRatioInitEpochs = 3;
   double glonassErrorFactor = 1.5;
+  /** C/N0 term of the rover's phase variance (RTKLIB-EX stats-errsnr / stats-snrmax): + c^2
+   *  10^((snrMax - C/N0) / 10) when C/N0 < snrMax [m^2]; c = 0: off. A reflected (NLOS) signal
+   *  arrives weaker than the direct ones of its epoch, and its code and phase carry the excess path. */
+  double snrErrorFactor_m = 0.0;
+  double snrMax_dBHz = 50.0;
   /** Broadcast Klobuchar, differenced. Off by default: on the real 5 km Fujisawa pair it biased the
    *  fixed position by 3 mm east (0.35 vs 0.16 cm H RMS); it only helps on the Spirent run, whose
    *  simulated ionosphere is Klobuchar itself. */

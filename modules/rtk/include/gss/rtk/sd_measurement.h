@@ -39,7 +39,8 @@ double sdInitialBias_cyc(const SatelliteRecord& s, int f);
 double roverRangeRate_mps(const SatelliteRecord& s, const Eigen::Vector3d& rx_m, const Eigen::Vector3d& los);
 
 /** Variance of an SD phase: 2 fact^2 (a^2 + b^2 / sin^2 el) (two receivers; fact = GLONASS factor;
- *  sin el floored at 0.05) [m^2]. */
-double sdPhaseVariance_m2(const RtkOptions& opt, gnss::GnssSystem sys, double el_rad);
+ *  sin el floored at 0.05), plus the rover's C/N0 term fact^2 c^2 10^((snrMax - C/N0) / 10) when
+ *  RtkOptions::snrErrorFactor_m > 0 and the record has a C/N0 below snrMax [m^2]. */
+double sdPhaseVariance_m2(const RtkOptions& opt, const SatelliteRecord& s);
 
 }  // namespace gss::rtk
