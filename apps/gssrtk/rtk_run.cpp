@@ -176,7 +176,7 @@ rtk::FilterTrajectory forwardWithDetails(const SolveArgs& a, const rtk::RtkOptio
   rtk::FilterStats sf;
   rtk::FilterTrajectory tf = [&] {
     ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
-    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, true, [&](std::size_t n) { meter.update(n); });
+    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, rtk::TrajectoryDetail::Graph, [&](std::size_t n) { meter.update(n); });
   }();
   filter_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   printPass(a, "forward", sf);

@@ -46,9 +46,4 @@ FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, c
   return runPassLoop(opt, store, arcs, dir, stats, TrajectoryDetail::Summary, observe ? &observe : nullptr, progress);
 }
 
-FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
-                         PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress) {
-  return runPass(opt, store, arcs, dir, stats, details ? TrajectoryDetail::Graph : TrajectoryDetail::Summary, progress);
-}
-
 }  // namespace gss::rtk

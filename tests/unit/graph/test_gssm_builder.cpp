@@ -54,7 +54,7 @@ void prepare(Prepared& p, int epochs, bool holeForAll, double codeNoise_m = 0.3,
   if (glonass) makeGlonass(p.s);
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
-  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
 }
 
 /** Checks every held-vs-anchor integer against the truth; returns how many fixed arcs were checked. */
@@ -274,7 +274,7 @@ TEST(GssmSolver, ShortAmbiguityWindowsFixAnOpenStretchNextToBiasedArcs) {
         }
       }
     p.arcs = rtk::SlipDetector(filterOptions()).run(p.s.store);
-    p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+    p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
     graph::GssmOptions go;
     go.arCovarianceScale = 1.0;  // white synthetic noise
     go.arSmallWindow_s = smallWindow_s;
@@ -330,7 +330,7 @@ TEST(GssmSolver, PostfitTestRemovesOutliers) {
   o.slipMelbourneWubbena_cyc = 0;
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
-  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
   graph::GssmOptions go;
   go.codePhaseRatio = 100;  // code sigma 0.6-2 m: the outlier is > 10 sigma
   graph::GssmSolver solver(o, go, p.s.store);

@@ -259,7 +259,7 @@ void prepare(Prepared& p, int epochs, bool holeForAll, double codeNoise_m, doubl
   p.s.build(epochs, [&](int e, int i) { return !(i == 5 && e >= 40 && e < 50) && !(holeForAll && e >= 70 && e < 80); });
   rtk::SlipDetector d(filterOptions());
   p.arcs = d.run(p.s.store);
-  p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
 }
 
 GssmOptions floatOptions() {
@@ -325,7 +325,7 @@ TEST(SlidingWindowSolver, FixedLagOutputEqualsTheBatchUpToTheLagAcrossGaugeHandO
   o.arMode = rtk::ArMode::Off;
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
-  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
   GssmOptions go = floatOptions();
   go.codePhaseRatio = go.codePhaseRatioWithoutDoppler = o.codePhaseRatio;  // the same code weight in the first epochs (see above)
   go.jerkSqrtPsdH = go.windowJerkSqrtPsdH;  // the window's motion model in the batch too
@@ -407,7 +407,7 @@ TEST(SlidingWindowSolver, ShortFloatWindowIsAtLeastAsGoodAsTheForwardFilter) {
   p.s.build(120, [](int e, int i) { return !(i == 5 && e >= 40 && e < 50); });
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
-  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
   const std::vector<rtk::CombinedEpoch> sol = SlidingWindowSolver::solve(o, floatOptions(), p.s.store, p.forward, p.arcs, 10);
   ASSERT_EQ(sol.size(), p.forward.epochs.size());
   double win2 = 0, fwd2 = 0;
@@ -464,7 +464,7 @@ struct UndetectedSlip {
         if (r->sat.prn == 11)
           for (int k = 0; k < 2; ++k) r->slot[k].roverPhase_cyc += cycles;
     p.arcs = rtk::SlipDetector(o).run(p.s.store);
-    p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+    p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
     go.arCovarianceScale = 1.0;  // white synthetic noise
     go.windowFixedSplitMinStep_m = fixedSplitMinStep_m;
     sol = SlidingWindowSolver::solve(o, go, p.s.store, p.forward, p.arcs, 10, &report);
@@ -492,7 +492,7 @@ TEST(SlidingWindowSolver, SplitsAnArcAtAnUndetectedSlipAfterItsFix) {
   clean.s.phaseNoise_m = 0.002;
   clean.s.build(160, [](int, int) { return true; });
   clean.arcs = rtk::SlipDetector(x.o).run(clean.s.store);
-  clean.forward = rtk::runPass(x.o, clean.s.store, clean.arcs, rtk::PassDirection::Forward, nullptr, true);
+  clean.forward = rtk::runPass(x.o, clean.s.store, clean.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
   WindowReport rc;
   SlidingWindowSolver::solve(x.o, x.go, clean.s.store, clean.forward, clean.arcs, 10, &rc);
   EXPECT_EQ(rc.arcSplits, 0u);
@@ -528,7 +528,7 @@ TEST(SlidingWindowSolver, UsesGlonassAsFloatUnlessGlonassAr) {
     p.s.build(150, [](int, int) { return true; });
     test_support::makeGlonass(p.s);
     p.arcs = rtk::SlipDetector(o).run(p.s.store);
-    p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, true);
+    p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
     GssmOptions go;
     go.arCovarianceScale = 1.0;
     WindowReport r;

@@ -38,7 +38,7 @@ std::vector<rtk::CombinedEpoch> batchWindow(SyntheticSession s, const rtk::RtkOp
                                             WindowReport* r) {
   rtk::SlipDetector d(o);
   const std::vector<rtk::ArcInfo> arcs = d.run(s.store);
-  const rtk::FilterTrajectory forward = rtk::runPass(o, s.store, arcs, rtk::PassDirection::Forward, nullptr, true);
+  const rtk::FilterTrajectory forward = rtk::runPass(o, s.store, arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
   return SlidingWindowSolver::solve(o, go, s.store, forward, arcs, N, r);
 }
 

@@ -90,8 +90,8 @@ struct Session {
 TEST(FilterTrajectory, GraphDetailKeepsWhatTheGraphReads) {
   Session ss;
   const FilterTrajectory full = runPass(ss.o, ss.s.store, ss.arcs, PassDirection::Forward, nullptr, TrajectoryDetail::Full);
-  const FilterTrajectory graph = runPass(ss.o, ss.s.store, ss.arcs, PassDirection::Forward, nullptr, true);
-  const FilterTrajectory summary = runPass(ss.o, ss.s.store, ss.arcs, PassDirection::Forward, nullptr, false);
+  const FilterTrajectory graph = runPass(ss.o, ss.s.store, ss.arcs, PassDirection::Forward, nullptr, TrajectoryDetail::Graph);
+  const FilterTrajectory summary = runPass(ss.o, ss.s.store, ss.arcs, PassDirection::Forward, nullptr, TrajectoryDetail::Summary);
   ASSERT_EQ(full.epochs.size(), graph.epochs.size());
   ASSERT_GT(ss.arcs.size(), 7u * 2);  // the gap started new arcs
 

@@ -117,9 +117,10 @@ struct GssmOptions {
   /** Windows: then sets of arSmallWindow_s seconds (0: none; in positions at the median interval,
    *  only when fewer than arWindow_epochs) for the arcs still free. A long window joins a short
    *  open stretch's arcs to a canyon's biased floats, which keep the set from validating; the
-   *  stretch is a time of the drive, the long window's length a set size (config/default.ini
+   *  stretch is a time of the drive, the long window's length a set size. Off: on the real
+   *  degraded Fujisawa drive it fixed an isolated island wrongly (config/default.ini
    *  ar_small_window). */
-  double arSmallWindow_s = 10.0;
+  double arSmallWindow_s = 0.0;
   /** Partial AR: Decorrelated = fix the largest trailing subset of the LAMBDA-decorrelated
    *  combinations that validates (gssm_partial_ar.h) and resolve the arcs it determines; DropArcs =
    *  drop whole arcs (dropByVariance) until the set validates. */

@@ -32,8 +32,5 @@ using EpochObserver = std::function<void(const FilterTrajectory& out, const Traj
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
                          PassDirection dir, FilterStats* stats, const EpochObserver& observe,
                          const PassProgress& progress = {});
-/** `details` true: what the graph stage reads (TrajectoryDetail::Graph); false: the summary only. */
-FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
-                         PassDirection dir, FilterStats* stats, bool details, const PassProgress& progress = {});
 
 }  // namespace gss::rtk
