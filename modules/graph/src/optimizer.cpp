@@ -38,23 +38,20 @@ OptimizationReport Optimizer::optimize() {
   const Work before = work_;
   LmState st;
   st.lm = options_.method == OptimizerOptions::Method::LevenbergMarquardt;
-  st.cost = startSolve(report, st.assemble_s);
+  st.cost = startSolve(report);
   st.lambda = st.lm ? options_.initialLambdaFactor * equations_.hessian().diagonal().maxCoeff() : 0.0;
   st.factorLambda = st.lambda;
   st.exactStepMax = options_.exactCurvatureStepMax;
   report.termination = "iteration limit";
   for (int it = 1; it <= options_.maxIterations; ++it) {
-    const auto tIteration = Clock::now();
     IterationReport ir;
     ir.iteration = it;
-    ir.assemble_s = st.assemble_s;
     StepOutcome outcome = StepOutcome::Retry;
     while (outcome == StepOutcome::Retry) {
       outcome = solveDampedSystem(st, ir, report);
       if (outcome == StepOutcome::Accepted) outcome = evaluateStep(st, ir, report);
     }
     ir.cost = st.cost;
-    ir.total_s = secondsSince(tIteration);
     report.iterations.push_back(ir);
     if (outcome == StepOutcome::Stop) break;
   }
@@ -69,7 +66,7 @@ OptimizationReport Optimizer::optimize() {
   return report;
 }
 
-double Optimizer::startSolve(OptimizationReport& report, double& assemble_s) {
+double Optimizer::startSolve(OptimizationReport& report) {
   // The analysis first: it reads H's pattern only, and H's values come after it (its peak, the
   // nested dissection's copies of the pattern, meets no value array).
   if (!solver_.analyzed()) {
@@ -77,9 +74,7 @@ double Optimizer::startSolve(OptimizationReport& report, double& assemble_s) {
     analyze();
     report.analyze_s = secondsSince(ta);
   }
-  const auto t0 = Clock::now();
   const double cost = assemble();
-  assemble_s = secondsSince(t0);
   report.initialCost = cost;
   return cost;
 }
@@ -95,7 +90,6 @@ void Optimizer::analyze() {
 }
 
 Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport& ir, OptimizationReport& report) {
-  auto t = Clock::now();
   // Chord step: once the accepted steps are small, H barely moves between iterations (what still
   // changes is mostly the robust kernels' weights in g), so the last factor of this solve serves
   // again; a chord step that does not decrease the cost is retried with a fresh factorisation, so
@@ -107,7 +101,6 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
     st.exact = equations_.curvatureCorrectedEdges() > 0;
   }
   st.chordFactor = ok;
-  ir.factorize_s += secondsSince(t);
   if (!ok) {
     if (!st.lm) return stop(report, false, "H not positive definite");
     st.lambda = std::max(st.lambda, 1e-12) * st.nu;
@@ -115,10 +108,8 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
     if (++ir.rejectedSteps > options_.maxRejectedSteps) return stop(report, false, "factorisation failed repeatedly");
     return StepOutcome::Retry;
   }
-  t = Clock::now();
   rhs_ = -equations_.gradient();
   solveStep();
-  ir.solve_s += secondsSince(t);
   ir.stepNorm = dx_.norm();
   ir.stepMax = dx_.lpNorm<Eigen::Infinity>();
   equations_.getState(x_);
@@ -146,9 +137,7 @@ Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir,
   // next step takes if this one is accepted; a step that ends the solve (convergedStepMax) has no
   // next one, and the IRLS H is what marginals() factorises next (no second assembly for it).
   const bool exactNext = st.lm && stepMax <= st.exactStepMax && stepMax > options_.convergedStepMax;
-  auto t = Clock::now();
   const double newCost = st.lm ? assemble(exactNext) : equations_.graph().cost();
-  const double stepAssemble_s = secondsSince(t);
   const double predicted = 0.5 * dx_.dot(st.factorLambda * dx_ + rhs_);
   const double gain = predicted > 0.0 ? (st.cost - newCost) / predicted : -1.0;
   if (!st.lm && !(newCost <= st.cost)) {
@@ -164,14 +153,7 @@ Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir,
       st.nu = 2.0;
     }
     const double relativeDecrease = st.cost > 0.0 ? (st.cost - newCost) / st.cost : 0.0;
-    if (st.lm) {
-      st.cost = newCost;
-      st.assemble_s = stepAssemble_s;
-    } else {
-      t = Clock::now();
-      st.cost = assemble();
-      st.assemble_s = secondsSince(t);
-    }
+    st.cost = st.lm ? newCost : assemble();
     if (st.lm && stepMax <= options_.convergedStepMax) {
       st.polished = true;  // below the resolution asked for: nothing left to polish
       return stop(report, true, "accepted step below the converged step");
@@ -181,11 +163,9 @@ Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir,
     return StepOutcome::Accepted;
   }
   equations_.setState(xBackup_);
-  t = Clock::now();
   // H, g at the restored values again: the IRLS H (bitwise the previous assembly unless the step
   // came from the exact curvature, whose retry takes the IRLS H).
   assemble();
-  ir.assemble_s += stepAssemble_s + secondsSince(t);
   st.chordFactor = false;  // the retry factorises (with more damping unless it was a chord step)
   // The model promised less than the cost can resolve: the gain ratio is rounding noise, and more
   // damping only repeats factorisations until the step is below tolerance.
@@ -209,27 +189,19 @@ Optimizer::StepOutcome Optimizer::stop(OptimizationReport& report, bool converge
 
 void Optimizer::polish(OptimizationReport& report) {
   for (int i = 0; i < options_.polishingSteps; ++i) {
-    IterationReport ir;
     // H is often already assembled here (the LM loop's last accepted step) and, after a rejected
     // polishing step, already factorised undamped: both are bitwise what a redo would give.
-    auto t = Clock::now();
     const double cost = assembledAtCurrentValues() ? assembledCost_ : assemble();
-    ir.assemble_s = secondsSince(t);
-    t = Clock::now();
-    const bool ok = undampedFactorIsCurrent_ || factorize(0.0);
-    ir.factorize_s = secondsSince(t);
-    if (!ok) return;  // singular without damping
-    t = Clock::now();
+    if (!(undampedFactorIsCurrent_ || factorize(0.0))) return;  // singular without damping
     rhs_ = -equations_.gradient();
     solveStep();
-    ir.solve_s = secondsSince(t);
     equations_.getState(x_);
-    if (!dx_.allFinite() || !takePolishingStep(report, cost, &ir)) return;
+    if (!dx_.allFinite() || !takePolishingStep(report, cost)) return;
     if (stepConverged(dx_, x_)) return;
   }
 }
 
-bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, IterationReport* timings) {
+bool Optimizer::takePolishingStep(OptimizationReport& report, double cost) {
   xBackup_ = x_;
   equations_.applyStep(dx_);
   // Assembled with its cost: the marginals (or a further polishing step) then find H current.
@@ -240,7 +212,7 @@ bool Optimizer::takePolishingStep(OptimizationReport& report, double cost, Itera
     equations_.setState(xBackup_);
     return false;
   }
-  IterationReport ir = timings ? *timings : IterationReport{};
+  IterationReport ir;
   ir.iteration = static_cast<int>(report.iterations.size()) + 1;
   ir.cost = newCost;
   ir.stepNorm = dx_.norm();

@@ -73,7 +73,6 @@ struct IterationReport {
   double stepMax = 0.0;     ///< max |dx_i| of that step
   double lambda = 0.0;      ///< damping used for the accepted step (0 for Gauss-Newton)
   int rejectedSteps = 0;
-  double assemble_s = 0.0, factorize_s = 0.0, solve_s = 0.0, total_s = 0.0;
 };
 
 struct OptimizationReport {
@@ -84,9 +83,9 @@ struct OptimizationReport {
   double analyze_s = 0.0;
   int analyzeCount = 0;
   std::vector<IterationReport> iterations;
-  /** The work of this optimize() call, all of it (the iterations' timings leave out e.g. the
-   *  assembly that confirms the last step): passes over the edges, numeric factorisations,
-   *  triangular solves, and their times. */
+  /** The work of this optimize() call, all of it (the confirming assembly of the last step too):
+   *  passes over the edges, numeric factorisations, triangular solves, and their times (one
+   *  account, Optimizer's running totals; the iterations keep costs and steps only). */
   int assemblies = 0, factorizations = 0;
   double assemble_s = 0.0, factorize_s = 0.0, solve_s = 0.0;
 };
@@ -128,13 +127,12 @@ class Optimizer {
     bool exact = false;         ///< the factor the step was solved with is of H with the exact robust curvature
     double exactStepMax = 0.0;  ///< exactCurvatureStepMax, cut by the exact steps that failed
     bool polished = false;
-    double assemble_s = 0.0;    ///< time of the assembly the next iteration starts from
   };
   /** Accepted: a step to evaluate (from solveDampedSystem) or taken (from evaluateStep); Retry:
    *  solve again with the damping raised or a fresh factor; Stop: report.termination says why. */
   enum class StepOutcome { Accepted, Retry, Stop };
   /** Analyses H's pattern (once per optimiser), then assembles H, g at the start values; returns the cost. */
-  double startSolve(OptimizationReport& report, double& assemble_s);
+  double startSolve(OptimizationReport& report);
   /** Factorises H + lambda I (or reuses the factor: chord step) and solves for dx_. */
   StepOutcome solveDampedSystem(LmState& st, IterationReport& ir, OptimizationReport& report);
   /** Applies dx_ and accepts it by the gain ratio (LM) or the cost (GN), or undoes it. */
@@ -144,7 +142,7 @@ class Optimizer {
   void polish(OptimizationReport& report);
   /** Applies dx_ (x_ = the values before it) as a polishing step: kept, and recorded in `report`
    *  with `timings`, when the cost stays within its rounding floor of `cost`; else undone. */
-  bool takePolishingStep(OptimizationReport& report, double cost, IterationReport* timings = nullptr);
+  bool takePolishingStep(OptimizationReport& report, double cost);
   /** Symbolic analysis of H (the given ordering, else the solver's own), then H laid out in the
    *  factor's order (NormalEquations::permute). */
   void analyze();
