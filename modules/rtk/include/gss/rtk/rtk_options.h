@@ -34,7 +34,7 @@ struct RtkOptions {
   double codePhaseRatioConverged = 3000.0;
   int codeRatioInitEpochs = 3;
   double glonassErrorFactor = 1.5;
-  /** C/N0 term of the rover's phase variance (RTKLIB-EX stats-errsnr / stats-snrmax): + c^2
+  /** C/N0 term of the rover's phase variance (after RTKLIB-EX stats-errsnr / snrmax; our own form): + c^2
    *  10^((snrMax - C/N0) / 10) when C/N0 < snrMax [m^2]; c = 0: off. A reflected (NLOS) signal
    *  arrives weaker than the direct ones of its epoch, and its code and phase carry the excess path. */
   double snrErrorFactor_m = 0.0;
