@@ -395,14 +395,10 @@ bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sa
                               double& rate_mps) const {
   // Only a neighbour exactly dt away (no gap) and a satellite with Doppler there.
   if (p >= st.storeEpochs.size() || std::fabs(std::fabs(st.times[p] - st.times[neighbour]) - dt) > 1e-3) return false;
-  const std::size_t e = st.storeEpochs[p];
-  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s)
-    if (s->sat == sat) {
-      if (s->slot[0].roverDoppler_Hz == 0) return false;
-      rate_mps = rtk::roverRangeRate_mps(*s, st.positions_m[p], (s->satPos_m - st.positions_m[p]).normalized());
-      return true;
-    }
-  return false;
+  const rtk::SatelliteRecord* s = store_.find(st.storeEpochs[p], sat);
+  if (!s || s->slot[0].roverDoppler_Hz == 0) return false;
+  rate_mps = rtk::roverRangeRate_mps(*s, st.positions_m[p], (s->satPos_m - st.positions_m[p]).normalized());
+  return true;
 }
 
 std::unique_ptr<Edge> GssmBuilder::makeDopplerEdge(const GssmState& st, const GssmGraph& g, std::size_t p,

@@ -324,8 +324,9 @@ void NormalEquations::projectOutResidual(Linearization& lin) {
   const double s = lin.residual.squaredNorm();
   if (!(s > 0.0)) return;
   for (Eigen::MatrixXd& j : lin.jacobians) {
-    const Eigen::RowVectorXd t = lin.residual.transpose() * j / s;
-    j.noalias() -= lin.residual * t;
+    projection_.noalias() = lin.residual.transpose() * j;  // reused: no allocation per edge
+    projection_ /= s;
+    j.noalias() -= lin.residual * projection_;
   }
 }
 

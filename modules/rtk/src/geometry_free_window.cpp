@@ -8,18 +8,6 @@
 
 namespace gss::rtk {
 
-namespace {
-
-/** The record of `sat` in epoch `e`, or nullptr. */
-SatelliteRecord* findSat(MeasurementStore& store, std::size_t e, gnss::SatId sat) {
-  const EpochRecord& ep = store.epoch(e);
-  for (uint32_t i = 0; i < ep.numSats; ++i)
-    if (store.sats[ep.firstSat + i].sat == sat) return &store.sats[ep.firstSat + i];
-  return nullptr;
-}
-
-}  // namespace
-
 std::size_t GeometryFreeWindowTest::run(MeasurementStore& store, std::vector<ArcInfo>& arcs) {
   if (W_ < 2 || minStep_m_ <= 0 || store.numFrequencies < 2) return 0;
   collectSamples(store);
@@ -172,9 +160,9 @@ std::size_t GeometryFreeWindowTest::splitSlot(MeasurementStore& store, std::vect
   // arc's epochs is cheap next to the session's).
   uint32_t lastBefore = before.firstEpoch;
   for (std::size_t e = before.firstEpoch; e < x.epoch; ++e)
-    if (const SatelliteRecord* p = findSat(store, e, r.sat); p && p->slot[f].arcId == old) lastBefore = uint32_t(e);
+    if (const SatelliteRecord* p = store.find(e, r.sat); p && p->slot[f].arcId == old) lastBefore = uint32_t(e);
   for (std::size_t e = x.epoch; e <= before.lastEpoch; ++e)
-    if (SatelliteRecord* p = findSat(store, e, r.sat); p && p->slot[f].arcId == old) {
+    if (SatelliteRecord* p = store.find(e, r.sat); p && p->slot[f].arcId == old) {
       p->slot[f].arcId = id;
       ++after.numEpochs;
     }

@@ -90,7 +90,7 @@ class NormalEquations {
   template <class Layout>
   void addEdge(const Edge& e, const int* slots, Linearization& lin, bool exactCurvature, const Layout& h);
   /** J_v <- (I - r r^T / |r|^2) J_v for every block (after g has taken the unprojected J). */
-  static void projectOutResidual(Linearization& lin);
+  void projectOutResidual(Linearization& lin);
 
   Graph& graph_;
   LinearizationWorkspace workspace_;
@@ -107,6 +107,7 @@ class NormalEquations {
   std::vector<std::size_t> slotStart_;
   std::vector<int> transferScratch_;
   bool exactRobustCurvature_ = false;
+  Eigen::RowVectorXd projection_;  ///< projectOutResidual's r^T J / |r|^2
   std::size_t curvatureCorrectedEdges_ = 0;
 };
 

@@ -106,6 +106,15 @@ class MeasurementStore {
   SatelliteRecord* end(std::size_t e) { return sats.data() + epoch(e).firstSat + epoch(e).numSats; }
   const SatelliteRecord* begin(std::size_t e) const { return sats.data() + epoch(e).firstSat; }
   const SatelliteRecord* end(std::size_t e) const { return sats.data() + epoch(e).firstSat + epoch(e).numSats; }
+  /** The record of `sat` in epoch `e`, or nullptr. */
+  const SatelliteRecord* find(std::size_t e, gnss::SatId sat) const {
+    for (const SatelliteRecord* s = begin(e); s != end(e); ++s)
+      if (s->sat == sat) return s;
+    return nullptr;
+  }
+  SatelliteRecord* find(std::size_t e, gnss::SatId sat) {
+    return const_cast<SatelliteRecord*>(static_cast<const MeasurementStore&>(*this).find(e, sat));
+  }
   std::size_t bytesUsed() const { return epochs.capacity() * sizeof(EpochRecord) + sats.capacity() * sizeof(SatelliteRecord); }
 
   /** Appends epoch `rec` with records [first, last) as session index size(). */
