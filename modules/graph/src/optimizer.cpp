@@ -129,7 +129,7 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
 
 Optimizer::StepOutcome Optimizer::evaluateStep(LmState& st, IterationReport& ir, OptimizationReport& report) {
   xBackup_ = x_;
-  const double stepMax = dx_.lpNorm<Eigen::Infinity>();
+  const double stepMax = ir.stepMax;  // of this dx_ (solveDampedSystem)
   equations_.applyStep(dx_);
   // The cost at the new values comes with their normal equations: an accepted step (nearly all of
   // them from a Gauss-Newton start) needs those next, a rejected one re-assembles at the restored
