@@ -256,7 +256,12 @@ void RtkFilter::buildRows() {
           row.phase = phase;
           row.innovation = phase ? (d.phase_m - d.lambda_m * x_[d.state]) - (r.phase_m - r.lambda_m * x_[r.state])
                                  : d.code_m - r.code_m;
-          const double gate = phase ? opt_.maxInnovationPhase_m : opt_.maxInnovationCode_m;
+          double gate = phase ? opt_.maxInnovationPhase_m : opt_.maxInnovationCode_m;
+          if (!phase && gate > 0 && opt_.codeGatePositionSigmas > 0) {
+            const Eigen::Vector3d h = d.los - r.los;
+            const double predicted_m = std::sqrt(std::max(0.0, h.dot(P_.topLeftCorner<3, 3>() * h)));
+            gate = std::max(gate, opt_.codeGatePositionSigmas * predicted_m);
+          }
           row.rejected = (gate > 0 && std::fabs(row.innovation) > gate) ||
                          (!phase && !codeExcluded_.empty() && codeExcluded_[std::size_t(i)]);
           if (row.rejected) ++(phase ? stats_.rejectedPhase : stats_.rejectedCode);

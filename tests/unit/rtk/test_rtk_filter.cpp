@@ -216,6 +216,58 @@ TEST(RtkFilter, SlipResetsOnlyThatSatellitesBiases) {
 }
 
 
+/** A rover that moved 150 m during a 20 s outage, after which no SPP is verifiable: the filter's
+ *  prediction sits where the rover was, with a position sigma of ~50 m from the dynamics model. */
+SyntheticSession roverMovedDuringOutage() {
+  SyntheticSession before = SyntheticSession::standard(), after = before;
+  before.codeNoise_m = after.codeNoise_m = 0.3;
+  before.phaseNoise_m = after.phaseNoise_m = 0.002;
+  after.rover = before.rover + gnss::ecefToEnuRotation(gnss::ecefToGeodetic(before.rover)).transpose() *
+                                   Eigen::Vector3d(120.0, -90.0, 0.0);
+  auto visible = [](int e, int) { return e < 20 || e >= 40; };
+  before.build(80, visible);
+  after.build(80, visible);
+  SyntheticSession s = before;
+  s.store.sats.clear();
+  for (std::size_t e = 0; e < s.store.size(); ++e) {
+    const SyntheticSession& from = e < 40 ? before : after;
+    EpochRecord& rec = s.store.epochs[e];
+    const EpochRecord& src = from.store.epochs[e];
+    rec.firstSat = uint32_t(s.store.sats.size());
+    s.store.sats.insert(s.store.sats.end(), from.store.begin(e), from.store.end(e));
+    if (e >= 40) {
+      rec.sppRedundant = false;  // no restart from SPP (RtkOptions::resetWhenLost)
+      rec.sppPosition_m = src.sppPosition_m;
+    }
+  }
+  s.rover = after.rover;
+  return s;
+}
+
+TEST(RtkFilter, CodeGateWidensWithThePredictedPositionSigmaAfterAnOutage) {
+  SyntheticSession s = roverMovedDuringOutage();
+  RtkOptions o;
+  o.arMode = ArMode::Continuous;
+  o.slipDoppler_cyc = 0;
+  SlipDetector d(o);
+  const auto arcs = d.run(s.store);
+  // The fixed 30 m gate alone rejects every code DD against the stale prediction, for good.
+  o.codeGatePositionSigmas = 0;
+  const FilterTrajectory stuck = runPass(o, s.store, arcs, PassDirection::Forward);
+  ASSERT_FALSE(stuck.epochs.empty());
+  const TrajectoryEpoch& stuckLast = stuck.epochs.back();
+  EXPECT_TRUE(stuckLast.storeEpoch < 40 || stuckLast.status == EpochStatus::None ||
+              (stuckLast.bestPosition() - s.rover).norm() > 20.0);
+  // Ten sigmas of the predicted DD uncertainty let the code in: the filter re-converges and fixes.
+  o.codeGatePositionSigmas = 10;
+  const FilterTrajectory t = runPass(o, s.store, arcs, PassDirection::Forward);
+  ASSERT_EQ(t.epochs.back().storeEpoch, 79u);
+  const TrajectoryEpoch& last = t.epochs.back();
+  ASSERT_EQ(last.status, EpochStatus::Fixed);
+  EXPECT_LT((last.fixedPosition() - s.rover).norm(), 0.01);
+  checkFixedIntegers(s, t);
+}
+
 /** Rover Doppler of a static rover: -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate, with
  *  satellites moving at ~3 km/s and clock drifts, so a sign error in any term shows as m/s of velocity. */
 void addStaticRoverDoppler(SyntheticSession& s, double rxDrift_mps) {

@@ -48,6 +48,12 @@ struct RtkOptions {
   double maxBaseAge_s = 30.0;  ///< max |t_rover - t_base| for a base epoch to be used (RTKLIB maxage)
   double maxInnovationPhase_m = 5.0;   ///< innovation gate for DD phase
   double maxInnovationCode_m = 30.0;   ///< innovation gate for DD code
+  /** The code gate widens to this many sigmas of the DD's predicted position uncertainty,
+   *  sqrt(h^T P_pos h) (h the DD's line-of-sight difference): after an outage bridged by the
+   *  dynamics model the prediction may be far off and honestly uncertain, and a fixed gate would
+   *  reject every code DD from then on (and the graph would inherit the rejections and a prior at
+   *  the drifted prediction); 0 = the fixed gate alone (RTKLIB). */
+  double codeGatePositionSigmas = 10.0;
   /** Lost track: when every DD of an epoch is gated against a prediction that drifted away (an
    *  outage bridged by the dynamics model) and a verified SPP (EpochRecord::sppRedundant; the
    *  filter also starts only from one) is available, the filter restarts from SPP and processes the
