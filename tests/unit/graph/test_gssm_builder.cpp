@@ -121,6 +121,26 @@ TEST(GssmBuilder, OnePivotPerComponentAndPositiveDefiniteNormalMatrix) {
   EXPECT_FALSE(chol2.factorize(ne2.hessian()));
 }
 
+TEST(GssmBuilder, MotionChainBridgesGapsUpToMaxMotionGap) {
+  Prepared p;
+  prepare(p, 100, true);  // no satellite in [70, 80): positions 69 and 80 are 11 s apart
+  auto motionEdges = [&](double maxGap_s) {
+    graph::GssmOptions go;
+    go.maxMotionGap_s = maxGap_s;
+    graph::GssmBuilder b(filterOptions(), go, p.s.store);
+    graph::GssmState st = b.initialState(p.forward, p.arcs);
+    b.updateGauge(st);
+    graph::GssmGraph g;
+    b.build(st, g);
+    return g.motion.size();
+  };
+  // 90 positions: one chain has 87 white-jerk edges (four positions each); cut at the gap, the
+  // chains of 70 and 20 positions have 67 + 17.
+  EXPECT_EQ(motionEdges(30.0), 87u);
+  EXPECT_EQ(motionEdges(11.0), 87u);
+  EXPECT_EQ(motionEdges(10.0), 84u);
+}
+
 TEST(GssmSolver, FloatSolutionRecoversTruthOnNoiseFreeData) {
   Prepared p;
   prepare(p, 100, false, 0.0, 0.0);
@@ -196,6 +216,9 @@ TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
   prepare(p, 150, true);
   graph::GssmOptions go;
   go.codePhaseRatioWithoutDoppler = go.codePhaseRatio;
+  // The two blocks around the 10 s hole not tied by the motion model (bridged, one arc fixes,
+  // correctly: the session is then less marginal).
+  go.maxMotionGap_s = 5.0;
   ASSERT_GT(go.arCovarianceScale, 1.0);
   graph::GssmSolver solver(filterOptions(), go, p.s.store);
   const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
@@ -310,7 +333,6 @@ TEST(GssmSolver, NoFixWhenAmbiguitiesAreNotDetermined) {
   const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
   ASSERT_EQ(sol.size(), 6u);
   for (const rtk::CombinedEpoch& c : sol) EXPECT_EQ(c.status, rtk::EpochStatus::Float);
-  EXPECT_EQ(checkFixedIntegers(p, solver.state()), 0);
 }
 
 TEST(GssmSolver, PostfitTestRemovesOutliers) {

@@ -52,8 +52,11 @@ struct GssmOptions {
   bool dopplerCurvature = true;
   /** Huber threshold of a Doppler group, as for code (<= 0: no kernel). */
   double dopplerHuberK = 2.0;
-  /** A gap longer than this between consecutive solutions breaks the motion chain [s]. */
-  double maxMotionGap_s = 5.0;
+  /** A gap longer than this between consecutive solutions breaks the motion chain [s]. The
+   *  white-jerk covariance grows with the gap (WhiteJerkEdge), so bridging an outage only adds
+   *  what the motion model knows: a cut chain leaves the positions after the outage tied to
+   *  nothing but the prior at the filter's drifted prediction. */
+  double maxMotionGap_s = 30.0;
   /** Sigma of a per-epoch prior on the filter's position [m] (a regulariser for epochs with too few
    *  DDs; the filter's fixes are hypotheses, not constraints: lesson 6); <= 0: none. */
   double positionPriorSigma_m = 30.0;
