@@ -143,10 +143,11 @@ void printWindowSummary(const SolveArgs& a, int window, double filter_s, double 
   info(a,
        "gssrtk solve: gss-window: window %d epochs; filter %.3f s, window %.3f s (build %.3f, solve %.3f, AR %.3f, "
        "output %.3f, marginalise %.3f); %zu slides, %zu solves / %zu LM iterations; at most %zu unknowns, prior of %zu, "
-       "%zu active arcs; %zu arcs split; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed\n",
+       "%zu active arcs; %zu arcs split; %zu arcs fixed (%zu LAMBDA calls); gauge hand-overs %zu, lattice merges %zu; %zu epochs fixed "
+       "(%zu more left float by the fixed-DD residual test)\n",
        window, filter_s, window_s, r.build_s, r.solve_s, r.ar_s, r.output_s, r.marginalise_s, r.marginalisations,
        r.solves, r.iterations, r.maxUnknowns, r.maxPriorDimension, r.maxActiveArcs, r.arcSplits, r.arcsFixed, r.lambdaCalls,
-       r.handovers, r.latticeMerges, r.fixedEpochs);
+       r.handovers, r.latticeMerges, r.fixedEpochs, r.residualTestFloats);
 }
 
 /** Closing summary (percentages of the rover epochs paired with the base), input warnings, exit code. */
@@ -199,11 +200,11 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
                "= analyse %.3f + assemble %.3f + factorize %.3f + solves %.3f + rest, AR %.3f, marginals %.3f); "
                "%zu unknowns, %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
                "(%d LAMBDA calls), %d solves (%d in place) / %d LM iterations (%d assemblies, %d factorisations); %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
-               "%zu epochs fixed\n",
+               "%zu epochs fixed (%zu more left float by the fixed-DD residual test)\n",
                filter_s, graph_s, r.build_s, r.gauge_s, r.graph_s, r.pattern_s, r.solve_s, r.analyze_s, r.assemble_s,
                r.factorize_s, r.linearSolve_s, r.ar_s, r.marginals_s, r.unknowns, r.positions, r.arcs,
                r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.refreshes, r.iterations, r.assemblies, r.factorizations, r.arcSplits, r.excludedPhase,
-               r.excludedCode, r.fixedEpochs);
+               r.excludedCode, r.fixedEpochs, r.residualTestFloats);
   return sol;
 }
 

@@ -115,20 +115,20 @@ double chiSquareQuantile(double p, int dof) {
   return 0.5 * (lo + hi);
 }
 
-SppSolver::SppSolver(SppOptions options) : opt_(options) {}
+double ChiSquareLimits::at(int dof) {
+  if (dof <= 0) return 0.0;
+  if (dof >= int(limits_.size())) {
+    const std::size_t old = limits_.size();
+    limits_.resize(std::size_t(dof) + 16);
+    for (std::size_t k = old; k < limits_.size(); ++k) limits_[k] = chiSquareQuantile(p_, int(k));
+  }
+  return limits_[std::size_t(dof)];
+}
+
+SppSolver::SppSolver(SppOptions options) : opt_(options), chiSquareLimits_(1.0 - options.chiSquareFalseAlarm) {}
 
 int SppSolver::clockGroup(GnssSystem sys) const {
   return sys == GnssSystem::QZSS && opt_.qzssSharesGpsClock ? int(GnssSystem::GPS) : int(sys);
-}
-
-double SppSolver::chiSquareLimit(int dof) {
-  if (dof >= int(chiSquareLimits_.size())) {
-    const std::size_t old = chiSquareLimits_.size();
-    chiSquareLimits_.resize(std::size_t(dof) + 16);
-    for (std::size_t k = old; k < chiSquareLimits_.size(); ++k)
-      chiSquareLimits_[k] = chiSquareQuantile(1.0 - opt_.chiSquareFalseAlarm, int(k));
-  }
-  return chiSquareLimits_[std::size_t(dof)];
 }
 
 const SppSolution& SppSolver::solve(const ObservationEpoch& epoch, const EphemerisStore& eph,
@@ -319,7 +319,7 @@ void SppSolver::computeDops(SppSolution& out) const {
 }
 
 void SppSolver::validate(SppSolution& out) {
-  if (opt_.residualTest && out.degreesOfFreedom > 0 && out.chiSquare > chiSquareLimit(out.degreesOfFreedom)) {
+  if (opt_.residualTest && out.degreesOfFreedom > 0 && out.chiSquare > chiSquareLimits_.at(out.degreesOfFreedom)) {
     out.status = SppStatus::FailedResidualTest;
     computeDops(out);
     return;

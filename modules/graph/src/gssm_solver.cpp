@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 
 #include "gss/gnss/median.h"
+#include "gss/graph/gssm_fixed_test.h"
 #include "gss/graph/optimizer.h"
 
 namespace gss::graph {
@@ -763,6 +764,15 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   std::vector<int> fixedDds(n, 0), phaseDds(n, 0);
   std::vector<float> ratio(n, 1e9f);
   std::vector<std::vector<gnss::SatId>> fixedSats(n);  // non-reference satellites of fixed DDs
+  // A fixed DD: both arcs held, or one integer cluster (their difference validated).
+  auto fixedDd = [&](uint32_t arc, uint32_t refArc) {
+    return (held(state_.role[arc]) && held(state_.role[refArc])) || state_.sameCluster(arc, refArc);
+  };
+  // The fixed DDs' agreement (GssmOptions::fixedResidualTestP): chi2 per position; the session's
+  // level from the positions that pass every other test.
+  std::vector<FixedDdResiduals> fixedResiduals(n);
+  FixedDdTest residualTest(options_.fixedResidualTestP);
+  Eigen::VectorXd scratch;
   std::vector<std::vector<gnss::SatId>> sats(n);
   for (const GssmGroup& grp : g.groups) {
     if (!grp.phase) continue;
@@ -776,8 +786,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
         sats[grp.position].push_back(sat);
       if (i == 0 || !countsForQ1) continue;
       ++phaseDds[grp.position];
-      // A fixed DD: both arcs held, or one integer cluster (their difference validated).
-      if (!(held(state_.role[m.arcId]) && held(state_.role[ref.arcId])) && !state_.sameCluster(m.arcId, ref.arcId)) continue;
+      if (!fixedDd(m.arcId, ref.arcId)) continue;
       ++fixedDds[grp.position];
       // Geometry counts per satellite: an L1 and an L2 DD of one satellite are one direction.
       std::vector<gnss::SatId>& fs = fixedSats[grp.position];
@@ -785,18 +794,29 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
       for (uint32_t a : {m.arcId, ref.arcId})
         if (state_.fixRatio[a] > 0) ratio[grp.position] = std::min(ratio[grp.position], state_.fixRatio[a]);
     }
+    if (residualTest.enabled() && countsForQ1)
+      fixedResiduals[grp.position].add(g, grp, [&](std::size_t k) { return fixedDd(g.members[grp.firstMember + k].arcId, ref.arcId); },
+                                       scratch);
   }
+  auto fixedBeforeResidualTest = [&](std::size_t p) {
+    return int(fixedSats[p].size()) >= options_.minFixedDds && ratio[p] < 1e9f &&
+           fixedDds[p] >= options_.minFixedDdFraction * phaseDds[p] &&
+           std::sqrt(std::max(0.0, cov[p].trace())) < options_.maxFixedPositionSigma_m;
+  };
+  if (residualTest.enabled())
+    for (std::size_t p = 0; p < n; ++p)
+      if (fixedBeforeResidualTest(p)) residualTest.observe(fixedResiduals[p]);
   std::vector<rtk::CombinedEpoch> out(n);
   report_.fixedEpochs = 0;
+  report_.residualTestFloats = 0;
   for (std::size_t p = 0; p < n; ++p) {
     rtk::CombinedEpoch& c = out[p];
     c.time = state_.times[p];
     c.position_m = state_.positions_m[p];
     c.covariance_m2 = cov[p];
     c.numSats = int(sats[p].size());
-    const bool fixed = int(fixedSats[p].size()) >= options_.minFixedDds && ratio[p] < 1e9f &&
-                       fixedDds[p] >= options_.minFixedDdFraction * phaseDds[p] &&
-                       std::sqrt(std::max(0.0, cov[p].trace())) < options_.maxFixedPositionSigma_m;
+    const bool fixed = fixedBeforeResidualTest(p) && residualTest.passes(fixedResiduals[p]);
+    report_.residualTestFloats += fixedBeforeResidualTest(p) && !fixed;
     c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;
     c.ratio = fixed ? ratio[p] : 0.0f;
     report_.fixedEpochs += fixed;

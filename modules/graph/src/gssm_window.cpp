@@ -70,7 +70,8 @@ SlidingWindowSolver::SlidingWindowSolver(const rtk::RtkOptions& rtkOptions, cons
       resolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale,
                                   options.minAmbiguities, options.maxConditionalSigma_cyc, 0.25}),
       joinResolver_(PartialFixOptions{options.ratioThreshold, options.minSuccessRate, options.arCovarianceScale, 1,
-                                      options.maxConditionalSigma_cyc, 0.25}) {
+                                      options.maxConditionalSigma_cyc, 0.25}),
+      residualTest_(options.fixedResidualTestP) {
   if (windowEpochs < 3) throw std::invalid_argument("SlidingWindowSolver: the window needs at least 3 epochs");
   ring_.resize(std::size_t(windowEpochs));
   local_.basePosition_m = store.basePosition_m;
@@ -655,14 +656,28 @@ void SlidingWindowSolver::emitOldest(Window& w) {
   }
   // Scaled for time-correlated phase errors (the Q=1 sigma test sees it), as the global output().
   const Eigen::Matrix3d cov = marginal * oldestCorrelationFactor(g);
+  FixedDdResiduals fixedResiduals;
+  if (residualTest_.enabled())
+    for (const GssmGroup& grp : g.groups) {
+      if (grp.position != 0 || grp.type != GssmGroup::Phase || !arEligibleSystem(rtkOptions_, gnss::GnssSystem(grp.system)))
+        continue;
+      const uint32_t refArc = g.members[grp.firstMember].arcId;
+      fixedResiduals.add(g, grp, [&](std::size_t k) {
+        return held(roleOf(g.members[grp.firstMember + k].arcId)) && held(roleOf(refArc));
+      }, residualScratch_);
+    }
   rtk::CombinedEpoch c;
   c.time = at(0).time;
   c.position_m = g.positions[0]->value();
   c.covariance_m2 = cov;
   c.numSats = int(sats.size());
-  const bool fixed = int(fixedSats.size()) >= options_.minFixedDds && ratio < 1e9f &&
-                     fixedDds >= options_.minFixedDdFraction * phaseDds &&
-                     std::sqrt(std::max(0.0, cov.trace())) < options_.maxFixedPositionSigma_m;
+  const bool fixedBeforeResidualTest = int(fixedSats.size()) >= options_.minFixedDds && ratio < 1e9f &&
+                                       fixedDds >= options_.minFixedDdFraction * phaseDds &&
+                                       std::sqrt(std::max(0.0, cov.trace())) < options_.maxFixedPositionSigma_m;
+  // The session's level from the epochs emitted so far (this one included), as the global output().
+  if (fixedBeforeResidualTest) residualTest_.observe(fixedResiduals);
+  const bool fixed = fixedBeforeResidualTest && residualTest_.passes(fixedResiduals);
+  report_.residualTestFloats += fixedBeforeResidualTest && !fixed;
   c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;
   c.ratio = fixed ? ratio : 0.0f;
   report_.fixedEpochs += fixed;

@@ -1,7 +1,9 @@
 // GSSM builder and solver on synthetic sessions (tests/unit/rtk/synthetic_session.h): gauge (one
 // pivot per connected component, H positive definite), float solution, AR in the graph recovering
-// the true DD integers, epoch labels, and the post-fit test; the code group edge's Jacobian.
+// the true DD integers, epoch labels (and their fixed-DD residual test), and the post-fit test; the
+// code group edge's Jacobian.
 #include <gss/graph/gssm_builder.h>
+#include <gss/graph/gssm_fixed_test.h>
 #include <gss/graph/gssm_solver.h>
 #include <gss/graph/normal_equations.h>
 #include <gss/graph/sparse_cholesky.h>
@@ -12,6 +14,8 @@
 
 #include <map>
 #include <set>
+
+#include <Eigen/Cholesky>
 
 #include "../rtk/synthetic_session.h"
 #include "covariance_ratio.h"
@@ -55,6 +59,15 @@ void prepare(Prepared& p, int epochs, bool holeForAll, double codeNoise_m = 0.3,
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
   p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
+}
+
+/** The graph of `p`'s initial state under `go`, gauge set (the graph reads `p`'s store). */
+graph::GssmState buildInitialGraph(const Prepared& p, const graph::GssmOptions& go, graph::GssmGraph& g) {
+  graph::GssmBuilder b(filterOptions(), go, p.s.store);
+  graph::GssmState st = b.initialState(p.forward, p.arcs);
+  b.updateGauge(st);
+  b.build(st, g);
+  return st;
 }
 
 /** Checks every held-vs-anchor integer against the truth; returns how many fixed arcs were checked. */
@@ -127,11 +140,8 @@ TEST(GssmBuilder, MotionChainBridgesGapsUpToMaxMotionGap) {
   auto motionEdges = [&](double maxGap_s) {
     graph::GssmOptions go;
     go.maxMotionGap_s = maxGap_s;
-    graph::GssmBuilder b(filterOptions(), go, p.s.store);
-    graph::GssmState st = b.initialState(p.forward, p.arcs);
-    b.updateGauge(st);
     graph::GssmGraph g;
-    b.build(st, g);
+    buildInitialGraph(p, go, g);
     return g.motion.size();
   };
   // 90 positions: one chain has 87 white-jerk edges (four positions each); cut at the gap, the
@@ -576,4 +586,99 @@ TEST(GssmSolver, CorrelatedPhaseNoiseAt10HzWidensTheOutputSigmas) {
       EXPECT_LT(ratio, 1.3);
     }
   }
+}
+
+TEST(FixedDdResiduals, ChiSquareEqualsTheDenseFormOverTheFixedMembers) {
+  Prepared p;
+  prepare(p, 20, false);
+  graph::GssmGraph g;
+  buildInitialGraph(p, graph::GssmOptions{}, g);
+  int groups = 0;
+  Eigen::VectorXd scratch;
+  for (const graph::GssmGroup& grp : g.groups) {
+    if (grp.type != graph::GssmGroup::Phase || grp.numMembers < 4) continue;
+    const int m = int(grp.numMembers) - 1;
+    Eigen::VectorXd r(m);
+    grp.edge->evaluateError(r, nullptr);
+    ASSERT_GT(r.norm(), 0.0);  // the filter's values, not the truth: non-zero residuals
+    Eigen::VectorXd sd(grp.numMembers);
+    for (std::size_t i = 0; i < grp.numMembers; ++i) sd(Eigen::Index(i)) = g.members[grp.firstMember + i].sigma_m;
+    const Eigen::MatrixXd C = graph::doubleDifferenceCovariance(sd);
+    for (bool everyOther : {false, true}) {
+      auto fixedDd = [&](std::size_t k) { return !everyOther || k % 2 == 1; };
+      std::vector<int> keep;
+      for (int k = 1; k <= m; ++k)
+        if (fixedDd(std::size_t(k))) keep.push_back(k - 1);
+      Eigen::VectorXd rk(Eigen::Index(keep.size()));
+      Eigen::MatrixXd Ck(Eigen::Index(keep.size()), Eigen::Index(keep.size()));
+      for (std::size_t i = 0; i < keep.size(); ++i) {
+        rk(Eigen::Index(i)) = r(keep[i]);
+        for (std::size_t j = 0; j < keep.size(); ++j) Ck(Eigen::Index(i), Eigen::Index(j)) = C(keep[i], keep[j]);
+      }
+      const double dense = rk.dot(Ck.ldlt().solve(rk));
+      graph::FixedDdResiduals fr;
+      fr.add(g, grp, fixedDd, scratch);
+      EXPECT_EQ(fr.count, int(keep.size()));
+      EXPECT_NEAR(fr.chiSquare, dense, 1e-9 * std::max(1.0, dense));
+    }
+    ++groups;
+  }
+  EXPECT_GT(groups, 10);
+}
+
+TEST(FixedDdTest, TheSessionLevelScalesTheLimitAndAnIsolatedEpochFails) {
+  const int dof = 10;
+  const double median10 = gnss::chiSquareQuantile(0.5, dof), limit10 = gnss::chiSquareQuantile(0.999, dof);
+  graph::FixedDdTest off(0.0);
+  EXPECT_TRUE(off.passes({1e6, dof}));
+  graph::FixedDdTest test(0.999);
+  EXPECT_TRUE(test.passes({0.99 * limit10, dof}));
+  EXPECT_FALSE(test.passes({1.01 * limit10, dof}));
+  // Fewer than kMinObserved epochs: no level yet.
+  for (int i = 0; i < graph::FixedDdTest::kMinObserved - 1; ++i) test.observe({3.0 * median10, dof});
+  EXPECT_DOUBLE_EQ(test.level(), 1.0);
+  // A session whose phase is three times noisier (in variance) than its sigma model.
+  for (int i = 0; i < 100; ++i) test.observe({3.0 * median10, dof});
+  EXPECT_NEAR(test.level(), 3.0, 0.2);  // histogram bins of 0.05 in log10
+  EXPECT_TRUE(test.passes({2.5 * limit10, dof}));
+  EXPECT_FALSE(test.passes({4.0 * limit10, dof}));
+  // A quiet session's level stays 1 (the sigma model is not tightened).
+  graph::FixedDdTest quiet(0.999);
+  for (int i = 0; i < 100; ++i) quiet.observe({0.1 * median10, dof});
+  EXPECT_DOUBLE_EQ(quiet.level(), 1.0);
+}
+
+TEST(FixedDdTest, AnEpochWithABiasedFixedPhaseIsLabelledFloat) {
+  Prepared p;
+  prepare(p, 120, false);
+  // +-3 cm on L1 and L2 of G11, G14 and G19 at epochs 60-61 only: NLOS-like biases too short to
+  // split their arcs and each below the post-fit test's 5 sigma, which the fixed DDs of those
+  // epochs disagree on together.
+  const double bias_m[3] = {0.03, -0.03, 0.03};
+  for (std::size_t e = 60; e <= 61; ++e)
+    for (int i = 0; i < 3; ++i) {
+      rtk::SatelliteRecord& r = p.s.store.sats[p.s.store.epochs[e].firstSat + 2 + std::size_t(i)];
+      for (int k = 0; k < 2; ++k) r.slot[k].roverPhase_cyc += bias_m[i] / r.wavelength_m(k);
+    }
+  p.forward = rtk::runPass(filterOptions(), p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr,
+                           rtk::TrajectoryDetail::Graph);
+  auto labels = [&](double probability) {
+    graph::GssmOptions go;
+    go.arCovarianceScale = 1.0;  // white noise as modelled (see GssmSolver.ResolvesTrueIntegers...)
+    go.fixedResidualTestP = probability;
+    graph::GssmSolver solver(filterOptions(), go, p.s.store);
+    std::vector<rtk::EpochStatus> out;
+    for (const rtk::CombinedEpoch& c : solver.solve(p.forward, p.arcs)) out.push_back(c.status);
+    return out;
+  };
+  const std::vector<rtk::EpochStatus> without = labels(0.0), with = labels(0.999);
+  ASSERT_EQ(without.size(), 120u);
+  ASSERT_EQ(with.size(), 120u);
+  EXPECT_EQ(without[60], rtk::EpochStatus::Fixed);
+  EXPECT_EQ(with[60], rtk::EpochStatus::Float);
+  EXPECT_EQ(with[61], rtk::EpochStatus::Float);
+  int fixedElsewhere = 0;
+  for (std::size_t e = 0; e < with.size(); ++e)
+    if (e != 60 && e != 61) fixedElsewhere += with[e] == rtk::EpochStatus::Fixed;
+  EXPECT_GE(fixedElsewhere, 110);
 }

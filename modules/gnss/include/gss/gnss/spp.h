@@ -115,6 +115,19 @@ double ephemerisVariance_m2(GnssSystem sys, double accuracy_m, double glonassStd
 /** Chi-square quantile: x with P(X <= x) = p for `dof` degrees of freedom. */
 double chiSquareQuantile(double p, int dof);
 
+/** The chi-square quantiles of one probability by degrees of freedom, computed on first use. */
+class ChiSquareLimits {
+ public:
+  explicit ChiSquareLimits(double p) : p_(p) {}
+  double probability() const { return p_; }
+  /** x with P(X <= x) = p for `dof` degrees of freedom (0 for dof <= 0). */
+  double at(int dof);
+
+ private:
+  double p_;
+  std::vector<double> limits_;  // by degrees of freedom
+};
+
 /** The estimator. Keeps its buffers between epochs (no per-epoch allocation once warmed up). */
 class SppSolver {
  public:
@@ -147,7 +160,6 @@ class SppSolver {
                 const Eigen::Vector3d& rx, const std::array<double, kNumSystems>& clk, SppSolution& out);
   void validate(SppSolution& out);
   void computeDops(SppSolution& out) const;
-  double chiSquareLimit(int dof);
   void runFaultExclusion(const GpsTime& time, const std::vector<SppMeasurement>& meas, const BroadcastIonosphere& iono,
                          const Eigen::Vector3d& initial_m);
 
@@ -157,7 +169,7 @@ class SppSolver {
   std::vector<char> excluded_;  // per measurement, for RAIM trials
   std::vector<SatId> excludedSats_;
   std::vector<Row> rows_;
-  std::vector<double> chiSquareLimits_;  // by degrees of freedom
+  ChiSquareLimits chiSquareLimits_;
   BroadcastIonosphere iono_;
 };
 

@@ -168,6 +168,9 @@ struct GssmOptions {
   /** ... and a 3-D marginal position sigma below this [m] (config/default.ini: 0.03 left 29 wrong
    *  fixes on kinematic-10hz-1h, 0.025 none). */
   double maxFixedPositionSigma_m = 0.025;
+  /** ... and its fixed phase DDs' post-fit residuals pass a chi-square test at this probability,
+   *  scaled by the session's level (FixedDdTest, gssm_fixed_test.h); 0 = no test. */
+  double fixedResidualTestP = 0.999;
   /** Output covariances (and so the Q=1 sigma test above) are scaled per position by the long-run
    *  variance factor of the post-fit phase residuals, F = (sum w_i^2 + 2 sum w_i w_j) / n over the
    *  residual pairs of one arc less than correlationTime_s apart (w = SD residual / its sigma, common

@@ -51,6 +51,7 @@
 
 #include "gss/gnss/time.h"
 #include "gss/graph/gssm_builder.h"
+#include "gss/graph/gssm_fixed_test.h"
 #include "gss/graph/gssm_options.h"
 #include "gss/graph/gssm_partial_ar.h"
 #include "gss/graph/gssm_solver.h"
@@ -64,6 +65,7 @@ namespace gss::graph {
 
 struct WindowReport {
   std::size_t epochsIn = 0, epochsOut = 0, fixedEpochs = 0, nonFinite = 0;
+  std::size_t residualTestFloats = 0;  ///< epochs the fixed-DD residual test (FixedDdTest) left float
   std::size_t solves = 0, iterations = 0, lambdaCalls = 0, arcsFixed = 0;
   std::size_t marginalisations = 0, handovers = 0, latticeMerges = 0, excludedPhase = 0, excludedCode = 0, arcSplits = 0;
   std::size_t maxUnknowns = 0, maxPriorDimension = 0, maxActiveArcs = 0;
@@ -233,6 +235,8 @@ class SlidingWindowSolver {
   PartialAmbiguityResolver resolver_;
   /** For fewer free arcs than minAmbiguities joining at least minAmbiguities fixed ones. */
   PartialAmbiguityResolver joinResolver_;
+  FixedDdTest residualTest_;  ///< the Q=1 labels' last gate (GssmOptions::fixedResidualTestP)
+  Eigen::VectorXd residualScratch_;
   std::vector<GssmMember> members_;
   std::vector<double> sumS_, sumM_;  // reweight scratch
   WindowReport report_;
