@@ -100,6 +100,7 @@ const Table::Table& setters() {
       {"correlation_window", number(0, 86400, [](Opt& o, double d) { o.correlationHalfWindow_s = d; })},
       {"window_jerk_h", number(0, 1e4, [](Opt& o, double d) { o.windowJerkSqrtPsdH = d; })},
       {"window_fixed_split_min_step", number(0, 1e3, [](Opt& o, double d) { o.windowFixedSplitMinStep_m = d; })},
+      {"window_split_min_epochs_after", number(1, 1000, [](Opt& o, double d) { o.windowSplitMinEpochsAfter = int(d); })},
       {"window_jerk_v", number(0, 1e4, [](Opt& o, double d) { o.windowJerkSqrtPsdV = d; })},
       {"window_epochs",
        [](Opt& o, const std::string& v, std::string& problem) {
@@ -127,7 +128,7 @@ const char* gssSettingsHelp() {
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
          "    correlation_time correlation_window\n"
          "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"
-         "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step (--mode gss-window)\n";
+         "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step window_split_min_epochs_after (--mode gss-window)\n";
 }
 
 }  // namespace gss::app

@@ -20,7 +20,6 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 bool held(ArcRole r) { return r == ArcRole::Pivot || r == ArcRole::Fixed; }
 constexpr int kSlots = rtk::kMaxFreqSlots;
-constexpr std::size_t kMinEpochsAfterStep = 2;  // see splitArcs
 
 }  // namespace
 
@@ -405,7 +404,7 @@ std::size_t SlidingWindowSolver::splitArcs(const Window& w) {
   // by their weakly held positions (G11's 4-cycle slip in the unit test left 0.41-0.46 m on its
   // arcs and -0.52 m on two others'), and the re-solve after the worst split puts the rest back.
   // Causal conditions (degraded Spirent, window 90, rtk.slip_doppler 5, seeds 1 / 2 / 3, 3-D RMS;
-  // no splitting: 1.50 (45 wrong fixes) / 1.35 / 0.71 m): kMinEpochsAfterStep epochs after the
+  // no splitting: 1.50 (45 wrong fixes) / 1.35 / 0.71 m): windowSplitMinEpochsAfter epochs after the
   // step, since the newest epoch ends every series and its position is held by the motion model
   // alone (1 epoch: 1.48 / 1.41 / 0.47 m, 2: 0.91 / 1.37 / 0.51 m, 3 missed seed 1's E31 slip: 45
   // wrong fixes); and the step after the early reweighting position (earlyReweightPosition): the
@@ -418,7 +417,7 @@ std::size_t SlidingWindowSolver::splitArcs(const Window& w) {
   for (uint32_t a = 1; a <= active_.size(); ++a) {
     const ArcResidualSteps::Step s = steps_.best(g, a);
     const double minStep_m = active_[a - 1].role == ArcRole::Fixed ? options_.windowFixedSplitMinStep_m : options_.splitMinStep_m;
-    if (ArcResidualSteps::splits(s, options_, minStep_m) && s.n - s.k >= kMinEpochsAfterStep &&
+    if (ArcResidualSteps::splits(s, options_, minStep_m) && s.n - s.k >= std::size_t(std::max(1, options_.windowSplitMinEpochsAfter)) &&
         s.firstPositionAfter > earlyReweightPosition() && s.score > st.score) {
       st = s;
       local = a;

@@ -103,6 +103,9 @@ struct GssmOptions {
    *  modes' windowed geometry-free test finds it, but the stream cannot look ahead for that
    *  (static-24h: 4679 float epochs to the arc's lock loss at splitMinStep_m). */
   double windowFixedSplitMinStep_m = 0.1;
+  /** gss-window: a step splits an arc only with at least this many of the arc's epochs after it
+   *  (the newest epoch ends every series and its position is held by the motion model alone). */
+  int windowSplitMinEpochsAfter = 2;
 
   // ---- ambiguity resolution in the graph
   bool ambiguityResolution = true;
