@@ -123,10 +123,11 @@ struct GssmOptions {
   /** Windows: then sets of arSmallWindow_s seconds (0: none; in positions at the median interval,
    *  only when fewer than arWindow_epochs) for the arcs still free. A long window joins a short
    *  open stretch's arcs to a canyon's biased floats, which keep the set from validating; the
-   *  stretch is a time of the drive, the long window's length a set size. Off: on the real
-   *  degraded Fujisawa drive it fixed an isolated island wrongly (config/default.ini
+   *  stretch is a time of the drive, the long window's length a set size. Its wrong fixes (an
+   *  isolated island of the real degraded Fujisawa drive before rtk.gate_code_sigmas, an edge epoch
+   *  of canyon seed 3 at a 2.45 cm sigma) went with maxFixedPositionSigma_m 0.02 (config/default.ini
    *  ar_small_window). */
-  double arSmallWindow_s = 0.0;
+  double arSmallWindow_s = 10.0;
   /** Partial AR: Decorrelated = fix the largest trailing subset of the LAMBDA-decorrelated
    *  combinations that validates (gssm_partial_ar.h) and resolve the arcs it determines; DropArcs =
    *  drop whole arcs (dropByVariance) until the set validates. */
@@ -169,8 +170,9 @@ struct GssmOptions {
   /** ... and at least this fraction of its phase DDs between fixed arcs ... */
   double minFixedDdFraction = 0.7;
   /** ... and a 3-D marginal position sigma below this [m] (config/default.ini: 0.03 left 29 wrong
-   *  fixes on kinematic-10hz-1h, 0.025 none). */
-  double maxFixedPositionSigma_m = 0.025;
+   *  fixes on kinematic-10hz-1h, 0.025 none; 0.02: every wrong fix left at 1 Hz was an edge epoch
+   *  at 2.0-2.5 cm with a 4-5.5 sigma error). */
+  double maxFixedPositionSigma_m = 0.02;
   /** ... and its fixed phase DDs' post-fit residuals pass a chi-square test at this probability,
    *  scaled by the session's level (FixedDdTest, gssm_fixed_test.h); 0 = no test. */
   double fixedResidualTestP = 0.999;
