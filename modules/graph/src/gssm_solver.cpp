@@ -799,9 +799,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
                                        scratch);
   }
   auto fixedBeforeResidualTest = [&](std::size_t p) {
-    return int(fixedSats[p].size()) >= options_.minFixedDds && ratio[p] < 1e9f &&
-           fixedDds[p] >= options_.minFixedDdFraction * phaseDds[p] &&
-           std::sqrt(std::max(0.0, cov[p].trace())) < options_.maxFixedPositionSigma_m;
+    return meetsFixedLabelRules(options_, fixedSats[p].size(), fixedDds[p], phaseDds[p], ratio[p], cov[p]);
   };
   if (residualTest.enabled())
     for (std::size_t p = 0; p < n; ++p)

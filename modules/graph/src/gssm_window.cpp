@@ -655,8 +655,16 @@ void SlidingWindowSolver::emitOldest(Window& w) {
   }
   // Scaled for time-correlated phase errors (the Q=1 sigma test sees it), as the global output().
   const Eigen::Matrix3d cov = marginal * oldestCorrelationFactor(g);
+  rtk::CombinedEpoch c;
+  c.time = at(0).time;
+  c.position_m = g.positions[0]->value();
+  c.covariance_m2 = cov;
+  c.numSats = int(sats.size());
+  const bool fixedBeforeResidualTest = meetsFixedLabelRules(options_, fixedSats.size(), fixedDds, phaseDds, ratio, cov);
+  // The fixed DDs' residuals only for an epoch the other rules label fixed; the session's level
+  // from the epochs emitted so far (this one included), as the global output().
   FixedDdResiduals fixedResiduals;
-  if (residualTest_.enabled())
+  if (fixedBeforeResidualTest && residualTest_.enabled()) {
     for (const GssmGroup& grp : g.groups) {
       if (grp.position != 0 || grp.type != GssmGroup::Phase || !arEligibleSystem(rtkOptions_, gnss::GnssSystem(grp.system)))
         continue;
@@ -665,16 +673,8 @@ void SlidingWindowSolver::emitOldest(Window& w) {
         return held(roleOf(g.members[grp.firstMember + k].arcId)) && held(roleOf(refArc));
       }, residualScratch_);
     }
-  rtk::CombinedEpoch c;
-  c.time = at(0).time;
-  c.position_m = g.positions[0]->value();
-  c.covariance_m2 = cov;
-  c.numSats = int(sats.size());
-  const bool fixedBeforeResidualTest = int(fixedSats.size()) >= options_.minFixedDds && ratio < 1e9f &&
-                                       fixedDds >= options_.minFixedDdFraction * phaseDds &&
-                                       std::sqrt(std::max(0.0, cov.trace())) < options_.maxFixedPositionSigma_m;
-  // The session's level from the epochs emitted so far (this one included), as the global output().
-  if (fixedBeforeResidualTest) residualTest_.observe(fixedResiduals);
+    residualTest_.observe(fixedResiduals);
+  }
   const bool fixed = fixedBeforeResidualTest && residualTest_.passes(fixedResiduals);
   report_.residualTestFloats += fixedBeforeResidualTest && !fixed;
   c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;

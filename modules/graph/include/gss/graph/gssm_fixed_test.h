@@ -11,15 +11,28 @@
  *  The test is chi2 / s <= chi2_p(dof), with s >= 1 the session's level: the median over the
  *  tested epochs of chi2 / median(chi2_dof), so that a receiver whose phase is noisier than its
  *  sigma model (real multipath) is not labelled float throughout, while one isolated bad epoch is. */
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 #include <Eigen/Core>
 
 #include "gss/gnss/spp.h"
 #include "gss/graph/gssm_builder.h"
+#include "gss/graph/gssm_options.h"
 
 namespace gss::graph {
+
+/** The Q=1 rules before the residual test, shared by gss and gss-window: fixed DDs to >=
+ *  minFixedDds satellites, >= minFixedDdFraction of the epoch's phase DDs, a validated arc
+ *  (ratio < 1e9), and a 3-D marginal sigma below maxFixedPositionSigma_m. */
+inline bool meetsFixedLabelRules(const GssmOptions& o, std::size_t fixedSatellites, int fixedDds, int phaseDds,
+                                 float ratio, const Eigen::Matrix3d& covariance_m2) {
+  return int(fixedSatellites) >= o.minFixedDds && ratio < 1e9f && fixedDds >= o.minFixedDdFraction * phaseDds &&
+         std::sqrt(std::max(0.0, covariance_m2.trace())) < o.maxFixedPositionSigma_m;
+}
 
 /** chi2 and dof of one epoch's fixed DDs (see the file comment). */
 struct FixedDdResiduals {
