@@ -11,6 +11,7 @@
 #include "gss/gnss/constants.h"
 #include "gss/gnss/geodesy.h"
 #include "gss/gnss/signal.h"
+#include "gss/rtk/sd_measurement.h"
 
 namespace gss::rtk {
 
@@ -261,6 +262,7 @@ void MeasurementBuilder::addRoverEpoch(const gnss::ObservationEpoch& rover, cons
     if (any) epochSats_.push_back(r);
   }
   rec.numSats = uint16_t(epochSats_.size());
+  assignCn0Deficits(epochSats_.data(), epochSats_.data() + epochSats_.size(), opt_.cn0ElevationSlope_dB);
   ++stats_.pairedEpochs;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "gss/gnss/constants.h"
 
@@ -46,7 +47,24 @@ double sdPhaseVariance_m2(const RtkOptions& opt, const SatelliteRecord& rec) {
   double var = 2.0 * (opt.phaseErrorA_m * opt.phaseErrorA_m + opt.phaseErrorB_m * opt.phaseErrorB_m / (s * s));
   if (opt.snrErrorFactor_m > 0 && rec.roverCn0_dBHz > 0 && rec.roverCn0_dBHz < opt.snrMax_dBHz)
     var += opt.snrErrorFactor_m * opt.snrErrorFactor_m * std::pow(10.0, 0.1 * (opt.snrMax_dBHz - rec.roverCn0_dBHz));
-  return fact * fact * var;
+  return fact * fact * var * cn0DeficitVarianceFactor(opt, rec);
+}
+
+void assignCn0Deficits(SatelliteRecord* first, SatelliteRecord* last, double elevationSlope_dB) {
+  const auto zenithCn0 = [&](const SatelliteRecord& r) {
+    return double(r.roverCn0_dBHz) + elevationSlope_dB * (1.0 - std::sin(double(r.el_rad)));
+  };
+  double strongest = -std::numeric_limits<double>::infinity();
+  for (const SatelliteRecord* r = first; r != last; ++r)
+    if (r->roverCn0_dBHz > 0) strongest = std::max(strongest, zenithCn0(*r));
+  for (SatelliteRecord* r = first; r != last; ++r)
+    r->roverCn0Deficit_dB = r->roverCn0_dBHz > 0 ? uint8_t(std::clamp(std::lround(strongest - zenithCn0(*r)), 0L, 255L)) : 0;
+}
+
+double cn0DeficitVarianceFactor(const RtkOptions& opt, const SatelliteRecord& rec) {
+  const double excess_dB = double(rec.roverCn0Deficit_dB) - opt.cn0DeficitFree_dB;
+  if (opt.cn0DeficitWeight <= 0 || excess_dB <= 0) return 1.0;
+  return std::pow(10.0, 0.1 * opt.cn0DeficitWeight * excess_dB);
 }
 
 }  // namespace gss::rtk

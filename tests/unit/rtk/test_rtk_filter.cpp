@@ -86,6 +86,7 @@ TEST(SdPhaseVariance, ElevationModelPlusTheRoversCn0Term) {
   const double sinEl = std::sin(double(r.el_rad));  // ~0.5 (the record keeps a float)
   const double el = 2.0 * (0.003 * 0.003 + 0.004 * 0.004 / (sinEl * sinEl));
   r.roverCn0_dBHz = 30;
+  o.cn0DeficitWeight = 0;  // the relative term apart (below)
   EXPECT_NEAR(sdPhaseVariance_m2(o, r), el, 1e-12);  // off by default
   o.snrErrorFactor_m = 0.002;
   o.snrMax_dBHz = 50.0;
@@ -98,6 +99,45 @@ TEST(SdPhaseVariance, ElevationModelPlusTheRoversCn0Term) {
   r.sat = gnss::SatId(gnss::GnssSystem::GLONASS, 3);
   const double f = o.glonassErrorFactor;
   EXPECT_NEAR(sdPhaseVariance_m2(o, r), f * f * (el + 0.002 * 0.002 * 10.0), 1e-12);
+  // The relative C/N0 factor multiplies the whole variance; its deficit of 0 (no assignCn0Deficits) adds nothing.
+  r.roverCn0Deficit_dB = 10;
+  o.cn0DeficitWeight = 1.0;
+  o.cn0DeficitFree_dB = 4.0;
+  EXPECT_NEAR(sdPhaseVariance_m2(o, r), f * f * (el + 0.002 * 0.002 * 10.0) * std::pow(10.0, 0.6), 1e-12);
+}
+
+TEST(Cn0Deficit, RelativeToTheEpochsStrongestSatelliteAtTheZenith) {
+  // Three satellites of one epoch: a direct one at 90 deg (49 dB-Hz), a direct one at 30 deg whose
+  // 43 dB-Hz is what the 12 dB slope expects there, and a reflected one at 30 deg 9 dB weaker; one
+  // without C/N0. Attenuating the whole epoch alike (a canyon) must not change the deficits.
+  std::vector<SatelliteRecord> recs(4);
+  const double els_deg[] = {90.0, 30.0, 30.0, 60.0};
+  const uint8_t cn0[] = {49, 43, 34, 0};
+  for (int i = 0; i < 4; ++i) {
+    recs[std::size_t(i)].el_rad = float(els_deg[i] * gnss::kDegToRad);
+    recs[std::size_t(i)].roverCn0_dBHz = cn0[i];
+  }
+  assignCn0Deficits(recs.data(), recs.data() + recs.size(), 12.0);
+  EXPECT_EQ(recs[0].roverCn0Deficit_dB, 0);
+  EXPECT_EQ(recs[1].roverCn0Deficit_dB, 0);
+  EXPECT_EQ(recs[2].roverCn0Deficit_dB, 9);
+  EXPECT_EQ(recs[3].roverCn0Deficit_dB, 0);  // no C/N0: no deficit
+  for (SatelliteRecord& r : recs)
+    if (r.roverCn0_dBHz) r.roverCn0_dBHz = uint8_t(r.roverCn0_dBHz - 6);
+  assignCn0Deficits(recs.data(), recs.data() + recs.size(), 12.0);
+  EXPECT_EQ(recs[1].roverCn0Deficit_dB, 0);
+  EXPECT_EQ(recs[2].roverCn0Deficit_dB, 9);
+  // Without the slope the low direct satellite counts as 6 dB weak.
+  assignCn0Deficits(recs.data(), recs.data() + recs.size(), 0.0);
+  EXPECT_EQ(recs[1].roverCn0Deficit_dB, 6);
+
+  RtkOptions o;  // defaults: weight 1, free band 4 dB
+  EXPECT_DOUBLE_EQ(cn0DeficitVarianceFactor(o, recs[0]), 1.0);
+  EXPECT_NEAR(cn0DeficitVarianceFactor(o, recs[1]), std::pow(10.0, 0.2), 1e-12);  // 6 - 4 dB
+  recs[1].roverCn0Deficit_dB = 4;
+  EXPECT_DOUBLE_EQ(cn0DeficitVarianceFactor(o, recs[1]), 1.0);  // inside the free band
+  o.cn0DeficitWeight = 0;
+  EXPECT_DOUBLE_EQ(cn0DeficitVarianceFactor(o, recs[2]), 1.0);  // off
 }
 
 TEST(RtkFilter, ConvergesAndFixesTrueIntegersOnSyntheticSession) {

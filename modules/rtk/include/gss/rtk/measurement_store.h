@@ -59,6 +59,9 @@ struct SatelliteRecord {
   gnss::SatId sat;
   int8_t glonassChannel = 0;
   uint8_t roverCn0_dBHz = 0;  ///< rover C/N0 of its first slot with a signal, whole dB-Hz (0: none)
+  /** How far roverCn0_dBHz falls below the epoch's strongest satellite once both are referred to the
+   *  zenith [whole dB] (assignCn0Deficits; 0 without a C/N0). */
+  uint8_t roverCn0Deficit_dB = 0;
   float az_rad = 0, el_rad = 0;                           ///< at the rover's SPP position
   Eigen::Vector3d satPos_m = Eigen::Vector3d::Zero();      ///< at the rover's transmission time (its ECEF frame)
   double satClock_s = 0;                                   ///< at the rover's transmission time

@@ -39,6 +39,15 @@ struct RtkOptions {
    *  arrives weaker than the direct ones of its epoch, and its code and phase carry the excess path. */
   double snrErrorFactor_m = 0.0;
   double snrMax_dBHz = 50.0;
+  /** Relative C/N0 model (sdPhaseVariance_m2, assignCn0Deficits): phase and code variances x
+   *  10^(w max(0, d - cn0DeficitFree_dB) / 10) for a rover C/N0 d dB below the epoch's strongest
+   *  satellite, both referred to the zenith with cn0ElevationSlope_dB (1 - sin el). A reflected
+   *  signal is weaker than the direct ones of its epoch (the simulator: 9 dB), and its code and phase
+   *  carry the excess path; the free band keeps clean data's spread of a few dB at the elevation
+   *  model. w = 0: off. */
+  double cn0DeficitWeight = 1.0;
+  double cn0DeficitFree_dB = 4.0;
+  double cn0ElevationSlope_dB = 12.0;
   /** Broadcast Klobuchar, differenced. Off by default: on the real 5 km Fujisawa pair it biased the
    *  fixed position by 3 mm east (0.35 vs 0.16 cm H RMS); it only helps on the Spirent run, whose
    *  simulated ionosphere is Klobuchar itself. */

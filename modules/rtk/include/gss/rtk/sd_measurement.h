@@ -40,7 +40,18 @@ double roverRangeRate_mps(const SatelliteRecord& s, const Eigen::Vector3d& rx_m,
 
 /** Variance of an SD phase: 2 fact^2 (a^2 + b^2 / sin^2 el) (two receivers; fact = GLONASS factor;
  *  sin el floored at 0.05), plus the rover's C/N0 term fact^2 c^2 10^((snrMax - C/N0) / 10) when
- *  RtkOptions::snrErrorFactor_m > 0 and the record has a C/N0 below snrMax [m^2]. */
+ *  RtkOptions::snrErrorFactor_m > 0 and the record has a C/N0 below snrMax, times the relative C/N0
+ *  factor cn0DeficitVarianceFactor [m^2]. Code variances are eratio^2 times this one. */
 double sdPhaseVariance_m2(const RtkOptions& opt, const SatelliteRecord& s);
+
+/** Relative C/N0 of one epoch's records: each C/N0 referred to the zenith, z = C/N0 + slope (1 - sin
+ *  el) (the antenna gain's fall towards the horizon, RtkOptions::cn0ElevationSlope_dB), and the
+ *  deficit max_j z_j - z_i stored in roverCn0Deficit_dB. A reflected (NLOS) signal arrives weaker
+ *  than the direct ones of its epoch; a canyon that attenuates every satellite alike moves nothing. */
+void assignCn0Deficits(SatelliteRecord* first, SatelliteRecord* last, double elevationSlope_dB);
+
+/** Variance factor of the relative C/N0 model: 10^(w max(0, d - d_free) / 10) for the record's
+ *  deficit d (RtkOptions::cn0DeficitWeight w, cn0DeficitFree_dB d_free); 1 when w = 0. */
+double cn0DeficitVarianceFactor(const RtkOptions& opt, const SatelliteRecord& s);
 
 }  // namespace gss::rtk
