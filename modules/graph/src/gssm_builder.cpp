@@ -240,6 +240,7 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
     if (comboVertices.size() != c.size || !anyFree) continue;
     g.graph.addEdge<AmbiguityCombinationEdge>(comboVertices, comboCoefficients, c.value_cyc, options_.integerConstraintSigma_cyc);
   }
+  const std::size_t firstPrior = g.graph.edges().size();
   if (options_.positionPriorSigma_m > 0)
     for (std::size_t p = 0; p < n; ++p)
       g.graph.addEdge<PositionPriorEdge>(g.positions[p], st.filterPositions_m[p],
@@ -269,6 +270,16 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
           g.groups.push_back(grp);
         }
     }
+
+  // Moving gaps: their priors weakened in place (the edge order, and so every other run's bits, unchanged).
+  if (options_.positionPriorSigma_m > 0 && options_.movingGapMin_s > 0) {
+    const std::vector<char> gap = movingGapPositions(st, g);
+    for (std::size_t p = 0; p < n; ++p)
+      if (gap[p])
+        g.graph.replaceEdge(firstPrior + p, std::make_unique<PositionPriorEdge>(
+                                                g.positions[p], st.filterPositions_m[p],
+                                                NoiseModel::isotropic(3, options_.movingGapPriorSigma_m)));
+  }
 
   for (std::size_t p = 1; p < n; ++p) {
     std::unique_ptr<Edge> edge = makeDopplerEdge(st, g, p, scratch);
@@ -373,6 +384,28 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
                                                      scratch.others, scratch.ranges, shared, ref.wavelength_m(f),
                                                      scratch.wavelengths_m, dd, Eigen::VectorXd::Zero(m), std::move(noise),
                                                      kernel);
+}
+
+std::vector<char> GssmBuilder::movingGapPositions(const GssmState& st, const GssmGraph& g) const {
+  const std::size_t n = st.positions_m.size();
+  std::vector<char> gap(n, 0), measured(n, 0);
+  for (const GssmGroup& grp : g.groups)
+    if (grp.type != GssmGroup::Doppler) measured[grp.position] = 1;
+  for (std::size_t a = 0; a < n;) {
+    if (measured[a]) {
+      ++a;
+      continue;
+    }
+    std::size_t b = a;  // [a, b]: a run without DDs
+    while (b + 1 < n && !measured[b + 1]) ++b;
+    const double span_s = st.times[b + 1 < n ? b + 1 : b] - st.times[a > 0 ? a - 1 : a];
+    const double predictedSpeed_mps =
+        b > a ? (st.filterPositions_m[b] - st.filterPositions_m[a]).norm() / (st.times[b] - st.times[a]) : 0.0;
+    if (span_s >= options_.movingGapMin_s && predictedSpeed_mps > options_.stationarySpeed_mps)
+      std::fill(gap.begin() + std::ptrdiff_t(a), gap.begin() + std::ptrdiff_t(b + 1), 1);
+    a = b + 1;
+  }
+  return gap;
 }
 
 std::unique_ptr<Edge> GssmBuilder::makeMotionEdge(const GssmState& st, const GssmGraph& g, std::size_t p) const {

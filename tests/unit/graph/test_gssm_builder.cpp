@@ -151,6 +151,45 @@ TEST(GssmBuilder, MotionChainBridgesGapsUpToMaxMotionGap) {
   EXPECT_EQ(motionEdges(10.0), 84u);
 }
 
+TEST(GssmBuilder, MovingGapsWeakenTheirPriorsAndStationaryOnesKeepThem) {
+  // Every SD of positions [40, 75) excluded (as by the post-fit test): those 35 positions have no DD,
+  // a 36 s run between positions 39 and 75. The synthetic rover is static, so the forward prediction
+  // is too; moved by hand at 2 m/s through the run, it is a moving gap whose priors weaken.
+  Prepared p;
+  prepare(p, 100, false);
+  const auto priorSigmas = [&](const graph::GssmOptions& go, double predictedSpeed_mps) {
+    graph::GssmBuilder b(filterOptions(), go, p.s.store);
+    graph::GssmState st = b.initialState(p.forward, p.arcs);
+    for (std::size_t k = 40; k < 75; ++k) {
+      const rtk::EpochRecord& rec = p.s.store.epochs[st.storeEpochs[k]];
+      for (std::size_t r = rec.firstSat; r < rec.firstSat + rec.numSats; ++r)
+        for (int f = 0; f < rtk::kMaxFreqSlots; ++f) st.excluded[st.excludedIndex(r, f)] = 7;  // phase, code, Doppler
+    }
+    b.updateGauge(st);
+    for (std::size_t k = 40; k < 75; ++k)
+      st.filterPositions_m[k] = st.filterPositions_m[39] + Eigen::Vector3d(predictedSpeed_mps * double(k - 39), 0, 0);
+    graph::GssmGraph g;
+    b.build(st, g);
+    std::map<const graph::Vertex*, double> byVertex;
+    for (const auto& e : g.graph.edges())
+      if (std::string(e->typeName()) == "PositionPrior") byVertex[e->vertices()[0]] = 1.0 / e->noise().sqrtInformation()(0, 0);
+    std::vector<double> sigmas;
+    for (const graph::PositionVertex* v : g.positions) sigmas.push_back(byVertex.at(v));
+    return sigmas;
+  };
+  graph::GssmOptions go;
+  std::vector<double> sigma = priorSigmas(go, 2.0);
+  ASSERT_EQ(sigma.size(), 100u);
+  for (std::size_t k = 0; k < 100; ++k)
+    EXPECT_NEAR(sigma[k], k >= 40 && k < 75 ? go.movingGapPriorSigma_m : go.positionPriorSigma_m, 1e-9) << k;
+  // A stationary prediction keeps its priors; so does a run shorter than movingGapMin_s; 0 = off.
+  for (double s : priorSigmas(go, 0.1)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
+  go.movingGapMin_s = 37.0;
+  for (double s : priorSigmas(go, 2.0)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
+  go.movingGapMin_s = 0.0;
+  for (double s : priorSigmas(go, 2.0)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
+}
+
 TEST(GssmSolver, FloatSolutionRecoversTruthOnNoiseFreeData) {
   Prepared p;
   prepare(p, 100, false, 0.0, 0.0);

@@ -251,6 +251,9 @@ class GssmBuilder {
    *  and has that satellite's Doppler. */
   bool rangeRateAt(const GssmState& state, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,
                    double& rate_mps) const;
+  /** Positions inside a moving gap (GssmOptions::movingGapMin_s): runs of positions without a
+   *  phase or code DD in g's groups, long enough, whose forward prediction moves. */
+  std::vector<char> movingGapPositions(const GssmState& state, const GssmGraph& g) const;
   /** The white-jerk edge on positions p - 3 .. p (nullptr: none, e.g. across a gap). */
   std::unique_ptr<Edge> makeMotionEdge(const GssmState& state, const GssmGraph& g, std::size_t p) const;
 

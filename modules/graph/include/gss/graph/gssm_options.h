@@ -60,6 +60,17 @@ struct GssmOptions {
   /** Sigma of a per-epoch prior on the filter's position [m] (a regulariser for epochs with too few
    *  DDs; the filter's fixes are hypotheses, not constraints: lesson 6); <= 0: none. */
   double positionPriorSigma_m = 30.0;
+  /** A run of positions without a DD spanning at least movingGapMin_s (from the last position
+   *  before it to the first after) whose forward prediction moves faster than stationarySpeed_mps
+   *  gets movingGapPriorSigma_m instead of positionPriorSigma_m: the forward filter's constant-
+   *  velocity extrapolation of a moving vehicle over tens of seconds is not information (a car
+   *  turns and stops; the priors of every epoch, as if independent, held the bridge at a
+   *  prediction 100-200 m off), so the motion chain bridges the gap between its two ends. A
+   *  stationary prediction keeps its priors: a stopped car mostly stays stopped, and the chain's
+   *  smooth bridge would creep towards the velocity after the gap. <= 0: off. */
+  double movingGapMin_s = 20.0;
+  double stationarySpeed_mps = 0.5;
+  double movingGapPriorSigma_m = 300.0;
 
   // ---- solve, reweighting, robustness
   int maxIterations = 30;
