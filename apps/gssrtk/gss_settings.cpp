@@ -98,6 +98,7 @@ const Table::Table& setters() {
       {"min_fixed_dds", number(1, 100, [](Opt& o, double d) { o.minFixedDds = int(d); })},
       {"min_fixed_fraction", number(0, 1, [](Opt& o, double d) { o.minFixedDdFraction = d; })},
       {"max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.maxFixedPositionSigma_m = d; })},
+      {"window_max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.windowMaxFixedPositionSigma_m = d; })},
       {"fixed_residual_p", number(0, 0.999999, [](Opt& o, double d) { o.fixedResidualTestP = d; })},
       {"correlation_time", number(0, 3600, [](Opt& o, double d) { o.correlationTime_s = d; })},
       {"correlation_window", number(0, 86400, [](Opt& o, double d) { o.correlationHalfWindow_s = d; })},
@@ -131,7 +132,7 @@ const char* gssSettingsHelp() {
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
          "    correlation_time correlation_window\n"
          "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"
-         "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step window_split_min_epochs_after (--mode gss-window)\n";
+         "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step window_split_min_epochs_after window_max_fixed_sigma (--mode gss-window)\n";
 }
 
 }  // namespace gss::app

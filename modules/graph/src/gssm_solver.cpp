@@ -799,7 +799,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
                                        scratch);
   }
   auto fixedBeforeResidualTest = [&](std::size_t p) {
-    return meetsFixedLabelRules(options_, fixedSats[p].size(), fixedDds[p], phaseDds[p], ratio[p], cov[p]);
+    return meetsFixedLabelRules(options_, options_.maxFixedPositionSigma_m, fixedSats[p].size(), fixedDds[p], phaseDds[p], ratio[p], cov[p]);
   };
   if (residualTest.enabled())
     for (std::size_t p = 0; p < n; ++p)

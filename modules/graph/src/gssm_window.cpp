@@ -660,7 +660,7 @@ void SlidingWindowSolver::emitOldest(Window& w) {
   c.position_m = g.positions[0]->value();
   c.covariance_m2 = cov;
   c.numSats = int(sats.size());
-  const bool fixedBeforeResidualTest = meetsFixedLabelRules(options_, fixedSats.size(), fixedDds, phaseDds, ratio, cov);
+  const bool fixedBeforeResidualTest = meetsFixedLabelRules(options_, options_.windowMaxFixedPositionSigma_m, fixedSats.size(), fixedDds, phaseDds, ratio, cov);
   // The fixed DDs' residuals only for an epoch the other rules label fixed; the session's level
   // from the epochs emitted so far (this one included), as the global output().
   FixedDdResiduals fixedResiduals;

@@ -665,6 +665,18 @@ TEST(FixedDdResiduals, ChiSquareEqualsTheDenseFormOverTheFixedMembers) {
   EXPECT_GT(groups, 10);
 }
 
+TEST(FixedLabelRules, TheCallerSetsThePositionSigmaLimit) {
+  // gss passes maxFixedPositionSigma_m (2 cm), gss-window windowMaxFixedPositionSigma_m (1.75 cm):
+  // an epoch at a 1.82 cm 3-D sigma is fixed for the one and float for the other.
+  const graph::GssmOptions o;
+  const Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 0.0105 * 0.0105;  // 3-D sigma 1.82 cm
+  EXPECT_TRUE(graph::meetsFixedLabelRules(o, o.maxFixedPositionSigma_m, 6, 5, 5, 4.0f, cov));
+  EXPECT_FALSE(graph::meetsFixedLabelRules(o, o.windowMaxFixedPositionSigma_m, 6, 5, 5, 4.0f, cov));
+  EXPECT_TRUE(graph::meetsFixedLabelRules(o, o.windowMaxFixedPositionSigma_m, 6, 5, 5, 4.0f, cov * 0.9));
+  EXPECT_FALSE(graph::meetsFixedLabelRules(o, o.maxFixedPositionSigma_m, 4, 5, 5, 4.0f, cov));  // 4 < minFixedDds satellites
+  EXPECT_FALSE(graph::meetsFixedLabelRules(o, o.maxFixedPositionSigma_m, 6, 3, 5, 4.0f, cov));  // 3 of 5 DDs < 0.7
+}
+
 TEST(FixedDdTest, TheSessionLevelScalesTheLimitAndAnIsolatedEpochFails) {
   const int dof = 10;
   const double median10 = gnss::chiSquareQuantile(0.5, dof), limit10 = gnss::chiSquareQuantile(0.999, dof);

@@ -376,7 +376,7 @@ TEST(SlidingWindowSolver, ShortWindowFixesTheTrueIntegersWithBoundedState) {
       if (c.status == rtk::EpochStatus::Fixed) {
         ++fixed;
         EXPECT_LT(err, 0.01);  // no wrong fix
-        EXPECT_LT(std::sqrt(c.covariance_m2.trace()), go.maxFixedPositionSigma_m);
+        EXPECT_LT(std::sqrt(c.covariance_m2.trace()), go.windowMaxFixedPositionSigma_m);
       } else {
         sumFloat2 += err * err;
         ++floats;

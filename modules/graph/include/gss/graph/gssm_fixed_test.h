@@ -27,11 +27,12 @@ namespace gss::graph {
 
 /** The Q=1 rules before the residual test, shared by gss and gss-window: fixed DDs to >=
  *  minFixedDds satellites, >= minFixedDdFraction of the epoch's phase DDs, a validated arc
- *  (ratio < 1e9), and a 3-D marginal sigma below maxFixedPositionSigma_m. */
-inline bool meetsFixedLabelRules(const GssmOptions& o, std::size_t fixedSatellites, int fixedDds, int phaseDds,
-                                 float ratio, const Eigen::Matrix3d& covariance_m2) {
+ *  (ratio < 1e9), and a 3-D marginal sigma below maxPositionSigma_m (gss: maxFixedPositionSigma_m,
+ *  gss-window: windowMaxFixedPositionSigma_m). */
+inline bool meetsFixedLabelRules(const GssmOptions& o, double maxPositionSigma_m, std::size_t fixedSatellites,
+                                 int fixedDds, int phaseDds, float ratio, const Eigen::Matrix3d& covariance_m2) {
   return int(fixedSatellites) >= o.minFixedDds && ratio < 1e9f && fixedDds >= o.minFixedDdFraction * phaseDds &&
-         std::sqrt(std::max(0.0, covariance_m2.trace())) < o.maxFixedPositionSigma_m;
+         std::sqrt(std::max(0.0, covariance_m2.trace())) < maxPositionSigma_m;
 }
 
 /** chi2 and dof of one epoch's fixed DDs (see the file comment). */

@@ -210,6 +210,11 @@ struct GssmOptions {
    *  0.01 the canyon seed 1 window 10 had 1 wrong fix and 1.38 vs 1.10 m 3-D RMS; the degraded
    *  Spirent run was better with it (0.59 vs 1.09 m, 2 vs 3 wrong). */
   double windowJerkSqrtPsdH = 0.5, windowJerkSqrtPsdV = 0.05;
+  /** The window's maxFixedPositionSigma_m: it labels an epoch with windowEpochs - 1 epochs of
+   *  future data where gss has the whole file to contradict a set fixed on biased floats, and at
+   *  0.02 its wrong fixes were epochs at 1.84-1.98 cm (canyon seed 8 at 1 Hz, kinematic-10hz-1h:
+   *  6-12 cm off); config/default.ini window_max_fixed_sigma. */
+  double windowMaxFixedPositionSigma_m = 0.0175;
 };
 
 }  // namespace gss::graph
