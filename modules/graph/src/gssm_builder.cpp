@@ -24,6 +24,7 @@ GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& o
                          const rtk::MeasurementStore& store)
     : rtkOptions_(rtkOptions), options_(options), store_(store) {
   static_assert(rtk::kMaxFreqSlots <= 8, "GssmMember keeps the slot in 3 bits");
+  rtkOptions_.cn0DeficitWeight = options_.cn0DeficitWeight;  // the graph's own share of the C/N0 model
 }
 
 bool graphUsesSystem(const rtk::RtkOptions& rtkOptions, gnss::GnssSystem sys) {

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -188,6 +189,37 @@ TEST(GssmBuilder, MovingGapsWeakenTheirPriorsAndStationaryOnesKeepThem) {
   for (double s : priorSigmas(go, 2.0)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
   go.movingGapMin_s = 0.0;
   for (double s : priorSigmas(go, 2.0)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
+}
+
+TEST(GssmBuilder, TheGraphWeighsTheCn0DeficitWithItsOwnWeight) {
+  // One satellite's records 10 dB below their epochs' strongest: with gss's cn0DeficitWeight 1 its
+  // DD members' sigmas grow by 10^((10 - 4) / 20) (the 4 dB free band), with 0 not at all, whatever
+  // the filter's rtk weight (0 in filterOptions()).
+  Prepared p;
+  prepare(p, 60, false);
+  const gnss::SatId weak = p.s.store.sats[p.s.store.epochs[0].firstSat + 2].sat;
+  for (rtk::SatelliteRecord& r : p.s.store.sats)
+    if (r.sat == weak) r.roverCn0Deficit_dB = 10;
+  const auto sigmas = [&](double weight) {
+    graph::GssmOptions go;
+    go.cn0DeficitWeight = weight;
+    graph::GssmGraph g;
+    buildInitialGraph(p, go, g);
+    std::map<std::pair<uint32_t, int>, double> out;  // (store record, phase 1 / code 0) -> sigma
+    for (const graph::GssmGroup& grp : g.groups)
+      for (uint32_t k = grp.firstMember; k < grp.firstMember + grp.numMembers; ++k)
+        out[{uint32_t(g.members[k].storeSat), grp.phase ? 1 : 0}] = g.members[k].sigma_m;
+    return out;
+  };
+  const auto on = sigmas(1.0), off = sigmas(0.0);
+  ASSERT_EQ(on.size(), off.size());
+  int weakMembers = 0;
+  for (const auto& [key, sigma] : on) {
+    const bool isWeak = p.s.store.sats[key.first].sat == weak;
+    EXPECT_NEAR(sigma / off.at(key), isWeak ? std::pow(10.0, 0.3) : 1.0, 1e-9);
+    weakMembers += isWeak;
+  }
+  EXPECT_GT(weakMembers, 50);
 }
 
 TEST(GssmSolver, FloatSolutionRecoversTruthOnNoiseFreeData) {

@@ -131,7 +131,9 @@ TEST(Cn0Deficit, RelativeToTheEpochsStrongestSatelliteAtTheZenith) {
   assignCn0Deficits(recs.data(), recs.data() + recs.size(), 0.0);
   EXPECT_EQ(recs[1].roverCn0Deficit_dB, 6);
 
-  RtkOptions o;  // defaults: weight 1, free band 4 dB
+  RtkOptions o;  // default free band 4 dB; the filter's weight is 0 by default (the graph's is 1)
+  EXPECT_DOUBLE_EQ(cn0DeficitVarianceFactor(o, recs[2]), 1.0);
+  o.cn0DeficitWeight = 1.0;
   EXPECT_DOUBLE_EQ(cn0DeficitVarianceFactor(o, recs[0]), 1.0);
   EXPECT_NEAR(cn0DeficitVarianceFactor(o, recs[1]), std::pow(10.0, 0.2), 1e-12);  // 6 - 4 dB
   recs[1].roverCn0Deficit_dB = 4;

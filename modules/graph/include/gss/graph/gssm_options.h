@@ -33,6 +33,11 @@ struct GssmOptions {
    *  the post-fit test instead). */
   double phaseHuberK = 2.0;
 
+  /** The graph's weight of the relative C/N0 model (rtk::RtkOptions::cn0DeficitWeight, which is
+   *  the filter's; the deficits and the free band are the store's and rtk's): variances x 10^(w
+   *  max(0, d - free) / 10). doc/filter.md "Relative C/N0": 1 in the graph, 0 in the filter. */
+  double cn0DeficitWeight = 1.0;
+
   /** SDs whose DD the forward filter's innovation gate rejected (against its prediction: NLOS
    *  phase, code outliers) start excluded from the graph. */
   bool useFilterRejections = true;

@@ -44,8 +44,8 @@ struct RtkOptions {
    *  satellite, both referred to the zenith with cn0ElevationSlope_dB (1 - sin el). A reflected
    *  signal is weaker than the direct ones of its epoch (the simulator: 9 dB), and its code and phase
    *  carry the excess path; the free band keeps clean data's spread of a few dB at the elevation
-   *  model. w = 0: off. */
-  double cn0DeficitWeight = 1.0;
+   *  model. w = 0: off (the filter's default; the graph's weight is GssmOptions::cn0DeficitWeight). */
+  double cn0DeficitWeight = 0.0;  ///< the filter's; the graph has its own (GssmOptions::cn0DeficitWeight, 1)
   double cn0DeficitFree_dB = 4.0;
   double cn0ElevationSlope_dB = 12.0;
   /** Broadcast Klobuchar, differenced. Off by default: on the real 5 km Fujisawa pair it biased the
