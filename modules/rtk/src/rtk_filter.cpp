@@ -99,6 +99,16 @@ void RtkFilter::predict(const EpochRecord& ep, double dt) {
       P_.block(0, 0, 3, n_) += dt * P_.block(3, 0, 3, n_);
       P_.block(0, 0, n_, 3) += dt * P_.block(0, 3, n_, 3);
       x_.head<3>() += dt * x_.segment<3>(3);
+      if (opt_.velocityTimeConstantWithoutDoppler_s > 0 && !dopplerSeen_) {
+        // Without Doppler rows the velocity is seen only through position changes, which NLOS code
+        // through 3-6 satellites corrupts, and the prediction then runs away in the sparse epochs
+        // after (Fujisawa degraded s13: 190 m vertical in 20 s): a Gauss-Markov velocity,
+        // x_v <- phi x_v with phi = exp(-|dt| / tau), lets it decay instead (F = [I dt; 0 phi]).
+        const double phi = std::exp(-adt / opt_.velocityTimeConstantWithoutDoppler_s);
+        x_.segment<3>(3) *= phi;
+        P_.block(3, 0, 3, n_) *= phi;
+        P_.block(0, 3, n_, 3) *= phi;
+      }
       const Eigen::Matrix3d Rt = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(x_.head<3>())).transpose();
       const Eigen::Vector3d q(opt_.accelNoiseH_mps2 * opt_.accelNoiseH_mps2, opt_.accelNoiseH_mps2 * opt_.accelNoiseH_mps2,
                               opt_.accelNoiseV_mps2 * opt_.accelNoiseV_mps2);
@@ -222,6 +232,7 @@ void RtkFilter::buildObservations(std::size_t e) {
         d.doppler_mps = roverRangeRate_mps(*s, rx, los);  // shared with the graph builder
         const double sn = std::max(std::sin(double(s->el_rad)), 0.05);
         d.varDoppler_m2 = opt_.dopplerSigma_mps * opt_.dopplerSigma_mps * 0.5 * (1.0 + 1.0 / (sn * sn));
+        dopplerSeen_ = true;
       }
       obs_.push_back(d);
     }

@@ -350,6 +350,31 @@ TEST(RtkFilter, DopplerRowsMeasureTheVelocityFromTheFirstEpoch) {
   EXPECT_EQ(doppler, 6);
 }
 
+TEST(RtkFilter, WithoutDopplerTheVelocityDecaysInAStretchWithoutDds) {
+  // One satellite only for epochs [10, 30): no DD, the filter predicts through 20 s. Without Doppler
+  // rows the velocity is Gauss-Markov (tau 5 s) and its uncertainty stops feeding the position's
+  // (a random walk makes the position sigma grow as t^1.5, the decaying velocity about as t^0.5).
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(40, [](int e, int i) { return e < 10 || e >= 30 || i == 0; });
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  SlipDetector(o).run(s.store);
+  const auto positionSigmaAtTheEnd = [&](double tau_s, bool doppler) {
+    RtkOptions oo = o;
+    oo.velocityTimeConstantWithoutDoppler_s = tau_s;
+    oo.dopplerSigma_mps = doppler ? 0.05 : 0.0;
+    RtkFilter f(oo, s.store);
+    FilterTrajectory t;
+    for (std::size_t e = 0; e < 30; ++e) f.process(e, t);  // epoch 29: the 20th without a DD
+    return std::sqrt(f.covariance().block<3, 3>(0, 0).trace());
+  };
+  const double randomWalk = positionSigmaAtTheEnd(0.0, false), damped = positionSigmaAtTheEnd(5.0, false);
+  EXPECT_LT(damped, 0.5 * randomWalk) << damped << " vs " << randomWalk;
+  // Once a pass has formed a Doppler row the velocity is a random walk again: the same numbers.
+  addStaticRoverDoppler(s, 0.3);
+  EXPECT_DOUBLE_EQ(positionSigmaAtTheEnd(5.0, true), positionSigmaAtTheEnd(0.0, true));
+}
+
 TEST(RtkFilter, DopplerOutlierIsRemovedByThePostfitTest) {
   SyntheticSession s = SyntheticSession::standard();
   s.build(2, [](int, int) { return true; });

@@ -140,6 +140,7 @@ class RtkFilter {
   gnss::GpsTime lastTime_;
   int consecutiveFixes_ = 0;
   int epochsSinceInit_ = 0;  ///< epochs processed since initialise() (codeRatio)
+  bool dopplerSeen_ = false;  ///< a Doppler row has been formed in this pass (predict's velocity model)
   std::vector<SdObs> obs_;
   std::vector<Row> rows_;
   std::vector<ArCandidate> cands_;

@@ -95,6 +95,10 @@ struct RtkOptions {
   // ---- dynamics and process noise
   PositionModel positionModel = PositionModel::Kinematic;
   bool dynamics = true;               ///< velocity states with white-acceleration noise
+  /** Until a pass forms its first Doppler row, the velocity is a Gauss-Markov process with this time
+   *  constant [s] instead of a random walk (RtkFilter::predict); <= 0: a random walk always. The
+   *  gss modes' forward pass uses GssmOptions::filterVelocityTimeConstant_s instead. */
+  double velocityTimeConstantWithoutDoppler_s = 5.0;
   double accelNoiseH_mps2 = 1.0;      ///< horizontal acceleration sigma [m/s^2/sqrt(s)] (RTKLIB prnaccelh; 3 before Doppler rows)
   double accelNoiseV_mps2 = 0.3;      ///< vertical (RTKLIB prnaccelv)
   double biasNoise_cyc = 1e-4;        ///< bias random walk [cycles/sqrt(s)] (RTKLIB prn[0])
