@@ -364,6 +364,19 @@ void WhiteJerkEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) c
     for (int i = 0; i < 4; ++i) (*J)[i] = coefficients_(i) * ecefToEnu_;
 }
 
+NoReverseEdge::NoReverseEdge(PositionVertex* x0, PositionVertex* x1, const Eigen::Vector3d& direction, double sigma_m)
+    : Edge({x0, x1}, 1, NoiseModel::isotropic(1, sigma_m)), direction_(direction) {}
+
+void NoReverseEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const double along_m = direction_.dot(static_cast<const PositionVertex*>(vertices()[1])->value() -
+                                        static_cast<const PositionVertex*>(vertices()[0])->value());
+  r(0) = std::min(0.0, along_m);
+  if (!J) return;
+  const double active = along_m < 0.0 ? 1.0 : 0.0;
+  (*J)[0] = -active * direction_.transpose();
+  (*J)[1] = active * direction_.transpose();
+}
+
 namespace {
 NoiseModel whiteAccelerationNoise(double dt, double q) {
   if (!(dt > 0.0) || !(q > 0.0)) throw std::invalid_argument("ConstantVelocityEdge: dt and q must be > 0");

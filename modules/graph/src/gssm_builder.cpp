@@ -18,6 +18,22 @@ namespace {
 
 constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2;
 
+/** The runs [a, b] of positions 0..n-1 without a phase or code DD group in g. */
+std::vector<std::pair<std::size_t, std::size_t>> unmeasuredRuns(const GssmGraph& g, std::size_t n) {
+  std::vector<char> measured(n, 0);
+  for (const GssmGroup& grp : g.groups)
+    if (grp.type != GssmGroup::Doppler) measured[grp.position] = 1;
+  std::vector<std::pair<std::size_t, std::size_t>> runs;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (measured[a]) continue;
+    std::size_t b = a;
+    while (b + 1 < n && !measured[b + 1]) ++b;
+    runs.emplace_back(a, b);
+    a = b;
+  }
+  return runs;
+}
+
 }  // namespace
 
 GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
@@ -304,6 +320,22 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
     g.graph.addEdge(std::move(edge));
     ++g.motionEdges;
   }
+  if (options_.noReverseSigma_m > 0) addNoReverseEdges(st, g);
+}
+
+void GssmBuilder::addNoReverseEdges(const GssmState& st, GssmGraph& g) const {
+  const std::size_t n = st.positions_m.size(), reach = std::size_t(std::max(options_.noReverseReach, 1));
+  for (const auto& [a, b] : unmeasuredRuns(g, n)) {
+    if (a == 0 || b + 1 >= n) continue;  // bounded by measured positions a - 1 and b + 1
+    const std::size_t from = a >= reach ? a - reach : 0, to = std::min(n - 1, b + reach);
+    const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[a]));
+    Eigen::Vector3d travel = enu * (st.positions_m[to] - st.positions_m[from]);
+    travel.z() = 0.0;
+    if (travel.norm() <= 1.0) continue;
+    const Eigen::Vector3d direction = enu.transpose() * travel.normalized();
+    for (std::size_t p = a; p <= b + 1; ++p)
+      g.graph.addEdge<NoReverseEdge>(g.positions[p - 1], g.positions[p], direction, options_.noReverseSigma_m);
+  }
 }
 
 bool GssmBuilder::refresh(const GssmState& st, GssmGraph& g, const EdgeReplacer& replace) const {
@@ -389,22 +421,13 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
 
 std::vector<char> GssmBuilder::movingGapPositions(const GssmState& st, const GssmGraph& g) const {
   const std::size_t n = st.positions_m.size();
-  std::vector<char> gap(n, 0), measured(n, 0);
-  for (const GssmGroup& grp : g.groups)
-    if (grp.type != GssmGroup::Doppler) measured[grp.position] = 1;
-  for (std::size_t a = 0; a < n;) {
-    if (measured[a]) {
-      ++a;
-      continue;
-    }
-    std::size_t b = a;  // [a, b]: a run without DDs
-    while (b + 1 < n && !measured[b + 1]) ++b;
+  std::vector<char> gap(n, 0);
+  for (const auto& [a, b] : unmeasuredRuns(g, n)) {
     const double span_s = st.times[b + 1 < n ? b + 1 : b] - st.times[a > 0 ? a - 1 : a];
     const double predictedSpeed_mps =
         b > a ? (st.filterPositions_m[b] - st.filterPositions_m[a]).norm() / (st.times[b] - st.times[a]) : 0.0;
     if (span_s >= options_.movingGapMin_s && predictedSpeed_mps > options_.stationarySpeed_mps)
       std::fill(gap.begin() + std::ptrdiff_t(a), gap.begin() + std::ptrdiff_t(b + 1), 1);
-    a = b + 1;
   }
   return gap;
 }

@@ -163,6 +163,23 @@ TEST(GraphEdges, DoubleDifferencePhaseGroupWithPerSatelliteWavelengths) {
                std::invalid_argument);
 }
 
+TEST(GraphEdges, NoReverseIsOneSided) {
+  Graph g;
+  auto* x0 = g.addVertex<PositionVertex>(Eigen::Vector3d(10, 20, 30));
+  auto* x1 = g.addVertex<PositionVertex>(Eigen::Vector3d(12, 19, 30));
+  const Eigen::Vector3d u = Eigen::Vector3d(1, 0.5, 0).normalized();
+  NoReverseEdge e(x0, x1, u, 0.1);
+  Eigen::VectorXd r(1);
+  e.evaluateError(r, nullptr);
+  EXPECT_EQ(r(0), 0.0);  // moving along u (1.5 / |u|): no residual
+  expectJacobiansMatch(e, 1e-6, 1e-9);
+  x1->setValue(Eigen::Vector3d(7, 19, 31));  // 3 m back along x, 0.5 along y: backward
+  e.evaluateError(r, nullptr);
+  EXPECT_NEAR(r(0), u.dot(Eigen::Vector3d(-3, -1, 1)), 1e-12);
+  EXPECT_LT(r(0), 0.0);
+  expectJacobiansMatch(e, 1e-6, 1e-9);
+}
+
 TEST(GraphEdges, WhiteJerkAndConstantVelocity) {
   Graph g;
   std::mt19937 rng(3);

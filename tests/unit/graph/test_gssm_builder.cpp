@@ -2,6 +2,7 @@
 // pivot per connected component, H positive definite), float solution, AR in the graph recovering
 // the true DD integers, epoch labels (and their fixed-DD residual test), and the post-fit test; the
 // code group edge's Jacobian.
+#include <gss/gnss/geodesy.h>
 #include <gss/graph/gssm_builder.h>
 #include <gss/graph/gssm_fixed_test.h>
 #include <gss/graph/gssm_solver.h>
@@ -69,6 +70,15 @@ graph::GssmState buildInitialGraph(const Prepared& p, const graph::GssmOptions& 
   b.updateGauge(st);
   b.build(st, g);
   return st;
+}
+
+/** Excludes every SD (phase, code, Doppler) of positions [from, to), as the post-fit test might. */
+void excludeEverySd(const Prepared& p, graph::GssmState& st, std::size_t from, std::size_t to) {
+  for (std::size_t k = from; k < to; ++k) {
+    const rtk::EpochRecord& rec = p.s.store.epochs[st.storeEpochs[k]];
+    for (std::size_t r = rec.firstSat; r < rec.firstSat + rec.numSats; ++r)
+      for (int f = 0; f < rtk::kMaxFreqSlots; ++f) st.excluded[st.excludedIndex(r, f)] = 7;  // bits 1 | 2 | 4
+  }
 }
 
 /** Checks every held-vs-anchor integer against the truth; returns how many fixed arcs were checked. */
@@ -152,7 +162,7 @@ TEST(GssmBuilder, MotionChainBridgesGapsUpToMaxMotionGap) {
   EXPECT_EQ(motionEdges(10.0), 84u);
 }
 
-TEST(GssmBuilder, MovingGapsWeakenTheirPriorsAndStationaryOnesKeepThem) {
+TEST(GssmBuilder, GapsWithoutDdsWeakenMovingPriorsAndGetNoReverseEdges) {
   // Every SD of positions [40, 75) excluded (as by the post-fit test): those 35 positions have no DD,
   // a 36 s run between positions 39 and 75. The synthetic rover is static, so the forward prediction
   // is too; moved by hand at 2 m/s through the run, it is a moving gap whose priors weaken.
@@ -161,11 +171,7 @@ TEST(GssmBuilder, MovingGapsWeakenTheirPriorsAndStationaryOnesKeepThem) {
   const auto priorSigmas = [&](const graph::GssmOptions& go, double predictedSpeed_mps) {
     graph::GssmBuilder b(filterOptions(), go, p.s.store);
     graph::GssmState st = b.initialState(p.forward, p.arcs);
-    for (std::size_t k = 40; k < 75; ++k) {
-      const rtk::EpochRecord& rec = p.s.store.epochs[st.storeEpochs[k]];
-      for (std::size_t r = rec.firstSat; r < rec.firstSat + rec.numSats; ++r)
-        for (int f = 0; f < rtk::kMaxFreqSlots; ++f) st.excluded[st.excludedIndex(r, f)] = 7;  // phase, code, Doppler
-    }
+    excludeEverySd(p, st, 40, 75);
     b.updateGauge(st);
     for (std::size_t k = 40; k < 75; ++k)
       st.filterPositions_m[k] = st.filterPositions_m[39] + Eigen::Vector3d(predictedSpeed_mps * double(k - 39), 0, 0);
@@ -189,6 +195,25 @@ TEST(GssmBuilder, MovingGapsWeakenTheirPriorsAndStationaryOnesKeepThem) {
   for (double s : priorSigmas(go, 2.0)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
   go.movingGapMin_s = 0.0;
   for (double s : priorSigmas(go, 2.0)) EXPECT_NEAR(s, go.positionPriorSigma_m, 1e-9);
+
+  // The same run gets no-reverse edges on its 36 displacements (39 -> 40 ... 74 -> 75) once the
+  // linearisation moves across it (here: everything from position 75 on is 5 m further east).
+  const auto noReverseEdges = [&](double shift_m) {
+    graph::GssmOptions o;
+    graph::GssmBuilder b(filterOptions(), o, p.s.store);
+    graph::GssmState st = b.initialState(p.forward, p.arcs);
+    excludeEverySd(p, st, 40, 75);
+    b.updateGauge(st);
+    const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[40]));
+    for (std::size_t k = 75; k < st.positions_m.size(); ++k) st.positions_m[k] += enu.transpose() * Eigen::Vector3d(shift_m, 0, 0);
+    graph::GssmGraph g;
+    b.build(st, g);
+    int count = 0;
+    for (const auto& e : g.graph.edges()) count += std::string(e->typeName()) == "NoReverse";
+    return count;
+  };
+  EXPECT_EQ(noReverseEdges(5.0), 36);
+  EXPECT_EQ(noReverseEdges(0.0), 0);  // a static rover: no direction of travel
 }
 
 TEST(GssmBuilder, TheGraphWeighsTheCn0DeficitWithItsOwnWeight) {

@@ -281,6 +281,20 @@ class WhiteJerkEdge : public Edge {
   Eigen::Vector4d coefficients_;  // 6 / prod_{k != i} (t_i - t_k)
 };
 
+/** One-sided "no reversing" on a displacement: r = min(0, u^T (x_1 - x_0)) [m] for a unit direction
+ *  of travel u (ECEF): zero while the rover moves along u or stands, the backward component
+ *  otherwise. A car does not reverse through an outage; a smooth bridge between a stop and a start
+ *  does (GssmOptions::noReverseSigma_m). */
+class NoReverseEdge : public Edge {
+ public:
+  NoReverseEdge(PositionVertex* x0, PositionVertex* x1, const Eigen::Vector3d& direction, double sigma_m);
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "NoReverse"; }
+
+ private:
+  Eigen::Vector3d direction_;
+};
+
 /** Constant velocity (white acceleration of PSD q [m^2/s^3] per axis) between (x_k, v_k) and
  *  (x_{k+1}, v_{k+1}) dt apart: r = [x_{k+1} - x_k - dt v_k ; v_{k+1} - v_k] with the exact
  *  discrete process covariance q [dt^3/3 I, dt^2/2 I; dt^2/2 I, dt I] (full 6x6 noise model). */

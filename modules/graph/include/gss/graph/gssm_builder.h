@@ -254,6 +254,8 @@ class GssmBuilder {
   /** Positions inside a moving gap (GssmOptions::movingGapMin_s): runs of positions without a
    *  phase or code DD in g's groups, long enough, whose forward prediction moves. */
   std::vector<char> movingGapPositions(const GssmState& state, const GssmGraph& g) const;
+  /** NoReverseEdges through every run of positions without a DD (GssmOptions::noReverseSigma_m). */
+  void addNoReverseEdges(const GssmState& state, GssmGraph& g) const;
   /** The white-jerk edge on positions p - 3 .. p (nullptr: none, e.g. across a gap). */
   std::unique_ptr<Edge> makeMotionEdge(const GssmState& state, const GssmGraph& g, std::size_t p) const;
 

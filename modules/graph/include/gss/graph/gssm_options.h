@@ -80,6 +80,13 @@ struct GssmOptions {
   double movingGapMin_s = 20.0;
   double stationarySpeed_mps = 0.5;
   double movingGapPriorSigma_m = 300.0;
+  /** Every run of positions without a DD gets NoReverseEdges of this sigma [m] on its consecutive
+   *  displacements (from the position before it to the one after), against the horizontal direction
+   *  from noReverseReach positions before the run to as many after it, in the linearisation at
+   *  build (when that is > 1 m): a smooth bridge between a stop and a start reverses (severe s8:
+   *  137 m), or overshoots and comes back. <= 0: none. */
+  double noReverseSigma_m = 0.1;
+  int noReverseReach = 3;
 
   // ---- solve, reweighting, robustness
   int maxIterations = 30;
