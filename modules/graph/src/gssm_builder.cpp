@@ -288,9 +288,11 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
         }
     }
 
-  // Moving gaps: their priors weakened in place (the edge order, and so every other run's bits, unchanged).
+  // Runs of positions without a DD (the groups are complete here). Moving gaps: their priors
+  // weakened in place (the edge order, and so every other run's bits, unchanged).
+  const std::vector<std::pair<std::size_t, std::size_t>> gaps = unmeasuredRuns(g, n);
   if (options_.positionPriorSigma_m > 0 && options_.movingGapMin_s > 0) {
-    const std::vector<char> gap = movingGapPositions(st, g);
+    const std::vector<char> gap = movingGapPositions(st, gaps);
     for (std::size_t p = 0; p < n; ++p)
       if (gap[p])
         g.graph.replaceEdge(firstPrior + p, std::make_unique<PositionPriorEdge>(
@@ -320,12 +322,13 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
     g.graph.addEdge(std::move(edge));
     ++g.motionEdges;
   }
-  if (options_.noReverseSigma_m > 0) addNoReverseEdges(st, g);
+  if (options_.noReverseSigma_m > 0) addNoReverseEdges(st, gaps, g);
 }
 
-void GssmBuilder::addNoReverseEdges(const GssmState& st, GssmGraph& g) const {
+void GssmBuilder::addNoReverseEdges(const GssmState& st, const std::vector<std::pair<std::size_t, std::size_t>>& gaps,
+                                    GssmGraph& g) const {
   const std::size_t n = st.positions_m.size(), reach = std::size_t(std::max(options_.noReverseReach, 1));
-  for (const auto& [a, b] : unmeasuredRuns(g, n)) {
+  for (const auto& [a, b] : gaps) {
     if (a == 0 || b + 1 >= n) continue;  // bounded by measured positions a - 1 and b + 1
     const std::size_t from = a >= reach ? a - reach : 0, to = std::min(n - 1, b + reach);
     const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[a]));
@@ -419,10 +422,11 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
                                                      kernel);
 }
 
-std::vector<char> GssmBuilder::movingGapPositions(const GssmState& st, const GssmGraph& g) const {
+std::vector<char> GssmBuilder::movingGapPositions(const GssmState& st,
+                                                 const std::vector<std::pair<std::size_t, std::size_t>>& gaps) const {
   const std::size_t n = st.positions_m.size();
   std::vector<char> gap(n, 0);
-  for (const auto& [a, b] : unmeasuredRuns(g, n)) {
+  for (const auto& [a, b] : gaps) {
     const double span_s = st.times[b + 1 < n ? b + 1 : b] - st.times[a > 0 ? a - 1 : a];
     const double predictedSpeed_mps =
         b > a ? (st.filterPositions_m[b] - st.filterPositions_m[a]).norm() / (st.times[b] - st.times[a]) : 0.0;

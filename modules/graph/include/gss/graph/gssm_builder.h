@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -251,11 +252,13 @@ class GssmBuilder {
    *  and has that satellite's Doppler. */
   bool rangeRateAt(const GssmState& state, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,
                    double& rate_mps) const;
-  /** Positions inside a moving gap (GssmOptions::movingGapMin_s): runs of positions without a
-   *  phase or code DD in g's groups, long enough, whose forward prediction moves. */
-  std::vector<char> movingGapPositions(const GssmState& state, const GssmGraph& g) const;
-  /** NoReverseEdges through every run of positions without a DD (GssmOptions::noReverseSigma_m). */
-  void addNoReverseEdges(const GssmState& state, GssmGraph& g) const;
+  /** Positions inside a moving gap (GssmOptions::movingGapMin_s): those of the runs [a, b] without a
+   *  phase or code DD (`gaps`) that are long enough and along which the forward prediction moves. */
+  std::vector<char> movingGapPositions(const GssmState& state,
+                                       const std::vector<std::pair<std::size_t, std::size_t>>& gaps) const;
+  /** NoReverseEdges through every run [a, b] without a DD (GssmOptions::noReverseSigma_m). */
+  void addNoReverseEdges(const GssmState& state, const std::vector<std::pair<std::size_t, std::size_t>>& gaps,
+                         GssmGraph& g) const;
   /** The white-jerk edge on positions p - 3 .. p (nullptr: none, e.g. across a gap). */
   std::unique_ptr<Edge> makeMotionEdge(const GssmState& state, const GssmGraph& g, std::size_t p) const;
 
