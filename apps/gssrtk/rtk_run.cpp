@@ -256,11 +256,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   if (a.base.empty() && a.rawlog.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
   const bool gss = a.mode == "gss", gssWindow = a.mode == "gss-window";
   const graph::GssmOptions gopt = gss || gssWindow ? gssOptionsFromConfig(cfg) : graph::GssmOptions{};  // before the unused-key notes
-  const rtk::RtkOptions opt = [&] {
-    rtk::RtkOptions o = resolveOptions(a, cfg);
-    if (gss || gssWindow) o.velocityTimeConstantWithoutDoppler_s = gopt.filterVelocityTimeConstant_s;
-    return o;
-  }();
+  const rtk::RtkOptions opt = resolveOptions(a, cfg);
   const SolveInputs in = openSolveInputs(a, true);
   const gnss::EphemerisStore eph(in.nav);
   if (eph.size() == 0) throw gnss::InputError(in.navigationName, 0, "no usable broadcast ephemeris");

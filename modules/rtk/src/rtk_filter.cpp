@@ -198,8 +198,12 @@ void RtkFilter::manageBiases(std::size_t e) {
 double RtkFilter::codeRatio() const {
   // A fresh filter converges on code (RTKLIB's ratio); afterwards the position is carried by phase and
   // Doppler, and canyon code errors, correlated over tens of seconds, must not pull it (see options).
-  return epochsSinceInit_ <= opt_.codeRatioInitEpochs ? opt_.codePhaseRatio
-                                                      : std::max(opt_.codePhaseRatio, opt_.codePhaseRatioConverged);
+  // Without Doppler rows the velocity is seen only through position changes, and where slips cut the
+  // arcs only code bounds the drift: a stronger code weight until the pass has seen Doppler.
+  if (epochsSinceInit_ <= opt_.codeRatioInitEpochs) return opt_.codePhaseRatio;
+  const double converged = !dopplerSeen_ && opt_.codePhaseRatioWithoutDoppler > 0 ? opt_.codePhaseRatioWithoutDoppler
+                                                                                 : opt_.codePhaseRatioConverged;
+  return std::max(opt_.codePhaseRatio, converged);
 }
 
 void RtkFilter::buildObservations(std::size_t e) {

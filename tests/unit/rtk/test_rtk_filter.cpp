@@ -375,6 +375,43 @@ TEST(RtkFilter, WithoutDopplerTheVelocityDecaysInAStretchWithoutDds) {
   EXPECT_DOUBLE_EQ(positionSigmaAtTheEnd(5.0, true), positionSigmaAtTheEnd(0.0, true));
 }
 
+TEST(RtkFilter, WithoutDopplerTheCodeWeightStaysAtItsOwnRatio) {
+  // After eratio_init_epochs the code rows take codePhaseRatioConverged x the phase sigma once the
+  // pass has Doppler rows, codePhaseRatioWithoutDoppler until then (the same DD: same satellites).
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(8, [](int, int) { return true; });
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  o.codeRatioInitEpochs = 3;
+  o.codePhaseRatio = 300;
+  o.codePhaseRatioConverged = 3000;
+  o.codePhaseRatioWithoutDoppler = 1000;
+  SlipDetector(o).run(s.store);
+  const auto codeOverPhaseSigma = [&](const RtkOptions& oo, std::size_t epoch) {
+    RtkFilter f(oo, s.store);
+    FilterTrajectory t;
+    for (std::size_t e = 0; e <= epoch; ++e) {
+      t = FilterTrajectory{};
+      f.process(e, t);
+    }
+    double phase = 0, code = 0;
+    for (const DdRecord& r : t.dds)
+      if (!r.doppler && r.slot == 0 && r.sat.prn == t.dds.front().sat.prn && r.sat.sys == t.dds.front().sat.sys)
+        (r.phase ? phase : code) = r.sigma_m;
+    EXPECT_GT(phase, 0);
+    return code / phase;
+  };
+  EXPECT_NEAR(codeOverPhaseSigma(o, 2), 300, 1e-3);   // a fresh filter converges on code
+  EXPECT_NEAR(codeOverPhaseSigma(o, 6), 1000, 1e-2);  // no Doppler in this pass
+  RtkOptions off = o;
+  off.codePhaseRatioWithoutDoppler = 0;  // 0: the converged ratio always
+  EXPECT_NEAR(codeOverPhaseSigma(off, 6), 3000, 1e-2);
+  addStaticRoverDoppler(s, 0.3);
+  RtkOptions doppler = o;
+  doppler.dopplerSigma_mps = 0.05;
+  EXPECT_NEAR(codeOverPhaseSigma(doppler, 6), 3000, 1e-2);
+}
+
 TEST(RtkFilter, DopplerOutlierIsRemovedByThePostfitTest) {
   SyntheticSession s = SyntheticSession::standard();
   s.build(2, [](int, int) { return true; });

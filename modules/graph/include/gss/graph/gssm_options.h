@@ -37,10 +37,6 @@ struct GssmOptions {
    *  the filter's; the deficits and the free band are the store's and rtk's): variances x 10^(w
    *  max(0, d - free) / 10). doc/filter.md "Relative C/N0": 1 in the graph, 0 in the filter. */
   double cn0DeficitWeight = 1.0;
-  /** rtk::RtkOptions::velocityTimeConstantWithoutDoppler_s for the forward pass the graph starts
-   *  from (the app applies it): 0, a random-walk velocity. The damped one that helps fbkf on data
-   *  without Doppler made gss x1.14 worse there (config/default.ini filter_velocity_tau). */
-  double filterVelocityTimeConstant_s = 0.0;
 
   /** SDs whose DD the forward filter's innovation gate rejected (against its prediction: NLOS
    *  phase, code outliers) start excluded from the graph. */

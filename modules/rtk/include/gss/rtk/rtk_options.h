@@ -32,6 +32,10 @@ struct RtkOptions {
    *  canyon code errors are correlated over tens of seconds, so averaging them as white noise makes
    *  the float solution follow NLOS code; a fresh filter still converges on code. <= codePhaseRatio: off. */
   double codePhaseRatioConverged = 3000.0;
+  /** The converged code ratio until a pass forms its first Doppler row (RtkFilter::codeRatio): the
+   *  argument for codePhaseRatioConverged is that Doppler and phase carry the position; without
+   *  Doppler, where canyon slips cut the arcs, only code holds it. <= 0: codePhaseRatioConverged. */
+  double codePhaseRatioWithoutDoppler = 1000.0;
   int codeRatioInitEpochs = 3;
   double glonassErrorFactor = 1.5;
   /** C/N0 term of the rover's phase variance (after RTKLIB-EX stats-errsnr / snrmax; our own form): + c^2
@@ -96,8 +100,7 @@ struct RtkOptions {
   PositionModel positionModel = PositionModel::Kinematic;
   bool dynamics = true;               ///< velocity states with white-acceleration noise
   /** Until a pass forms its first Doppler row, the velocity is a Gauss-Markov process with this time
-   *  constant [s] instead of a random walk (RtkFilter::predict); <= 0: a random walk always. The
-   *  gss modes' forward pass uses GssmOptions::filterVelocityTimeConstant_s instead. */
+   *  constant [s] instead of a random walk (RtkFilter::predict); <= 0: a random walk always. */
   double velocityTimeConstantWithoutDoppler_s = 5.0;
   double accelNoiseH_mps2 = 1.0;      ///< horizontal acceleration sigma [m/s^2/sqrt(s)] (RTKLIB prnaccelh; 3 before Doppler rows)
   double accelNoiseV_mps2 = 0.3;      ///< vertical (RTKLIB prnaccelv)
