@@ -18,11 +18,22 @@ namespace {
 
 constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2;
 
-/** The runs [a, b] of positions 0..n-1 without a phase or code DD group in g. */
-std::vector<std::pair<std::size_t, std::size_t>> unmeasuredRuns(const GssmGraph& g, std::size_t n) {
+/** The runs [a, b] of positions 0..n-1 without a phase DD group and with fewer than minCodeDds code
+ *  DDs (per system the most of any frequency: further frequencies add no geometry). */
+std::vector<std::pair<std::size_t, std::size_t>> unmeasuredRuns(const GssmGraph& g, std::size_t n, int minCodeDds) {
   std::vector<char> measured(n, 0);
-  for (const GssmGroup& grp : g.groups)
-    if (grp.type != GssmGroup::Doppler) measured[grp.position] = 1;
+  std::vector<uint16_t> codeDds(n * gnss::kNumSystems, 0);  // [position][system]
+  for (const GssmGroup& grp : g.groups) {
+    if (grp.type == GssmGroup::Phase) measured[grp.position] = 1;
+    if (grp.type != GssmGroup::Code) continue;
+    uint16_t& c = codeDds[std::size_t(grp.position) * gnss::kNumSystems + grp.system];
+    c = std::max(c, uint16_t(grp.numMembers - 1));
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    int dds = 0;
+    for (int sys = 0; sys < gnss::kNumSystems; ++sys) dds += codeDds[p * gnss::kNumSystems + std::size_t(sys)];
+    if (dds > 0 && dds >= minCodeDds) measured[p] = 1;
+  }
   std::vector<std::pair<std::size_t, std::size_t>> runs;
   for (std::size_t a = 0; a < n; ++a) {
     if (measured[a]) continue;
@@ -290,9 +301,8 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
 
   // Runs of positions without a DD (the groups are complete here). Moving gaps: their priors
   // weakened in place (the edge order, and so every other run's bits, unchanged).
-  const std::vector<std::pair<std::size_t, std::size_t>> gaps = unmeasuredRuns(g, n);
   if (options_.positionPriorSigma_m > 0 && options_.movingGapMin_s > 0) {
-    const std::vector<char> gap = movingGapPositions(st, gaps);
+    const std::vector<char> gap = movingGapPositions(st, unmeasuredRuns(g, n, 1));
     for (std::size_t p = 0; p < n; ++p)
       if (gap[p])
         g.graph.replaceEdge(firstPrior + p, std::make_unique<PositionPriorEdge>(
@@ -322,7 +332,7 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
     g.graph.addEdge(std::move(edge));
     ++g.motionEdges;
   }
-  if (options_.noReverseSigma_m > 0) addNoReverseEdges(st, gaps, g);
+  if (options_.noReverseSigma_m > 0) addNoReverseEdges(st, unmeasuredRuns(g, n, options_.noReverseMinCodeDds), g);
 }
 
 void GssmBuilder::addNoReverseEdges(const GssmState& st, const std::vector<std::pair<std::size_t, std::size_t>>& gaps,

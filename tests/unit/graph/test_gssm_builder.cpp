@@ -198,11 +198,16 @@ TEST(GssmBuilder, GapsWithoutDdsWeakenMovingPriorsAndGetNoReverseEdges) {
 
   // The same run gets no-reverse edges on its 36 displacements (39 -> 40 ... 74 -> 75) once the
   // linearisation moves across it (here: everything from position 75 on is 5 m further east).
-  const auto noReverseEdges = [&](double shift_m) {
+  const auto noReverseEdges = [&](double shift_m, std::size_t keepCodeOf = 0) {
     graph::GssmOptions o;
     graph::GssmBuilder b(filterOptions(), o, p.s.store);
     graph::GssmState st = b.initialState(p.forward, p.arcs);
     excludeEverySd(p, st, 40, 75);
+    for (std::size_t k = 40; k < 75; ++k) {  // code SDs of the epoch's first keepCodeOf satellites back in
+      const rtk::EpochRecord& rec = p.s.store.epochs[st.storeEpochs[k]];
+      for (std::size_t r = rec.firstSat; r < rec.firstSat + std::min<std::size_t>(keepCodeOf, rec.numSats); ++r)
+        for (int f = 0; f < rtk::kMaxFreqSlots; ++f) st.excluded[st.excludedIndex(r, f)] &= uint8_t(~2u);
+    }
     b.updateGauge(st);
     const Eigen::Matrix3d enu = gnss::ecefToEnuRotation(gnss::ecefToGeodetic(st.positions_m[40]));
     for (std::size_t k = 75; k < st.positions_m.size(); ++k) st.positions_m[k] += enu.transpose() * Eigen::Vector3d(shift_m, 0, 0);
@@ -214,6 +219,12 @@ TEST(GssmBuilder, GapsWithoutDdsWeakenMovingPriorsAndGetNoReverseEdges) {
   };
   EXPECT_EQ(noReverseEdges(5.0), 36);
   EXPECT_EQ(noReverseEdges(0.0), 0);  // a static rover: no direction of travel
+  // Code DDs alone: fewer than noReverseMinCodeDds (3) cannot hold a 3-D position, the run stays
+  // one; with 4 code DDs every position of it is measured.
+  for (const rtk::SatelliteRecord* r = p.s.store.begin(0); r != p.s.store.end(0); ++r)
+    ASSERT_EQ(r->sat.sys, p.s.store.begin(0)->sat.sys);  // one system: n satellites give n - 1 DDs
+  EXPECT_EQ(noReverseEdges(5.0, 3), 36);
+  EXPECT_EQ(noReverseEdges(5.0, 5), 0);
 }
 
 TEST(GssmBuilder, TheGraphWeighsTheCn0DeficitWithItsOwnWeight) {

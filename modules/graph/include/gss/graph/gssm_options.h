@@ -83,6 +83,10 @@ struct GssmOptions {
    *  137 m), or overshoots and comes back. <= 0: none. */
   double noReverseSigma_m = 0.1;
   int noReverseReach = 3;
+  /** For those edges a position without phase DDs counts as measured only with at least this many
+   *  code DDs (per system the most of any frequency): fewer cannot hold a 3-D position, and a
+   *  one- or two-DD stretch inside a canyon gap cut the run in two (canyon s3: 16 m off). */
+  int noReverseMinCodeDds = 3;
 
   // ---- solve, reweighting, robustness
   int maxIterations = 30;
