@@ -1,6 +1,7 @@
 #include "gss/graph/gssm_solver.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <chrono>
 #include <climits>
 #include <cmath>
@@ -763,7 +764,17 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   report_.marginals_s += secondsSince(t0);
   std::vector<int> fixedDds(n, 0), phaseDds(n, 0);
   std::vector<float> ratio(n, 1e9f);
-  std::vector<std::vector<gnss::SatId>> fixedSats(n);  // non-reference satellites of fixed DDs
+  // Per position: satellites with a phase DD, and non-reference satellites of fixed DDs (an L1 and
+  // an L2 DD of one satellite are one direction). The builder adds a position's groups together,
+  // so one pair of scratch lists serves every position.
+  std::vector<uint16_t> numSats(n, 0), numFixedSats(n, 0);
+  std::vector<gnss::SatId> sats, fixedSats;
+  std::size_t scratchPosition = n;
+  const auto countDistinct = [](std::vector<gnss::SatId>& list, gnss::SatId sat, uint16_t& count) {
+    if (std::find(list.begin(), list.end(), sat) != list.end()) return;
+    list.push_back(sat);
+    ++count;
+  };
   // A fixed DD: both arcs held, or one integer cluster (their difference validated).
   auto fixedDd = [&](uint32_t arc, uint32_t refArc) {
     return (held(state_.role[arc]) && held(state_.role[refArc])) || state_.sameCluster(arc, refArc);
@@ -773,24 +784,27 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   std::vector<FixedDdResiduals> fixedResiduals(n);
   FixedDdTest residualTest(options_.fixedResidualTestP);
   Eigen::VectorXd scratch;
-  std::vector<std::vector<gnss::SatId>> sats(n);
   for (const GssmGroup& grp : g.groups) {
     if (!grp.phase) continue;
+    if (grp.position != scratchPosition) {
+      if (scratchPosition != n && grp.position < scratchPosition)
+        throw std::logic_error("GssmSolver::output: phase groups out of position order");
+      scratchPosition = grp.position;
+      sats.clear();
+      fixedSats.clear();
+    }
     // Float-only systems (GLONASS without rtk.glonass_ar) count neither as fixed nor as phase DDs.
     const bool countsForQ1 = arEligibleSystem(rtkOptions_, gnss::GnssSystem(grp.system));
     const GssmMember& ref = g.members[grp.firstMember];
     for (std::size_t i = 0; i < grp.numMembers; ++i) {
       const GssmMember& m = g.members[grp.firstMember + i];
       const gnss::SatId sat = store_.sats[m.storeSat].sat;
-      if (std::find(sats[grp.position].begin(), sats[grp.position].end(), sat) == sats[grp.position].end())
-        sats[grp.position].push_back(sat);
+      countDistinct(sats, sat, numSats[grp.position]);
       if (i == 0 || !countsForQ1) continue;
       ++phaseDds[grp.position];
       if (!fixedDd(m.arcId, ref.arcId)) continue;
       ++fixedDds[grp.position];
-      // Geometry counts per satellite: an L1 and an L2 DD of one satellite are one direction.
-      std::vector<gnss::SatId>& fs = fixedSats[grp.position];
-      if (std::find(fs.begin(), fs.end(), sat) == fs.end()) fs.push_back(sat);
+      countDistinct(fixedSats, sat, numFixedSats[grp.position]);
       for (uint32_t a : {m.arcId, ref.arcId})
         if (state_.fixRatio[a] > 0) ratio[grp.position] = std::min(ratio[grp.position], state_.fixRatio[a]);
     }
@@ -799,7 +813,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
                                        scratch);
   }
   auto fixedBeforeResidualTest = [&](std::size_t p) {
-    return meetsFixedLabelRules(options_, options_.maxFixedPositionSigma_m, fixedSats[p].size(), fixedDds[p], phaseDds[p], ratio[p], cov[p]);
+    return meetsFixedLabelRules(options_, options_.maxFixedPositionSigma_m, numFixedSats[p], fixedDds[p], phaseDds[p], ratio[p], cov[p]);
   };
   if (residualTest.enabled())
     for (std::size_t p = 0; p < n; ++p)
@@ -812,7 +826,7 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
     c.time = state_.times[p];
     c.position_m = state_.positions_m[p];
     c.covariance_m2 = cov[p];
-    c.numSats = int(sats[p].size());
+    c.numSats = int(numSats[p]);
     const bool fixed = fixedBeforeResidualTest(p) && residualTest.passes(fixedResiduals[p]);
     report_.residualTestFloats += fixedBeforeResidualTest(p) && !fixed;
     c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;

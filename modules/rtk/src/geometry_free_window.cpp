@@ -157,10 +157,14 @@ std::size_t GeometryFreeWindowTest::splitSlot(MeasurementStore& store, std::vect
   const uint32_t id = uint32_t(arcs.size());
   ArcInfo &before = arcs[old - 1], &after = arcs.back();
   // The old arc's records from the split on become the new arc's (a split is rare: a scan of the
-  // arc's epochs is cheap next to the session's).
+  // arc's epochs is cheap next to the session's); its last record before the split, searched
+  // backwards from it.
   uint32_t lastBefore = before.firstEpoch;
-  for (std::size_t e = before.firstEpoch; e < x.epoch; ++e)
-    if (const SatelliteRecord* p = store.find(e, r.sat); p && p->slot[f].arcId == old) lastBefore = uint32_t(e);
+  for (std::size_t e = x.epoch; e-- > before.firstEpoch;)
+    if (const SatelliteRecord* p = store.find(e, r.sat); p && p->slot[f].arcId == old) {
+      lastBefore = uint32_t(e);
+      break;
+    }
   for (std::size_t e = x.epoch; e <= before.lastEpoch; ++e)
     if (SatelliteRecord* p = store.find(e, r.sat); p && p->slot[f].arcId == old) {
       p->slot[f].arcId = id;

@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include "gss/gnss/atmosphere.h"
+#include "gss/gnss/chi_square.h"
 #include "gss/gnss/constants.h"
 #include "gss/gnss/ephemeris_store.h"
 #include "gss/gnss/observation.h"
@@ -111,22 +112,6 @@ const SignalObservation* selectSppSignal(const ObservationEpoch& epoch, const Sa
 /** Broadcast ephemeris variance [m^2]: GPS/QZSS/BeiDou accuracy rounded up to the next URA
  *  index value (IS-GPS-200 20.3.3.3.1.3), Galileo SISA as given, GLONASS a fixed sigma. */
 double ephemerisVariance_m2(GnssSystem sys, double accuracy_m, double glonassStd_m = 5.0);
-
-/** Chi-square quantile: x with P(X <= x) = p for `dof` degrees of freedom. */
-double chiSquareQuantile(double p, int dof);
-
-/** The chi-square quantiles of one probability by degrees of freedom, computed on first use. */
-class ChiSquareLimits {
- public:
-  explicit ChiSquareLimits(double p) : p_(p) {}
-  double probability() const { return p_; }
-  /** x with P(X <= x) = p for `dof` degrees of freedom (0 for dof <= 0). */
-  double at(int dof);
-
- private:
-  double p_;
-  std::vector<double> limits_;  // by degrees of freedom
-};
 
 /** The estimator. Keeps its buffers between epochs (no per-epoch allocation once warmed up). */
 class SppSolver {

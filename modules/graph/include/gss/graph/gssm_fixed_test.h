@@ -19,7 +19,7 @@
 
 #include <Eigen/Core>
 
-#include "gss/gnss/spp.h"
+#include "gss/gnss/chi_square.h"
 #include "gss/graph/gssm_builder.h"
 #include "gss/graph/gssm_options.h"
 
