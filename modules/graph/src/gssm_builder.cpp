@@ -16,7 +16,7 @@ namespace gss::graph {
 
 namespace {
 
-constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2;
+constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2, kPhaseRejectedByFilter = 8, kCodeRejectedByFilter = 16;
 
 /** The runs [a, b] of positions 0..n-1 without a phase DD group and with fewer than minCodeDds code
  *  DDs (per system the most of any frequency: further frequencies add no geometry). */
@@ -52,6 +52,70 @@ GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& o
     : rtkOptions_(rtkOptions), options_(options), store_(store) {
   static_assert(rtk::kMaxFreqSlots <= 8, "GssmMember keeps the slot in 3 bits");
   rtkOptions_.cn0DeficitWeight = options_.cn0DeficitWeight;  // the graph's own share of the C/N0 model
+}
+
+void groupPostfitResiduals(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& u,
+                           const std::vector<char>* commonModeOf) {
+  const int m = int(r.size());
+  u.assign(std::size_t(m + 1), 0.0);
+  double sw = 0, swv = 0;
+  for (int i = 0; i <= m; ++i) {
+    if (commonModeOf && !(*commonModeOf)[std::size_t(i)]) continue;
+    const double w = 1.0 / (members[i].sigma_m * members[i].sigma_m), v = i == 0 ? 0.0 : -r(i - 1);
+    sw += w;
+    swv += w * v;
+  }
+  const double c = swv / sw;
+  for (int i = 0; i <= m; ++i) u[std::size_t(i)] = std::fabs((i == 0 ? 0.0 : -r(i - 1)) - c) / members[i].sigma_m;
+}
+
+std::size_t GssmBuilder::readmitFilterRejections(GssmState& st, const GssmGraph& g, double maxNormalised) const {
+  EdgeScratch scratch;
+  Eigen::VectorXd r;
+  std::vector<double> u;
+  std::vector<char> accepted;  // the common mode from the members not rejected (a bad candidate would shift it)
+  std::size_t readmitted = 0;
+  for (std::size_t p = 0; p < st.storeEpochs.size(); ++p) {
+    const std::size_t e = st.storeEpochs[p];
+    bool anyRejected = false;
+    for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e) && !anyRejected; ++s)
+      for (int f = 0; f < store_.numFrequencies; ++f)
+        anyRejected = anyRejected || (st.excluded[st.excludedIndex(std::size_t(s - store_.sats.data()), f)] &
+                                      (kPhaseRejectedByFilter | kCodeRejectedByFilter));
+    if (!anyRejected) continue;
+    for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
+      if (!graphUsesSystem(rtkOptions_, gnss::GnssSystem(sys))) continue;
+      for (int f = 0; f < store_.numFrequencies; ++f)
+        for (const bool phase : {true, false}) {
+          const uint8_t bit = phase ? kPhaseRejectedByFilter : kCodeRejectedByFilter;
+          groupMembers(st, p, gnss::GnssSystem(sys), f, phase, scratch.members, true);
+          if (phase)  // an arc without a vertex (all of it rejected) cannot be evaluated
+            scratch.members.erase(std::remove_if(scratch.members.begin(), scratch.members.end(),
+                                                 [&](const GssmMember& m) { return g.ambiguities[m.arcId] == nullptr; }),
+                                  scratch.members.end());
+          accepted.assign(scratch.members.size(), 0);
+          int numAccepted = 0;
+          for (std::size_t i = 0; i < scratch.members.size(); ++i) {
+            accepted[i] = !(st.excluded[st.excludedIndex(scratch.members[i].storeSat, int(scratch.members[i].slot))] & bit);
+            numAccepted += accepted[i];
+          }
+          if (numAccepted == int(scratch.members.size()) || numAccepted < 2) continue;  // no candidate, or no common mode
+          const std::unique_ptr<Edge> edge = makeGroupEdge(g, p, f, phase, scratch);
+          if (!edge) continue;
+          r.resize(int(scratch.members.size()) - 1);
+          edge->evaluateError(r, nullptr);
+          groupPostfitResiduals(r, scratch.members.data(), u, &accepted);
+          for (std::size_t i = 0; i < scratch.members.size(); ++i) {
+            uint8_t& x = st.excluded[st.excludedIndex(scratch.members[i].storeSat, int(scratch.members[i].slot))];
+            if ((x & bit) && u[i] <= maxNormalised) {
+              x &= uint8_t(~bit);
+              ++readmitted;
+            }
+          }
+        }
+    }
+  }
+  return readmitted;
 }
 
 bool graphUsesSystem(const rtk::RtkOptions& rtkOptions, gnss::GnssSystem sys) {
@@ -101,7 +165,9 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
         const rtk::DdRecord& d = forward.dds[k];
         if (!d.rejected || d.doppler) continue;
         for (const rtk::SatelliteRecord* s = store_.begin(te.storeEpoch); s != store_.end(te.storeEpoch); ++s)
-          if (s->sat == d.sat) st.excluded[st.excludedIndex(std::size_t(s - store_.sats.data()), d.slot)] |= d.phase ? 1 : 2;
+          if (s->sat == d.sat)
+            st.excluded[st.excludedIndex(std::size_t(s - store_.sats.data()), d.slot)] |= d.phase ? kPhaseRejectedByFilter
+                                                                                               : kCodeRejectedByFilter;
       }
     }
   // The filter's most converged SD bias of each arc (same parameterisation: rover - base, cycles).
@@ -141,8 +207,10 @@ double GssmBuilder::codePhaseRatioAt(const GssmState& state, std::size_t positio
 }
 
 void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,
-                               bool phase, std::vector<GssmMember>& out) const {
+                               bool phase, std::vector<GssmMember>& out, bool withFilterRejections) const {
   out.clear();
+  const uint8_t excludedBits = phase ? (withFilterRejections ? kPhaseExcluded : kPhaseExcluded | kPhaseRejectedByFilter)
+                                     : (withFilterRejections ? kCodeExcluded : kCodeExcluded | kCodeRejectedByFilter);
   const std::size_t e = state.storeEpochs[position];
   const rtk::SatelliteRecord* first = store_.begin(e);
   float bestEl = -10.0f;
@@ -153,7 +221,7 @@ void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gns
     const std::size_t k = std::size_t(s - store_.sats.data());
     const uint32_t arc = state.arcOf[state.excludedIndex(k, slot)];
     if (!o.hasPhase() || !o.hasCode() || arc == 0 || arc >= state.numArcs()) continue;
-    if (state.excluded[state.excludedIndex(k, slot)] & (phase ? kPhaseExcluded : kCodeExcluded)) continue;
+    if (state.excluded[state.excludedIndex(k, slot)] & excludedBits) continue;
     GssmMember m;
     m.storeSat = uint32_t(k);
     m.slot = uint8_t(slot);

@@ -218,7 +218,7 @@ bool GssmSolver::reweight(const Solution& s) {
     sumM[t].assign(n + 1, 0.0);
   }
   Eigen::VectorXd r;
-  std::vector<double> v, w;
+  std::vector<double> v;
   for (const GssmGroup& grp : g.groups) {
     const int t = int(grp.type);
     const int m = grp.numMembers - 1;
@@ -229,23 +229,12 @@ bool GssmSolver::reweight(const Solution& s) {
     // v_ref = 0, v_k = -r_k, c = sum v_i / s_i^2 / sum 1 / s_i^2, u_i = |v_i - c| / s_i.
     r.resize(m);
     grp.edge->evaluateError(r, nullptr);  // r_k = e_k - e_ref (phase, code) or model - measured (Doppler)
-    v.assign(std::size_t(m + 1), 0.0);
-    w.assign(std::size_t(m + 1), 0.0);
-    double sw = 0, swv = 0;
-    for (int i = 0; i <= m; ++i) {
-      v[std::size_t(i)] = i == 0 ? 0.0 : -r(i - 1);
-      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m;
-      w[std::size_t(i)] = 1.0 / (sig * sig);
-      sw += w[std::size_t(i)];
-      swv += w[std::size_t(i)] * v[std::size_t(i)];
-    }
-    const double c = swv / sw;
+    groupPostfitResiduals(r, g.members.data() + grp.firstMember, v);
     int worst = -1;
     double worstU = options_.postfitSigmaFactor;
     for (int i = 0; i <= m; ++i) {
-      const double u = std::fabs(v[std::size_t(i)] - c) * std::sqrt(w[std::size_t(i)]);
-      if (u > worstU) {
-        worstU = u;
+      if (v[std::size_t(i)] > worstU) {
+        worstU = v[std::size_t(i)];
         worst = i;
       }
     }
@@ -849,10 +838,15 @@ std::vector<rtk::CombinedEpoch> GssmSolver::solve(const rtk::FilterTrajectory& f
   // factors and trip the post-fit test), then reweight and test. A split adds vertices (rebuild);
   // a reweighting pass is applied to the solved graph in place when the gauge allows.
   int splitPasses = 0, reweights = 0;
-  bool reweighted = false;
+  bool reweighted = false, retested = !(options_.useFilterRejections && options_.readmitSigmaFactor > 0);
   for (;;) {
     if (!reweighted || !refreshState(s)) solveState(s);
     reweighted = false;
+    if (!retested) {  // the filter's gate rejections, tested once against the first float solution
+      retested = true;  // (3 passes measured the same: the 30 simulated runs x1.00, Fujisawa 1 wrong fix)
+      report_.readmitted = builder_.readmitFilterRejections(state_, *s.graph, options_.readmitSigmaFactor);
+      if (report_.readmitted > 0) continue;
+    }
     if (splitPasses < options_.maxSplitPasses) {
       ++splitPasses;
       // A re-solve follows whatever the split test finds (a rebuild, or the reweighting pass's

@@ -553,19 +553,12 @@ void SlidingWindowSolver::reweight(const Window& w) {
     // beyond postfitSigmaFactor is excluded for that epoch.
     r.resize(m);
     grp.edge->evaluateError(r, nullptr);
-    double sw = 0, swv = 0;
-    for (int i = 0; i <= m; ++i) {
-      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m, v = i == 0 ? 0.0 : -r(i - 1);
-      sw += 1.0 / (sig * sig);
-      swv += v / (sig * sig);
-    }
+    groupPostfitResiduals(r, g.members.data() + grp.firstMember, postfitU_);
     int worst = -1;
     double worstU = options_.postfitSigmaFactor;
     for (int i = 0; i <= m; ++i) {
-      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m, v = i == 0 ? 0.0 : -r(i - 1);
-      const double u = std::fabs(v - swv / sw) / sig;
-      if (u > worstU) {
-        worstU = u;
+      if (postfitU_[std::size_t(i)] > worstU) {
+        worstU = postfitU_[std::size_t(i)];
         worst = i;
       }
     }

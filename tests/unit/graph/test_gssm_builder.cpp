@@ -227,6 +227,39 @@ TEST(GssmBuilder, GapsWithoutDdsWeakenMovingPriorsAndGetNoReverseEdges) {
   EXPECT_EQ(noReverseEdges(5.0, 5), 0);
 }
 
+TEST(GssmBuilder, FilterRejectionsConsistentWithTheGraphAreReadmitted) {
+  // Positions [20, 30): the filter's gate "rejected" the L1 phase of two satellites and the L1 code
+  // of a third (bits 8 / 16); one of the phase SDs really is 0.5 m off (NLOS-like). Against the
+  // graph's values (here its start, the converged filter on clean data) the clean ones come back,
+  // the bad one stays out, and the graph's own exclusions (bits 1 / 2) are not touched.
+  Prepared p;
+  prepare(p, 60, false);
+  graph::GssmOptions go;
+  graph::GssmBuilder b(filterOptions(), go, p.s.store);
+  graph::GssmState st = b.initialState(p.forward, p.arcs);
+  const auto record = [&](std::size_t pos, std::size_t i) { return std::size_t(p.s.store.epochs[st.storeEpochs[pos]].firstSat) + i; };
+  for (std::size_t pos = 20; pos < 30; ++pos) {
+    rtk::SatelliteRecord& bad = p.s.store.sats[record(pos, 3)];
+    bad.slot[0].roverPhase_cyc += 0.5 / bad.wavelength_m(0);
+    st.excluded[st.excludedIndex(record(pos, 2), 0)] |= 8;
+    st.excluded[st.excludedIndex(record(pos, 3), 0)] |= 8;
+    st.excluded[st.excludedIndex(record(pos, 4), 0)] |= 16;
+  }
+  st.excluded[st.excludedIndex(record(25, 6), 0)] |= 1;  // the graph's own post-fit exclusion
+  b.updateGauge(st);
+  graph::GssmGraph g;
+  b.build(st, g);
+  EXPECT_EQ(b.readmitFilterRejections(st, g, 3.0), 20u);
+  for (std::size_t pos = 20; pos < 30; ++pos) {
+    EXPECT_EQ(st.excluded[st.excludedIndex(record(pos, 2), 0)], 0) << pos;
+    EXPECT_EQ(st.excluded[st.excludedIndex(record(pos, 3), 0)], 8) << pos;
+    EXPECT_EQ(st.excluded[st.excludedIndex(record(pos, 4), 0)], 0) << pos;
+  }
+  EXPECT_EQ(st.excluded[st.excludedIndex(record(25, 6), 0)], 1);
+  // Nothing left to test: nothing readmitted.
+  EXPECT_EQ(b.readmitFilterRejections(st, g, 3.0), 0u);
+}
+
 TEST(GssmBuilder, TheGraphWeighsTheCn0DeficitWithItsOwnWeight) {
   // One satellite's records 10 dB below their epochs' strongest: with gss's cn0DeficitWeight 1 its
   // DD members' sigmas grow by 10^((10 - 4) / 20) (the 4 dB free band), with 0 not at all, whatever

@@ -65,7 +65,8 @@ struct GssmState {
   std::vector<float> fixRatio;        ///< ratio of the AR step that fixed the arc
   std::vector<uint32_t> arcEpochs;    ///< epochs in which the arc is in a phase group
   // per store satellite record and slot: bit 1 phase, 2 code, 4 Doppler (slot 0: the pair ending
-  // at this epoch) excluded by the post-fit test
+  // at this epoch) excluded by the post-fit test; 8 phase, 16 code rejected by the forward filter's
+  // gate (GssmOptions::useFilterRejections), until GssmBuilder::readmitFilterRejections clears them
   std::vector<uint8_t> excluded;
   /** Per store satellite record and slot: its arc id (the slip detector's, until the graph splits
    *  an arc at a jump of its residuals: an undetected slip or an NLOS onset). */
@@ -153,6 +154,14 @@ struct GssmMember {
 };
 static_assert(sizeof(GssmMember) == 16, "GssmMember: keep it at 16 bytes");
 
+/** Post-fit residuals of a DD group's SDs with the common mode (receiver-clock-like, the
+ *  reference's error) removed, in sigmas: from the group's DD residuals r_k = e_k - e_ref (k = 1..m,
+ *  what its edge's evaluateError gives), v_ref = 0, v_k = -r_k, c = sum v_i / s_i^2 / sum 1 / s_i^2,
+ *  u_i = |v_i - c| / s_i for the m + 1 members (reference first). With `commonModeOf`, c is the mean
+ *  over the members it marks only (an outlier among the others does not shift it). */
+void groupPostfitResiduals(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& u,
+                           const std::vector<char>* commonModeOf = nullptr);
+
 /** One DD group edge of the built graph (phase, code, or Doppler between positions - 1 and this). */
 struct GssmGroup {
   enum Type : uint8_t { Phase, Code, Doppler };
@@ -219,9 +228,18 @@ class GssmBuilder {
   double codePhaseRatioAt(const GssmState& state, std::size_t position) const;
 
   /** Members of the DD groups of one position and (system, slot, type): SDs with phase and code,
-   *  an arc, not excluded; the highest elevation first (the reference). */
+   *  an arc, not excluded (withFilterRejections: the ones the filter's gate alone excluded are
+   *  members too); the highest elevation first (the reference). */
   void groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot, bool phase,
-                    std::vector<GssmMember>& out) const;
+                    std::vector<GssmMember>& out, bool withFilterRejections = false) const;
+
+  /** The forward filter's gate rejections are tested against the graph's solution `g` (its vertex
+   *  values): each group is made again with the rejected SDs of its position, and a rejected SD
+   *  whose common-mode-free residual (groupPostfitResiduals) is within maxNormalised sigmas joins
+   *  the graph again (its bit 8 / 16 cleared). The filter gates against its own prediction: after
+   *  it drifted (a canyon bridged by its dynamics) it rejects good phase and code as well. Phase SDs
+   *  of arcs without a vertex (every epoch rejected) stay out. Returns the SDs readmitted. */
+  std::size_t readmitFilterRejections(GssmState& state, const GssmGraph& g, double maxNormalised) const;
 
  private:
   struct DopplerMember {

@@ -41,6 +41,10 @@ struct GssmOptions {
   /** SDs whose DD the forward filter's innovation gate rejected (against its prediction: NLOS
    *  phase, code outliers) start excluded from the graph. */
   bool useFilterRejections = true;
+  /** After the first float solve, those rejections are tested against the graph's solution
+   *  (GssmBuilder::readmitFilterRejections): an SD within this many sigmas of it joins again and
+   *  the graph is solved once more. <= 0: the rejections stay. */
+  double readmitSigmaFactor = 4.0;
 
   // ---- motion and priors
   /** White-jerk sqrt-PSDs in local ENU [m/s^3 / sqrt(Hz)], horizontal and vertical (lesson 2: a real

@@ -33,6 +33,7 @@ struct GssmReport {
   int refreshes = 0;  ///< solves on the previous graph updated in place (reweighting) or with pinned arcs (AR)
   std::size_t unknowns = 0, positions = 0, arcs = 0, components = 0, arcsFixed = 0, edges = 0;
   std::size_t excludedPhase = 0, excludedCode = 0, excludedDoppler = 0, arcSplits = 0, arcPairs = 0;
+  std::size_t readmitted = 0;  ///< SDs of the filter's gate rejections the graph took back (readmitSigmaFactor)
   std::size_t fixedEpochs = 0;
   std::size_t residualTestFloats = 0;  ///< epochs the fixed-DD residual test (FixedDdTest) left float
   double finalCost = 0;

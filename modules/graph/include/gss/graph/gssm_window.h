@@ -239,6 +239,7 @@ class SlidingWindowSolver {
   Eigen::VectorXd residualScratch_;
   std::vector<GssmMember> members_;
   std::vector<double> sumS_, sumM_;  // reweight scratch
+  std::vector<double> postfitU_;     // the post-fit test's residuals of one group
   WindowReport report_;
 };
 
