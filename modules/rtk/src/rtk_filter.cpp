@@ -243,6 +243,19 @@ void RtkFilter::buildObservations(std::size_t e) {
   }
 }
 
+double RtkFilter::phaseInnovationVariance_m2(int i, int ref) const {
+  // v = (Phi_i - lambda_i b_i) - (Phi_r - lambda_r b_r), Phi = measured - rho(x): h = [e_i - e_r,
+  // -lambda_i at b_i, +lambda_r at b_r] (e: the line of sight, d rho / dx = -e).
+  const SdObs &d = obs_[std::size_t(i)], &r = obs_[std::size_t(ref)];
+  const Eigen::Vector3d hx = d.los - r.los;
+  const int bi = d.state, br = r.state;
+  const double li = d.lambda_m, lr = r.lambda_m;
+  const double hPh = hx.dot(P_.topLeftCorner<3, 3>() * hx) + li * li * P_(bi, bi) + lr * lr * P_(br, br) -
+                     2.0 * li * hx.dot(P_.block<3, 1>(0, bi)) + 2.0 * lr * hx.dot(P_.block<3, 1>(0, br)) -
+                     2.0 * li * lr * P_(bi, br);
+  return std::max(hPh, 0.0) + d.varPhase_m2 + r.varPhase_m2;
+}
+
 void RtkFilter::buildRows() {
   rows_.clear();
   // Group by (system, slot); reference = highest elevation among biases not reset this epoch.
@@ -278,7 +291,10 @@ void RtkFilter::buildRows() {
             gate = std::max(gate, opt_.codeGatePositionSigmas * predicted_m);
           }
           row.rejected = (gate > 0 && std::fabs(row.innovation) > gate) ||
-                         (!phase && !codeExcluded_.empty() && codeExcluded_[std::size_t(i)]);
+                         (!phase && !codeExcluded_.empty() && codeExcluded_[std::size_t(i)]) ||
+                         (phase && opt_.phaseGateSigmas > 0 &&
+                          row.innovation * row.innovation >
+                              opt_.phaseGateSigmas * opt_.phaseGateSigmas * phaseInnovationVariance_m2(i, ref));
           if (row.rejected) ++(phase ? stats_.rejectedPhase : stats_.rejectedCode);
           rows_.push_back(row);
         }

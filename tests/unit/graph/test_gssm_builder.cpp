@@ -500,6 +500,7 @@ TEST(GssmSolver, PostfitTestRemovesOutliers) {
   rtk::RtkOptions o = filterOptions();
   o.slipGeometryFree_m = 0;  // keep the phase error inside its arc
   o.slipMelbourneWubbena_cyc = 0;
+  o.phaseGateSigmas = 0;  // and inside the filter's gates (its sigma gate would reject it first)
   rtk::SlipDetector d(o);
   p.arcs = d.run(p.s.store);
   p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);

@@ -455,6 +455,7 @@ struct UndetectedSlip {
     o.slipGeometryFree_m = 0;
     o.slipGfWindow_epochs = 0;  // (the session's windowed GF would see it: the stream has no such test)
     o.slipMelbourneWubbena_cyc = 0;
+    o.phaseGateSigmas = 0;  // the filter's sigma gate would reject the slipped phase: the window must find it
     p.s.codeNoise_m = 0.3;
     p.s.phaseNoise_m = 0.002;
     p.s.build(160, [](int, int) { return true; });

@@ -310,6 +310,47 @@ TEST(RtkFilter, CodeGateWidensWithThePredictedPositionSigmaAfterAnOutage) {
   checkFixedIntegers(s, t);
 }
 
+TEST(RtkFilter, PhaseRowFarOutsideItsPredictedSigmaIsGated) {
+  // A converged filter; at epoch 30 one satellite's phase on both frequencies jumps by 0.5 m (an
+  // NLOS onset: the same metres on every frequency, so the geometry-free and MW tests stay quiet).
+  // 0.5 m is far inside the 5 m gate but, with a quiet dynamics model (0.01 m/s^2: the rover is
+  // static), tens of sigmas of the predicted innovation.
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(40, [](int, int) { return true; });
+  const std::size_t k = s.store.epochs[30].firstSat + 3;
+  const gnss::SatId jumped = s.store.sats[k].sat;
+  for (std::size_t e = 30; e < 40; ++e)
+    for (SatelliteRecord* r = s.store.begin(e); r != s.store.end(e); ++r)
+      if (r->sat == jumped)
+        for (int f = 0; f < s.store.numFrequencies; ++f) r->slot[f].roverPhase_cyc += 0.5 / r->wavelength_m(f);
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  o.slipDoppler_cyc = 0;
+  o.accelNoiseH_mps2 = o.accelNoiseV_mps2 = 0.01;
+  const auto arcs = SlipDetector(o).run(s.store);
+  ASSERT_EQ(s.store.find(30, jumped)->slot[0].arcId, s.store.find(29, jumped)->slot[0].arcId);  // no slip seen
+  const auto rejectedAt30 = [&](double sigmas) {
+    RtkOptions oo = o;
+    oo.phaseGateSigmas = sigmas;
+    RtkFilter f(oo, s.store);
+    FilterTrajectory t;
+    for (std::size_t e = 0; e <= 30; ++e) {
+      t = FilterTrajectory{};
+      f.process(e, t);
+    }
+    int rejected = 0, phaseRows = 0;
+    for (const DdRecord& r : t.dds) {
+      if (!r.phase || r.doppler) continue;
+      ++phaseRows;
+      rejected += r.rejected && (r.sat == jumped || r.ref == jumped);
+    }
+    EXPECT_GT(phaseRows, 4);
+    return rejected;
+  };
+  EXPECT_EQ(rejectedAt30(0.0), 0);  // the absolute 5 m gate alone lets it in
+  EXPECT_GE(rejectedAt30(8.0), 1);
+}
+
 /** Rover Doppler of a static rover: -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate, with
  *  satellites moving at ~3 km/s and clock drifts, so a sign error in any term shows as m/s of velocity. */
 void addStaticRoverDoppler(SyntheticSession& s, double rxDrift_mps) {

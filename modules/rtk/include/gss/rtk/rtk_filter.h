@@ -119,6 +119,8 @@ class RtkFilter {
   double phaseVariance(const SatelliteRecord& s) const;
   /** Code sigma / phase sigma of this epoch (codePhaseRatio .. codePhaseRatioConverged, see options). */
   double codeRatio() const;
+  /** h P h^T + R of the DD phase row of obs_ i against reference ref (position and both biases). */
+  double phaseInnovationVariance_m2(int i, int ref) const;
 
   RtkOptions opt_;
   const MeasurementStore& store_;

@@ -67,6 +67,11 @@ struct RtkOptions {
    *  reject every code DD from then on (and the graph would inherit the rejections and a prior at
    *  the drifted prediction); 0 = the fixed gate alone (RTKLIB). */
   double codeGatePositionSigmas = 10.0;
+  /** A DD phase row is also gated beyond this many sigmas of its predicted innovation,
+   *  sqrt(h P h^T + R) (RtkFilter::phaseInnovationVariance_m2): with three phase DDs of one system
+   *  in a canyon the update has no redundancy, and one bad DD (NLOS onset, a slip the detectors
+   *  miss) moved the position 11 m at a 0.4 m sigma (canyon s9) that the arcs then held. <= 0: off. */
+  double phaseGateSigmas = 8.0;
   /** Lost track: when every DD of an epoch is gated against a prediction that drifted away (an
    *  outage bridged by the dynamics model) and a verified SPP (EpochRecord::sppRedundant; the
    *  filter also starts only from one) is available, the filter restarts from SPP and processes the
