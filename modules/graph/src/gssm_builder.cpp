@@ -54,19 +54,26 @@ GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& o
   rtkOptions_.cn0DeficitWeight = options_.cn0DeficitWeight;  // the graph's own share of the C/N0 model
 }
 
-void groupPostfitResiduals(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& u,
-                           const std::vector<char>* commonModeOf) {
+void groupResidualsWithoutCommonMode(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& v_m,
+                                     const std::vector<char>* commonModeOf) {
   const int m = int(r.size());
-  u.assign(std::size_t(m + 1), 0.0);
+  v_m.assign(std::size_t(m + 1), 0.0);
   double sw = 0, swv = 0;
   for (int i = 0; i <= m; ++i) {
+    v_m[std::size_t(i)] = i == 0 ? 0.0 : -r(i - 1);
     if (commonModeOf && !(*commonModeOf)[std::size_t(i)]) continue;
-    const double w = 1.0 / (members[i].sigma_m * members[i].sigma_m), v = i == 0 ? 0.0 : -r(i - 1);
+    const double w = 1.0 / (members[i].sigma_m * members[i].sigma_m);
     sw += w;
-    swv += w * v;
+    swv += w * v_m[std::size_t(i)];
   }
   const double c = swv / sw;
-  for (int i = 0; i <= m; ++i) u[std::size_t(i)] = std::fabs((i == 0 ? 0.0 : -r(i - 1)) - c) / members[i].sigma_m;
+  for (int i = 0; i <= m; ++i) v_m[std::size_t(i)] -= c;
+}
+
+void groupPostfitResiduals(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& u,
+                           const std::vector<char>* commonModeOf) {
+  groupResidualsWithoutCommonMode(r, members, u, commonModeOf);
+  for (std::size_t i = 0; i < u.size(); ++i) u[i] = std::fabs(u[i]) / members[i].sigma_m;
 }
 
 std::size_t GssmBuilder::readmitFilterRejections(GssmState& st, const GssmGraph& g, double maxNormalised) const {
@@ -371,11 +378,16 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
   // weakened in place (the edge order, and so every other run's bits, unchanged).
   if (options_.positionPriorSigma_m > 0 && options_.movingGapMin_s > 0) {
     const std::vector<char> gap = movingGapPositions(st, unmeasuredRuns(g, n, 1));
-    for (std::size_t p = 0; p < n; ++p)
-      if (gap[p])
-        g.graph.replaceEdge(firstPrior + p, std::make_unique<PositionPriorEdge>(
+    for (std::size_t p = 0; p < n; ++p) {
+      if (!gap[p]) continue;
+      // Position p's prior is edge firstPrior + p (the prior loop above adds one per position).
+      const Edge& old = *g.graph.edges()[firstPrior + p];
+      if (old.vertices().size() != 1 || old.vertices()[0] != g.positions[p])
+        throw std::logic_error("GssmBuilder::build: the position priors are not where the moving-gap rule expects them");
+      g.graph.replaceEdge(firstPrior + p, std::make_unique<PositionPriorEdge>(
                                                 g.positions[p], st.filterPositions_m[p],
                                                 NoiseModel::isotropic(3, options_.movingGapPriorSigma_m)));
+    }
   }
 
   for (std::size_t p = 1; p < n; ++p) {

@@ -295,15 +295,10 @@ void ArcResidualSteps::collect(const GssmGraph& g, std::size_t numArcs) {
     const int m = grp.numMembers - 1;
     r_.resize(m);
     grp.edge->evaluateError(r_, nullptr);  // r_k = e_k - e_ref
-    double sw = 0, swe = 0;
-    for (int i = 0; i <= m; ++i) {
-      const double sig = g.members[grp.firstMember + std::size_t(i)].sigma_m, e = i == 0 ? 0.0 : r_(i - 1);
-      sw += 1.0 / (sig * sig);
-      swe += e / (sig * sig);
-    }
+    groupResidualsWithoutCommonMode(r_, g.members.data() + grp.firstMember, v_);
     for (int i = 0; i <= m; ++i) {
       const uint32_t member = uint32_t(grp.firstMember + std::size_t(i));
-      res_[next_[g.members[member].arcId]++] = {grp.position, member, (i == 0 ? 0.0 : r_(i - 1)) - swe / sw};
+      res_[next_[g.members[member].arcId]++] = {grp.position, member, -v_[std::size_t(i)]};  // e_i - c
     }
   }
 }

@@ -161,6 +161,9 @@ static_assert(sizeof(GssmMember) == 16, "GssmMember: keep it at 16 bytes");
  *  over the members it marks only (an outlier among the others does not shift it). */
 void groupPostfitResiduals(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& u,
                            const std::vector<char>* commonModeOf = nullptr);
+/** The same signed and in metres: v_i - c. */
+void groupResidualsWithoutCommonMode(const Eigen::VectorXd& r, const GssmMember* members, std::vector<double>& v_m,
+                                     const std::vector<char>* commonModeOf = nullptr);
 
 /** One DD group edge of the built graph (phase, code, or Doppler between positions - 1 and this). */
 struct GssmGroup {

@@ -84,6 +84,7 @@ class ArcResidualSteps {
   std::vector<std::size_t> arcStart_, next_;
   std::vector<Residual> res_;
   Eigen::VectorXd r_;
+  std::vector<double> v_;  // one group's residuals without their common mode
 };
 
 /** The sums a long-run variance factor pools, of one position or of several: s = sum w_i^2 +
