@@ -45,12 +45,6 @@ class FactorNodes {
 
 }  // namespace
 
-/** y_u = L^-1 e_{pos(u)} as the nodes of its elimination-tree path and their column values. */
-struct Marginals::Path {
-  std::vector<int> nodes, offsets;  // ascending node ids; offset of each one's values
-  std::vector<double> values;
-};
-
 void Marginals::forwardPaths(const std::vector<int>& unknowns, std::vector<Path>& paths, std::vector<double>& y) const {
   // One node of the path at a time: solve its diagonal block for its columns, then subtract its
   // below-diagonal block times them from the rows of its ancestors. `y` (n zeros) is the dense
@@ -122,14 +116,46 @@ Eigen::MatrixXd Marginals::jointCovariance(const std::vector<const Vertex*>& ver
     for (int k = 0; k < v->dimension(); ++k) unknowns.push_back(v->stateOffset() + k);
   }
   if (!FactorNodes::usable(solver_.cholmodFactor())) return jointCovarianceByDenseSolves(unknowns);
-  std::vector<Path> paths;
-  std::vector<double> y;
-  forwardPaths(unknowns, paths, y);
   const int m = static_cast<int>(unknowns.size());
+  // Paths kept from earlier calls; the others computed now (and kept while the budget lasts).
+  std::vector<const Path*> path(static_cast<size_t>(m), nullptr);
+  std::vector<int> missing;  // distinct unknowns without a kept path
+  for (int a = 0; a < m; ++a) {
+    const int u = unknowns[static_cast<size_t>(a)];
+    path[static_cast<size_t>(a)] = cachedPath(u);
+    if (!path[static_cast<size_t>(a)] && std::find(missing.begin(), missing.end(), u) == missing.end()) missing.push_back(u);
+  }
+  std::vector<Path> computed;
+  std::vector<double> y;
+  forwardPaths(missing, computed, y);
+  if (!missing.empty() && pathIndex_.empty()) pathIndex_.assign(static_cast<size_t>(equations_.size()), -1);
+  for (std::size_t k = 0; k < missing.size(); ++k) {
+    const Path* p = &computed[k];
+    if (pathValues_ + computed[k].values.size() <= kMaxCachedValues) {
+      pathValues_ += computed[k].values.size();
+      pathIndex_[static_cast<size_t>(missing[k])] = static_cast<int>(paths_.size());
+      paths_.push_back(std::move(computed[k]));
+      p = &paths_.back();
+    }
+    for (int a = 0; a < m; ++a)
+      if (!path[static_cast<size_t>(a)] && unknowns[static_cast<size_t>(a)] == missing[k]) path[static_cast<size_t>(a)] = p;
+  }
   Eigen::MatrixXd cov(m, m);
   for (int a = 0; a < m; ++a)
-    for (int b = a; b < m; ++b) cov(a, b) = cov(b, a) = pathDot(paths[static_cast<size_t>(a)], paths[static_cast<size_t>(b)]);
+    for (int b = a; b < m; ++b) cov(a, b) = cov(b, a) = pathDot(*path[static_cast<size_t>(a)], *path[static_cast<size_t>(b)]);
   return cov;
+}
+
+const Marginals::Path* Marginals::cachedPath(int unknown) const {
+  if (pathIndex_.empty()) return nullptr;
+  const int k = pathIndex_[static_cast<size_t>(unknown)];
+  return k >= 0 ? &paths_[static_cast<size_t>(k)] : nullptr;
+}
+
+void Marginals::forgetPaths() const {
+  pathIndex_.clear();
+  paths_.clear();
+  pathValues_ = 0;
 }
 
 const std::vector<int>& Marginals::nodeOfColumn() const {
@@ -320,6 +346,7 @@ std::vector<Eigen::MatrixXd> Marginals::blockDiagonal(const std::vector<const Ve
   if (converts) {  // the factor's nodes changed: the forward paths' indexes are rebuilt on demand
     nodeOfColumn_.clear();
     factorPosition_.clear();
+    forgetPaths();
   }
   const std::vector<double> z = takahashiInverse(f);
   std::vector<int> position(static_cast<size_t>(f.n()));  // unknown -> factor position

@@ -51,6 +51,31 @@ TEST(GraphMarginals, EqualTheDenseInverseBlocks) {
   }
 }
 
+TEST(GraphMarginals, RepeatedRequestsReadTheKeptForwardPathsBitForBit) {
+  // Overlapping sets (as graph AR's windows and hypothesis pairs ask), a vertex twice in one set,
+  // and a selected inversion of a supernodal factor in between (it converts the factor, so the kept
+  // paths must go): every covariance equals a fresh object's bit for bit.
+  for (const Factorization kind : {Factorization::Simplicial, Factorization::Supernodal}) {
+    auto p = test_support::makeSmallProblem();
+    OptimizerOptions o;
+    o.factorization = kind;
+    Optimizer opt(p->graph, o);
+    opt.optimize();
+    const Marginals kept = opt.marginals();
+    const std::vector<const Vertex*> first{p->ambiguities[1], p->ambiguities[4], p->positions[3]};
+    const std::vector<const Vertex*> second{p->ambiguities[4], p->ambiguities[5], p->ambiguities[4], p->positions[3]};
+    const Eigen::MatrixXd a1 = kept.jointCovariance(first), a2 = kept.jointCovariance(second);
+    EXPECT_EQ(a1, opt.marginals().jointCovariance(first));
+    EXPECT_EQ(a2, opt.marginals().jointCovariance(second));
+    EXPECT_EQ(a2.row(0), a2.row(2));  // the repeated vertex
+    std::vector<const Vertex*> all;
+    for (const auto& v : p->graph.vertices())
+      if (!v->fixed()) all.push_back(v.get());
+    kept.blockDiagonal(all);
+    EXPECT_EQ(kept.jointCovariance(second), opt.marginals().jointCovariance(second));
+  }
+}
+
 TEST(GraphRtkShaped, ConvergesToTheTruthWithinItsSigmas) {
   test_support::RtkShapedOptions options;  // 2000 epochs, 12 satellites, 5-6 arcs each
   auto p = test_support::makeRtkShapedProblem(options);

@@ -19,6 +19,7 @@
 #include <gss/graph/sparse_cholesky.h>
 
 #include <Eigen/Core>
+#include <deque>
 #include <vector>
 
 namespace gss::graph {
@@ -39,16 +40,31 @@ class Marginals {
   /** Column -> node (supernode, or the column itself in a simplicial factor) of the factor, built on
    *  the first jointCovariance together with factorPosition_ (unknown -> factor column). */
   const std::vector<int>& nodeOfColumn() const;
-  struct Path;
+  /** y_u = L^-1 e_{pos(u)} as the nodes of its elimination-tree path and their column values. */
+  struct Path {
+    std::vector<int> nodes, offsets;  // ascending node ids; offset of each one's values
+    std::vector<double> values;
+  };
   /** The forward substitutions L^-1 e_{pos(u)} of `unknowns` (y: scratch of n zeros, kept zero). */
   void forwardPaths(const std::vector<int>& unknowns, std::vector<Path>& paths, std::vector<double>& y) const;
   double pathDot(const Path& a, const Path& b) const;
   /** Cov(S) by dense solves H X = E (a factor without the LL^T node layout). */
   Eigen::MatrixXd jointCovarianceByDenseSolves(const std::vector<int>& unknowns) const;
 
+  /** The forward paths of the unknowns jointCovariance was asked for, kept for later calls on the
+   *  same factor (graph AR: an arc is in many overlapping windows and hypothesis pairs; 10 Hz for
+   *  1 h: 2179 arcs, 1099 LAMBDA sets, the paths were a third of the run), up to kMaxCachedValues
+   *  path values (64 MB). */
+  static constexpr std::size_t kMaxCachedValues = std::size_t(8) << 20;
+  const Path* cachedPath(int unknown) const;
+  void forgetPaths() const;
+
   const NormalEquations& equations_;
   const SparseCholesky& solver_;
   mutable std::vector<int> nodeOfColumn_, factorPosition_;  ///< lazily, per factorisation
+  mutable std::vector<int> pathIndex_;  ///< unknown -> index in paths_ (-1: not kept)
+  mutable std::deque<Path> paths_;      ///< (a deque: references stay valid as it grows)
+  mutable std::size_t pathValues_ = 0;
 };
 
 }  // namespace gss::graph
