@@ -324,21 +324,10 @@ std::vector<Eigen::MatrixXd> Marginals::blockDiagonal(const std::vector<const Ve
   // A few blocks (the free arcs of a long session: 726 of 259k unknowns at 24 h): one forward path
   // per unknown costs far less than the selected inversion of the whole factor.
   if (FactorNodes::usable(solver_.cholmodFactor()) && 50LL * requested <= equations_.size()) {
+    // (jointCovariance's: the paths are kept for the sets that usually follow, e.g. graph AR's.)
     std::vector<Eigen::MatrixXd> blocks;
     blocks.reserve(vertices.size());
-    std::vector<Path> paths;
-    std::vector<double> y;
-    std::vector<int> unknowns;
-    for (const Vertex* v : vertices) {
-      const int d = v->dimension();
-      unknowns.resize(static_cast<size_t>(d));
-      std::iota(unknowns.begin(), unknowns.end(), v->stateOffset());
-      forwardPaths(unknowns, paths, y);
-      Eigen::MatrixXd block(d, d);
-      for (int r = 0; r < d; ++r)
-        for (int c = 0; c <= r; ++c) block(r, c) = block(c, r) = pathDot(paths[static_cast<size_t>(r)], paths[static_cast<size_t>(c)]);
-      blocks.push_back(block);
-    }
+    for (const Vertex* v : vertices) blocks.push_back(jointCovariance({v}));
     return blocks;
   }
   const bool converts = solver_.cholmodFactor() != nullptr && solver_.cholmodFactor()->is_super;
