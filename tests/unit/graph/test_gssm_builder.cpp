@@ -360,8 +360,9 @@ TEST(GssmSolver, ResolvesTrueIntegersInTheGraphAndLabelsEpochsFixed) {
 }
 
 TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
-  // The same session with the default covariance inflation and the code as weak as with Doppler
-  // (this synthetic session has none): nothing is fixed, and so nothing wrongly.
+  // The same session with the code as weak as with Doppler (this synthetic session has none): with
+  // the covariance inflated 9x nothing is fixed, and so nothing wrongly; with the default 4x (white
+  // synthetic noise: the inflation is not needed here) it resolves, to the true integers.
   Prepared p;
   prepare(p, 150, true);
   graph::GssmOptions go;
@@ -369,23 +370,32 @@ TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
   // The two blocks around the 10 s hole not tied by the motion model (bridged, one arc fixes,
   // correctly: the session is then less marginal).
   go.maxMotionGap_s = 5.0;
-  ASSERT_GT(go.arCovarianceScale, 1.0);
-  graph::GssmSolver solver(filterOptions(), go, p.s.store);
-  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_LT(go.arCovarianceScale, 9.0);
+  graph::GssmOptions inflated = go;
+  inflated.arCovarianceScale = 9.0;
+  graph::GssmSolver floatSolver(filterOptions(), inflated, p.s.store);
+  const std::vector<rtk::CombinedEpoch> sol = floatSolver.solve(p.forward, p.arcs);
   ASSERT_EQ(sol.size(), 140u);
-  EXPECT_EQ(solver.report().fixedEpochs, 0u);
-  EXPECT_EQ(solver.report().arcsFixed, 0u);
+  EXPECT_EQ(floatSolver.report().fixedEpochs, 0u);
+  EXPECT_EQ(floatSolver.report().arcsFixed, 0u);
+  graph::GssmSolver solver(filterOptions(), go, p.s.store);
+  for (const rtk::CombinedEpoch& c : solver.solve(p.forward, p.arcs))
+    if (c.status == rtk::EpochStatus::Fixed) {
+      EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+    }
+  checkFixedIntegers(p, solver.state());
 }
 
 TEST(GssmSolver, EnoughSatellitesGiveTheCodeItsRedundantWeight) {
-  // The marginal session above (code as weak as with Doppler: nothing fixed) has 7 satellites: with
-  // code_redundant_min_sats 7 its code takes code_ratio_redundant and the session resolves to the
-  // true integers; with 8 (more than it has) it stays float.
+  // The marginal session above (code as weak as with Doppler, covariance inflated 9x: nothing
+  // fixed) has 7 satellites: with code_redundant_min_sats 7 its code takes code_ratio_redundant and
+  // the session resolves to the true integers; with 8 (more than it has) it stays float.
   for (const int minSats : {7, 8}) {
     Prepared p;
     prepare(p, 150, true);
     graph::GssmOptions go;
     go.codePhaseRatioWithoutDoppler = go.codePhaseRatio;
+    go.arCovarianceScale = 9.0;
     go.codeRedundantMinSatellites = minSats;
     ASSERT_LT(go.codePhaseRatioRedundant, go.codePhaseRatio);
     graph::GssmSolver solver(filterOptions(), go, p.s.store);

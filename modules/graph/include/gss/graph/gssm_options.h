@@ -169,7 +169,7 @@ struct GssmOptions {
   /** Decorrelated: the batch covariance is multiplied by this for the success rate and the
    *  conditional sigmas (the ratio is scale-free): canyon errors are correlated over the arcs,
    *  which the batch takes as white, so its covariance is optimistic. */
-  double arCovarianceScale = 9.0;
+  double arCovarianceScale = 4.0;
   /** Candidates per LAMBDA set (the best-determined ones; chunks keep 24 h files affordable). */
   int maxAmbiguitySet = 40;
   /** Partial AR drops the largest-variance arc first (else the largest contributor to the best
