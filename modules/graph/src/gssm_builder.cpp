@@ -16,7 +16,6 @@ namespace gss::graph {
 
 namespace {
 
-constexpr uint8_t kPhaseExcluded = 1, kCodeExcluded = 2, kPhaseRejectedByFilter = 8, kCodeRejectedByFilter = 16;
 
 /** The runs [a, b] of positions 0..n-1 without a phase DD group and with fewer than minCodeDds code
  *  DDs (per system the most of any frequency: further frequencies add no geometry). */
@@ -216,8 +215,8 @@ double GssmBuilder::codePhaseRatioAt(const GssmState& state, std::size_t positio
 void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,
                                bool phase, std::vector<GssmMember>& out, bool withFilterRejections) const {
   out.clear();
-  const uint8_t excludedBits = phase ? (withFilterRejections ? kPhaseExcluded : kPhaseExcluded | kPhaseRejectedByFilter)
-                                     : (withFilterRejections ? kCodeExcluded : kCodeExcluded | kCodeRejectedByFilter);
+  const uint8_t excludedBits = phase ? (withFilterRejections ? kExcludedPhase : kExcludedPhase | kPhaseRejectedByFilter)
+                                     : (withFilterRejections ? kExcludedCode : kExcludedCode | kCodeRejectedByFilter);
   const std::size_t e = state.storeEpochs[position];
   const rtk::SatelliteRecord* first = store_.begin(e);
   float bestEl = -10.0f;
@@ -566,7 +565,7 @@ std::unique_ptr<Edge> GssmBuilder::makeDopplerEdge(const GssmState& st, const Gs
   for (const rtk::SatelliteRecord* s1 = store_.begin(e1); s1 != store_.end(e1); ++s1) {
     const std::size_t k1 = std::size_t(s1 - store_.sats.data());
     if (!graphUsesSystem(rtkOptions_, s1->sat.sys) || s1->slot[0].roverDoppler_Hz == 0 ||
-        (st.excluded[st.excludedIndex(k1, 0)] & 4))
+        (st.excluded[st.excludedIndex(k1, 0)] & kExcludedDoppler))
       continue;
     const rtk::SatelliteRecord* s0 = store_.begin(e0);
     while (s0 != store_.end(e0) && !(s0->sat == s1->sat)) ++s0;

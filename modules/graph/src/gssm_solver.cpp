@@ -19,7 +19,7 @@ namespace gss::graph {
 namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-constexpr uint8_t kExcludedBit[3] = {1, 2, 4};  // phase, code, Doppler
+constexpr uint8_t kExcludedBit[3] = {kExcludedPhase, kExcludedCode, kExcludedDoppler};
 bool held(ArcRole r) { return r == ArcRole::Pivot || r == ArcRole::Fixed; }
 /** Unknowns of a numbered graph: the end of the last free vertex's block. */
 int unknownCount(const GssmGraph& g) {

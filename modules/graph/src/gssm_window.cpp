@@ -154,7 +154,7 @@ void SlidingWindowSolver::addEpoch(const rtk::FilterTrajectory& forward, std::si
       const rtk::DdRecord& d = forward.dds[k];
       if (!d.rejected || d.doppler) continue;
       for (const rtk::SatelliteRecord* s = first; s != store_.end(te.storeEpoch); ++s)
-        if (s->sat == d.sat) w.excluded[std::size_t(s - first) * kSlots + d.slot] |= d.phase ? 1 : 2;
+        if (s->sat == d.sat) w.excluded[std::size_t(s - first) * kSlots + d.slot] |= d.phase ? kExcludedPhase : kExcludedCode;
     }
   if (count_ == ring_.size()) slide();
 }
@@ -567,7 +567,7 @@ void SlidingWindowSolver::reweight(const Window& w) {
     // The local record index -> the window epoch's own record index.
     WindowEpoch& we = at(grp.position);
     const std::size_t k = bad.storeSat - local_.epochs[grp.position].firstSat;
-    we.excluded[k * kSlots + bad.slot] |= uint8_t(t == 0 ? 1 : 2);
+    we.excluded[k * kSlots + bad.slot] |= t == 0 ? kExcludedPhase : kExcludedCode;
     ++(t == 0 ? report_.excludedPhase : report_.excludedCode);
   }
   // Factor of position p *= pooled sum s / sum m over [p - W, p + W] of the window (whitened with

@@ -48,6 +48,13 @@ enum class ArcRole : uint8_t {
   Fixed,       ///< held at anchor + integer after validated AR
 };
 
+/** Bits of GssmState::excluded (and of the window's per-epoch copies): the graph's post-fit test
+ *  excluded the SD's phase / code / Doppler (slot 0: the pair ending at this epoch) row, or the
+ *  forward filter's gate rejected its phase / code DD (GssmOptions::useFilterRejections) until
+ *  GssmBuilder::readmitFilterRejections clears the bit. */
+constexpr uint8_t kExcludedPhase = 1, kExcludedCode = 2, kExcludedDoppler = 4, kPhaseRejectedByFilter = 8,
+                  kCodeRejectedByFilter = 16;
+
 /** What persists across graph rebuilds. Arc-indexed vectors use the arc id (0 unused). */
 struct GssmState {
   // per position (epochs with a forward-filter solution, in time order)
@@ -64,9 +71,7 @@ struct GssmState {
   std::vector<uint32_t> anchor;       ///< held arc its integer is relative to (itself when held)
   std::vector<float> fixRatio;        ///< ratio of the AR step that fixed the arc
   std::vector<uint32_t> arcEpochs;    ///< epochs in which the arc is in a phase group
-  // per store satellite record and slot: bit 1 phase, 2 code, 4 Doppler (slot 0: the pair ending
-  // at this epoch) excluded by the post-fit test; 8 phase, 16 code rejected by the forward filter's
-  // gate (GssmOptions::useFilterRejections), until GssmBuilder::readmitFilterRejections clears them
+  // per store satellite record and slot: the kExcluded* bits below
   std::vector<uint8_t> excluded;
   /** Per store satellite record and slot: its arc id (the slip detector's, until the graph splits
    *  an arc at a jump of its residuals: an undetected slip or an NLOS onset). */
