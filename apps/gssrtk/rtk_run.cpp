@@ -10,6 +10,7 @@
 #include "gss/gnss/error.h"
 #include "gss/gnss/rinex_nav.h"
 #include "gss/gnss/rinex_obs.h"
+#include "gss/graph/gssm_segments.h"
 #include "gss/graph/gssm_solver.h"
 #include "gss/graph/gssm_window_stream.h"
 #include "gss/io/pos_writer.h"
@@ -191,18 +192,21 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
   double filter_s = 0;
   const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s);
   auto t0 = Clock::now();
-  graph::GssmSolver solver(opt, gopt, store);
+  graph::SegmentedGssmSolver solver(opt, gopt, store);
   std::vector<rtk::CombinedEpoch> sol = solver.solve(tf, arcs);
   const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const graph::GssmReport& r = solver.report();
+  const std::string segments = r.segments > 1 ? " in " + std::to_string(r.segments) + " segments (the largest " +
+                                                    std::to_string(r.largestUnknowns) + ")"
+                                              : std::string();
   info(a,
                "gssrtk solve: gss: filter %.3f s, graph %.3f s (build %.3f = gauge %.3f + graph %.3f + pattern %.3f, solve %.3f "
                "= analyse %.3f + assemble %.3f + factorize %.3f + solves %.3f + rest, AR %.3f, marginals %.3f); "
-               "%zu unknowns, %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
+               "%zu unknowns%s, %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
                "(%d LAMBDA calls), %d solves (%d in place) / %d LM iterations (%d assemblies, %d factorisations); %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
                "%zu SDs of the filter's gate rejections readmitted; %zu epochs fixed (%zu more left float by the fixed-DD residual test)\n",
                filter_s, graph_s, r.build_s, r.gauge_s, r.graph_s, r.pattern_s, r.solve_s, r.analyze_s, r.assemble_s,
-               r.factorize_s, r.linearSolve_s, r.ar_s, r.marginals_s, r.unknowns, r.positions, r.arcs,
+               r.factorize_s, r.linearSolve_s, r.ar_s, r.marginals_s, r.unknowns, segments.c_str(), r.positions, r.arcs,
                r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.refreshes, r.iterations, r.assemblies, r.factorizations, r.arcSplits, r.excludedPhase,
                r.excludedCode, r.readmitted, r.fixedEpochs, r.residualTestFloats);
   return sol;

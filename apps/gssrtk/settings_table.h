@@ -4,6 +4,7 @@
  *  section needs (a number in a range, on/off), and the read loop (unknown keys of the section are
  *  errors at their file:line, bad values too). Used by the [spp], [rtk] and [gss] sections. */
 #include <cstdio>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <string>
@@ -31,6 +32,19 @@ struct SettingsTable {
         std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
         problem = std::string("expected a number in ") + range;
       }
+    };
+  }
+  /** A whole number in [lo, hi]. */
+  static Setter wholeNumber(double lo, double hi, std::function<void(Options&, double)> apply) {
+    return [=](Options& o, const std::string& v, std::string& problem) {
+      number(lo, hi, [&](Options& oo, double x) {
+        if (x == std::floor(x)) apply(oo, x);
+        else problem = "not whole";
+      })(o, v, problem);
+      if (problem.empty()) return;
+      char range[64];
+      std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+      problem = std::string("expected a whole number in ") + range;
     };
   }
   /** on/off (also 1/0, true/false, yes/no). */

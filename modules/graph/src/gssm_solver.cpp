@@ -30,6 +30,25 @@ int unknownCount(const GssmGraph& g) {
 }
 }  // namespace
 
+void GssmReport::add(const GssmReport& o) {
+  for (auto [a, b] : {std::pair{&build_s, o.build_s}, {&solve_s, o.solve_s}, {&ar_s, o.ar_s}, {&marginals_s, o.marginals_s},
+                      {&gauge_s, o.gauge_s}, {&graph_s, o.graph_s}, {&pattern_s, o.pattern_s}, {&analyze_s, o.analyze_s},
+                      {&assemble_s, o.assemble_s}, {&factorize_s, o.factorize_s}, {&linearSolve_s, o.linearSolve_s},
+                      {&finalCost, o.finalCost}})
+    *a += b;
+  for (auto [a, b] : {std::pair{&solves, o.solves}, {&iterations, o.iterations}, {&arRounds, o.arRounds},
+                      {&lambdaCalls, o.lambdaCalls}, {&assemblies, o.assemblies}, {&factorizations, o.factorizations},
+                      {&refreshes, o.refreshes}})
+    *a += b;
+  for (auto [a, b] : {std::pair{&unknowns, o.unknowns}, {&positions, o.positions}, {&arcs, o.arcs}, {&components, o.components},
+                      {&arcsFixed, o.arcsFixed}, {&edges, o.edges}, {&excludedPhase, o.excludedPhase},
+                      {&excludedCode, o.excludedCode}, {&excludedDoppler, o.excludedDoppler}, {&arcSplits, o.arcSplits},
+                      {&arcPairs, o.arcPairs}, {&readmitted, o.readmitted}, {&fixedEpochs, o.fixedEpochs},
+                      {&residualTestFloats, o.residualTestFloats}, {&segments, o.segments}})
+    *a += b;
+  largestUnknowns = std::max(largestUnknowns, o.largestUnknowns);
+}
+
 /** A built graph and the optimiser on it (the optimiser refers to the graph: destroy it first). */
 class GssmSolver::Solution {
  public:
@@ -163,6 +182,7 @@ void GssmSolver::optimizeSolution(Solution& s) {
   report_.unknowns = std::size_t(r.unknowns);
   for (const AmbiguityVertex* v : s.graph->ambiguities)  // pinned arcs keep an unknown in H: not counted
     if (v && v->fixed() && v->stateOffset() >= 0) --report_.unknowns;
+  report_.largestUnknowns = std::max(report_.largestUnknowns, report_.unknowns);
   report_.finalCost = r.finalCost;
   report_.edges = s.graph->graph.edges().size();
   for (std::size_t p = 0; p < state_.positions_m.size(); ++p) state_.positions_m[p] = s.graph->positions[p]->value();

@@ -61,4 +61,26 @@ double FilterTrajectory::fixRate() const {
   return sol ? double(fix) / double(sol) : 0.0;
 }
 
+FilterTrajectory FilterTrajectory::slice(std::size_t begin, std::size_t end) const {
+  end = std::min(end, epochs.size());
+  begin = std::min(begin, end);
+  FilterTrajectory out;
+  out.backward = backward;
+  out.epochs.assign(epochs.begin() + std::ptrdiff_t(begin), epochs.begin() + std::ptrdiff_t(end));
+  for (TrajectoryEpoch& te : out.epochs) {
+    const uint32_t firstDd = uint32_t(out.dds.size()), firstFix = uint32_t(out.fixes.size());
+    const std::size_t dd0 = std::min<std::size_t>(te.firstDd, dds.size()), fix0 = std::min<std::size_t>(te.firstFix, fixes.size());
+    const std::size_t dd1 = std::min(dd0 + te.numDd, dds.size()), fix1 = std::min(fix0 + te.numFix, fixes.size());
+    out.dds.insert(out.dds.end(), dds.begin() + std::ptrdiff_t(dd0), dds.begin() + std::ptrdiff_t(dd1));
+    out.fixes.insert(out.fixes.end(), fixes.begin() + std::ptrdiff_t(fix0), fixes.begin() + std::ptrdiff_t(fix1));
+    te.firstDd = firstDd;
+    te.numDd = uint16_t(dd1 - dd0);
+    te.firstFix = firstFix;
+    te.numFix = uint16_t(fix1 - fix0);
+  }
+  out.biases = biases;
+  out.arcs = arcs;
+  return out;
+}
+
 }  // namespace gss::rtk

@@ -20,6 +20,7 @@
 #include <Eigen/Cholesky>
 
 #include "../rtk/synthetic_session.h"
+#include "window_test_options.h"
 #include "covariance_ratio.h"
 #include "glonass_session.h"
 
@@ -29,13 +30,7 @@ using namespace gss::graph::test_support;
 
 namespace {
 
-rtk::RtkOptions filterOptions() {
-  rtk::RtkOptions o;
-  o.positionModel = rtk::PositionModel::Static;  // the synthetic rover does not move
-  o.arMode = rtk::ArMode::Continuous;
-  o.slipDoppler_cyc = 0;
-  return o;
-}
+rtk::RtkOptions filterOptions() { return graph::test_support::syntheticSessionFilterOptions(); }
 
 struct Prepared {
   SyntheticSession s = SyntheticSession::standard();

@@ -244,7 +244,7 @@ TEST(Marginalization, CommonShiftRemovalLeavesTheInformationOnDifferences) {
 
 namespace {
 
-rtk::RtkOptions filterOptions() { return test_support::windowFilterOptions(); }
+rtk::RtkOptions filterOptions() { return test_support::syntheticSessionFilterOptions(); }
 
 struct Prepared {
   SyntheticSession s = SyntheticSession::standard();

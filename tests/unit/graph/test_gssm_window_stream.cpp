@@ -20,7 +20,7 @@ using gss::rtk::test::SyntheticSession;
 
 namespace {
 
-rtk::RtkOptions filterOptions() { return test_support::windowFilterOptions(); }
+rtk::RtkOptions filterOptions() { return test_support::syntheticSessionFilterOptions(); }
 
 /** G24 (index 5) lost for [40, 50), G28 (index 6) for [100, 130) (a new arc each), every
  *  satellite for [170, 180) (new arcs, no solution). */

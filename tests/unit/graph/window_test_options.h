@@ -1,11 +1,11 @@
 #pragma once
-// The filter options of the window tests on the synthetic sessions (static, continuous AR, no
-// Doppler slip test: the sessions have no Doppler).
+// The filter options of the graph tests on the synthetic sessions (tests/unit/rtk/synthetic_session.h:
+// a static rover, continuous AR, no Doppler slip test: the sessions have no Doppler).
 #include "gss/rtk/rtk_options.h"
 
 namespace gss::graph::test_support {
 
-inline rtk::RtkOptions windowFilterOptions() {
+inline rtk::RtkOptions syntheticSessionFilterOptions() {
   rtk::RtkOptions o;
   o.positionModel = rtk::PositionModel::Static;
   o.arMode = rtk::ArMode::Continuous;

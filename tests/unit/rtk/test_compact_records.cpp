@@ -171,5 +171,40 @@ TEST(FilterTrajectory, GraphDetailKeepsWhatTheGraphReads) {
   EXPECT_TRUE(summary.dds.empty() && summary.biases.empty() && summary.fixes.empty());
 }
 
+TEST(FilterTrajectory, SliceKeepsEachEpochsOwnRecords) {
+  Session ss;
+  const FilterTrajectory full = runPass(ss.o, ss.s.store, ss.arcs, PassDirection::Forward, nullptr, TrajectoryDetail::Full);
+  const std::size_t begin = 15, end = 30;  // the 80 m code errors at 20-23 are inside
+  const FilterTrajectory part = full.slice(begin, end);
+  ASSERT_EQ(part.epochs.size(), end - begin);
+  EXPECT_EQ(part.biases.size(), full.biases.size());
+  EXPECT_EQ(part.arcs.size(), full.arcs.size());
+  std::size_t dds = 0, fixes = 0;
+  for (std::size_t k = 0; k < part.epochs.size(); ++k) {
+    const TrajectoryEpoch &a = full.epochs[begin + k], &b = part.epochs[k];
+    EXPECT_EQ(b.storeEpoch, a.storeEpoch);
+    EXPECT_EQ(b.floatPosition(), a.floatPosition());
+    ASSERT_EQ(b.numDd, a.numDd);
+    ASSERT_EQ(b.numFix, a.numFix);
+    EXPECT_EQ(b.firstDd, dds);  // re-based, in order
+    EXPECT_EQ(b.firstFix, fixes);
+    for (uint32_t i = 0; i < a.numDd; ++i) {
+      const DdRecord &x = full.dds[a.firstDd + i], &y = part.dds[b.firstDd + i];
+      EXPECT_EQ(y.sat, x.sat);
+      EXPECT_EQ(y.rejected, x.rejected);
+      EXPECT_EQ(y.innovation_m, x.innovation_m);
+    }
+    for (uint32_t i = 0; i < a.numFix; ++i) EXPECT_EQ(part.fixes[b.firstFix + i].value_cyc, full.fixes[a.firstFix + i].value_cyc);
+    EXPECT_EQ(b.firstBias, a.firstBias);  // bias records are kept whole
+    dds += b.numDd;
+    fixes += b.numFix;
+  }
+  EXPECT_EQ(part.dds.size(), dds);
+  EXPECT_EQ(part.fixes.size(), fixes);
+  EXPECT_GT(dds, 0u);
+  EXPECT_TRUE(full.slice(40, 10).epochs.empty());
+  EXPECT_EQ(full.slice(full.epochs.size() - 3, full.epochs.size() + 5).epochs.size(), 3u);
+}
+
 }  // namespace
 }  // namespace gss::rtk

@@ -4,6 +4,7 @@
  *  of the configuration (every key documented in config/default.ini). One plain struct handed to
  *  the builder and solver by their owner. The measurement model (elevation weighting, systems,
  *  frequencies, AR elevation mask) is the filter's RtkOptions, so filter and graph agree. */
+#include <cstddef>
 #include <cstdint>
 
 #include "gss/graph/sparse_cholesky.h"
@@ -220,6 +221,15 @@ struct GssmOptions {
    *  it causally (SlidingWindowSolver: the pairs with the window's later epochs). 0: off. */
   double correlationTime_s = 1.0;
   double correlationHalfWindow_s = 5.0;
+
+  // ---- segments of a long session (`--mode gss`, gssm_segments.h)
+  /** A session of more positions than this is solved as overlapping segments of about this many
+   *  (each its own global graph, SegmentedGssmSolver), so the graph's memory is bounded by the
+   *  segment, not the file; 0: one graph however long. */
+  std::size_t segmentEpochs = 7200;
+  /** Positions each segment extends beyond its output range on either side: an output epoch near a
+   *  cut still has this much data before and after it in its graph. */
+  std::size_t segmentOverlapEpochs = 600;
 
   // ---- sliding window (`--mode gss-window`, gssm_window.h)
   /** Positions in the fixed-lag window (>= 3): an epoch is output with this many - 1 epochs of

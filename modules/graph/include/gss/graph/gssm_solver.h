@@ -37,6 +37,11 @@ struct GssmReport {
   std::size_t fixedEpochs = 0;
   std::size_t residualTestFloats = 0;  ///< epochs the fixed-DD residual test (FixedDdTest) left float
   double finalCost = 0;
+  std::size_t segments = 1;  ///< graphs solved (SegmentedGssmSolver); counts and times are their sums
+  std::size_t largestUnknowns = 0;  ///< of the largest graph (= unknowns for one graph)
+
+  /** Adds another graph's report (a segment of the same session). */
+  void add(const GssmReport& o);
 };
 
 /** Whitened residual series, one per arc: series a is w[start[a] .. start[a + 1]), at positions

@@ -109,6 +109,9 @@ class FilterTrajectory {
   std::size_t bytesUsed() const;
   /** Fraction of epochs with status Fixed among those with a solution. */
   double fixRate() const;
+  /** Epochs [begin, end) with their DD and fix records (ranges re-based); the bias records and the
+   *  arc table whole (Graph detail keeps one bias record per arc, referenced by no epoch). */
+  FilterTrajectory slice(std::size_t begin, std::size_t end) const;
 };
 
 }  // namespace gss::rtk
