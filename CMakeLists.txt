@@ -79,7 +79,7 @@ gss_add_module(gnss DEPS Eigen3::Eigen ZLIB::ZLIB)
 gss_add_module(io DEPS gss::gnss)
 gss_add_module(rtk DEPS gss::gnss)
 gss_add_module(sim DEPS gss::gnss)
-gss_add_module(graph DEPS gss::rtk gss::cholmod)
+gss_add_module(graph DEPS gss::rtk gss::cholmod Threads::Threads)
 
 # gss_obs: MRPT observation classes + rawlog I/O. SHARED because it is also the plugin that
 # rawlog-edit (-p) and RawLogViewer (-l) load to read our rawlogs.

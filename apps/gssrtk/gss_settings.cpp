@@ -110,6 +110,7 @@ const Table::Table& setters() {
       {"correlation_window", number(0, 86400, [](Opt& o, double d) { o.correlationHalfWindow_s = d; })},
       {"segment_epochs", wholeNumber(0, 1e9, [](Opt& o, double d) { o.segmentEpochs = std::size_t(d); })},
       {"segment_overlap", wholeNumber(0, 1e9, [](Opt& o, double d) { o.segmentOverlapEpochs = std::size_t(d); })},
+      {"segment_threads", wholeNumber(1, 256, [](Opt& o, double d) { o.segmentThreads = int(d); })},
       {"window_jerk_h", number(0, 1e4, [](Opt& o, double d) { o.windowJerkSqrtPsdH = d; })},
       {"window_fixed_split_min_step", number(0, 1e3, [](Opt& o, double d) { o.windowFixedSplitMinStep_m = d; })},
       {"window_split_min_epochs_after", number(1, 1000, [](Opt& o, double d) { o.windowSplitMinEpochsAfter = int(d); })},
@@ -132,7 +133,7 @@ const char* gssSettingsHelp() {
          "    cn0_deficit_weight code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections readmit_sigma jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma moving_gap_min stationary_speed moving_gap_prior_sigma no_reverse_sigma no_reverse_reach no_reverse_min_code_dds max_iterations ordering\n"
          "    reweight_passes reweight_tolerance reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
-         "    correlation_time correlation_window segment_epochs segment_overlap\n"
+         "    correlation_time correlation_window segment_epochs segment_overlap segment_threads\n"
          "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"
          "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step window_split_min_epochs_after window_max_fixed_sigma (--mode gss-window)\n";
 }

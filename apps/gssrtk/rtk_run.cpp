@@ -171,34 +171,42 @@ int finishRun(const SolveArgs& a, std::size_t epochs, const SolutionCounts& n, d
 }
 
 /** The forward pass with the details the graph reads (bias records, rejections, fixes), its
- *  progress meter and summary line; its wall time in filter_s. */
+ *  progress meter and summary line; its wall time in filter_s. `afterEpoch` (optional) sees the
+ *  trajectory as it grows. */
 rtk::FilterTrajectory forwardWithDetails(const SolveArgs& a, const rtk::RtkOptions& opt, const rtk::MeasurementStore& store,
-                                         const std::vector<rtk::ArcInfo>& arcs, double& filter_s) {
+                                         const std::vector<rtk::ArcInfo>& arcs, double& filter_s,
+                                         const rtk::EpochObserver& afterEpoch = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   rtk::FilterStats sf;
   rtk::FilterTrajectory tf = [&] {
     ProgressMeter meter("gssrtk solve: forward", store.size(), "epochs", a.quiet);
-    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, rtk::TrajectoryDetail::Graph, [&](std::size_t n) { meter.update(n); });
+    return rtk::runPass(opt, store, arcs, rtk::PassDirection::Forward, &sf, rtk::TrajectoryDetail::Graph, afterEpoch,
+                        [&](std::size_t n) { meter.update(n); });
   }();
   filter_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   printPass(a, "forward", sf);
   return tf;
 }
 
-/** `--mode gss`: the global graph on the forward pass (run with details), with a stage summary. */
+/** `--mode gss`: the global graph on the forward pass (run with details), with a stage summary.
+ *  A long session's segments are solved while the pass goes on (graph::SegmentedGssmSolver): the
+ *  graph's time is then what is left after the pass. */
 std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
                                         const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
   using Clock = std::chrono::steady_clock;
   double filter_s = 0;
-  const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s);
+  graph::SegmentedGssmSolver solver(opt, gopt, store, arcs);
+  rtk::EpochObserver handOver;
+  if (solver.numSegments() > 1) handOver = [&solver](const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch&) { solver.epochDone(t); };
+  const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s, handOver);
   auto t0 = Clock::now();
-  graph::SegmentedGssmSolver solver(opt, gopt, store);
-  std::vector<rtk::CombinedEpoch> sol = solver.solve(tf, arcs);
+  std::vector<rtk::CombinedEpoch> sol = solver.finish(tf);
   const double graph_s = std::chrono::duration<double>(Clock::now() - t0).count();
   const graph::GssmReport& r = solver.report();
-  const std::string segments = r.segments > 1 ? " in " + std::to_string(r.segments) + " segments (the largest " +
-                                                    std::to_string(r.largestUnknowns) + ")"
-                                              : std::string();
+  const std::string segments =
+      r.segments > 1 ? " in " + std::to_string(r.segments) + " segments (the largest " + std::to_string(r.largestUnknowns) +
+                           "; solved alongside the filter, the graph time is what was left after it)"
+                     : std::string();
   info(a,
                "gssrtk solve: gss: filter %.3f s, graph %.3f s (build %.3f = gauge %.3f + graph %.3f + pattern %.3f, solve %.3f "
                "= analyse %.3f + assemble %.3f + factorize %.3f + solves %.3f + rest, AR %.3f, marginals %.3f); "

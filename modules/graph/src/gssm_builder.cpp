@@ -139,7 +139,7 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
   for (const rtk::TrajectoryEpoch& te : forward.epochs) {
     if (te.status == rtk::EpochStatus::None || te.storeEpoch >= store_.size()) continue;
     st.storeEpochs.push_back(te.storeEpoch);
-    st.times.push_back(store_.epochs[te.storeEpoch].solutionTime);
+    st.times.push_back(store_.epoch(te.storeEpoch).solutionTime);
     st.positions_m.push_back(te.bestPosition());
     st.filterPositions_m.push_back(te.bestPosition());
   }
@@ -158,15 +158,20 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
   st.clusterParent.resize(numArcs);
   std::iota(st.clusterParent.begin(), st.clusterParent.end(), 0u);
   st.clusterOffset_cyc.assign(numArcs, 0);
-  st.excluded.assign(store_.sats.size() * rtk::kMaxFreqSlots, 0);
-  st.arcOf.assign(store_.sats.size() * rtk::kMaxFreqSlots, 0);
-  for (std::size_t k = 0; k < store_.sats.size(); ++k)
+  std::size_t endRecord = 0;
+  if (n > 0) {
+    st.firstRecord = store_.epoch(st.storeEpochs.front()).firstSat;
+    endRecord = std::size_t(store_.end(st.storeEpochs.back()) - store_.sats.data());
+  }
+  st.excluded.assign((endRecord - st.firstRecord) * rtk::kMaxFreqSlots, 0);
+  st.arcOf.assign(st.excluded.size(), 0);
+  for (std::size_t k = st.firstRecord; k < endRecord; ++k)
     for (int f = 0; f < rtk::kMaxFreqSlots; ++f) st.arcOf[st.excludedIndex(k, f)] = store_.sats[k].slot[f].arcId;
   // The filter's innovation gate (against its predicted state) screens NLOS phase and code
   // outliers: the SDs of the DDs it rejected start excluded.
   if (options_.useFilterRejections)
     for (const rtk::TrajectoryEpoch& te : forward.epochs) {
-      if (te.storeEpoch >= store_.size()) continue;
+      if (n == 0 || te.storeEpoch < st.storeEpochs.front() || te.storeEpoch > st.storeEpochs.back()) continue;
       for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd && k < forward.dds.size(); ++k) {
         const rtk::DdRecord& d = forward.dds[k];
         if (!d.rejected || d.doppler) continue;

@@ -19,38 +19,95 @@ std::vector<GssmSegment> planGssmSegments(std::size_t n, std::size_t segmentEpoc
 }
 
 SegmentedGssmSolver::SegmentedGssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
-                                         const rtk::MeasurementStore& store)
-    : rtkOptions_(rtkOptions), options_(options), store_(store) {}
+                                         const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs)
+    : rtkOptions_(rtkOptions),
+      options_(options),
+      store_(store),
+      arcs_(arcs),
+      plan_(planGssmSegments(store.size(), options.segmentEpochs, options.segmentOverlapEpochs)),
+      parts_(plan_.size()),
+      reports_(plan_.size()),
+      errors_(plan_.size()) {
+  if (plan_.size() < 2) return;
+  const int threads = std::max(1, options_.segmentThreads);
+  for (int t = 0; t < threads; ++t) workers_.emplace_back([this] { work(); });
+}
 
-std::vector<rtk::CombinedEpoch> SegmentedGssmSolver::solve(const rtk::FilterTrajectory& forward,
-                                                          const std::vector<rtk::ArcInfo>& arcs) {
-  const std::vector<GssmSegment> plan =
-      planGssmSegments(forward.epochs.size(), options_.segmentEpochs, options_.segmentOverlapEpochs);
+SegmentedGssmSolver::~SegmentedGssmSolver() { stopWorkers(false); }
+
+void SegmentedGssmSolver::stopWorkers(bool drain) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed_ = true;
+    if (!drain) queue_.clear();  // unwinding (finish() not reached): only the segments in hand end
+  }
+  ready_.notify_all();
+  for (std::thread& t : workers_)
+    if (t.joinable()) t.join();
+  workers_.clear();
+}
+
+void SegmentedGssmSolver::epochDone(const rtk::FilterTrajectory& soFar) {
+  if (plan_.size() < 2 || nextHandOver_ >= plan_.size() || soFar.epochs.size() < plan_[nextHandOver_].end) return;
+  const std::size_t k = nextHandOver_++;
+  Task task{k, soFar.slice(plan_[k].begin, plan_[k].end)};
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(std::move(task));
+  }
+  ready_.notify_one();
+}
+
+void SegmentedGssmSolver::work() {
+  for (;;) {
+    Task task;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      ready_.wait(lock, [this] { return closed_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // closed and drained
+      task = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    try {
+      GssmSolver solver(rtkOptions_, options_, store_);  // its graph is released with it
+      parts_[task.segment] = solver.solve(task.slice, arcs_);
+      reports_[task.segment] = solver.report();
+    } catch (...) {
+      errors_[task.segment] = std::current_exception();
+    }
+  }
+}
+
+std::vector<rtk::CombinedEpoch> SegmentedGssmSolver::finish(const rtk::FilterTrajectory& forward) {
   report_ = GssmReport{};
-  if (plan.size() == 1) {
+  if (plan_.size() < 2) {
     GssmSolver solver(rtkOptions_, options_, store_);
-    std::vector<rtk::CombinedEpoch> out = solver.solve(forward, arcs);
+    std::vector<rtk::CombinedEpoch> out = solver.solve(forward, arcs_);
     report_ = solver.report();
     return out;
   }
+  while (nextHandOver_ < plan_.size()) {  // a pass shorter than planned (none is): what is left
+    const std::size_t k = nextHandOver_++;
+    std::lock_guard<std::mutex> lock(mutex_);
+    queue_.push_back(Task{k, forward.slice(plan_[k].begin, plan_[k].end)});
+  }
+  stopWorkers(true);  // the workers drain the queue, then end
+  for (const std::exception_ptr& e : errors_)
+    if (e) std::rethrow_exception(e);
+
   report_.segments = 0;
   std::vector<rtk::CombinedEpoch> out;
   out.reserve(forward.epochs.size());
   // The output range of a segment in solution times (what CombinedEpoch carries): from its first
   // epoch's to the next segment's first epoch's.
   auto timeOf = [&](std::size_t i) { return store_.epoch(forward.epochs[i].storeEpoch).solutionTime; };
-  for (std::size_t k = 0; k < plan.size(); ++k) {
-    const GssmSegment& seg = plan[k];
-    std::vector<rtk::CombinedEpoch> part;
-    {
-      GssmSolver solver(rtkOptions_, options_, store_);  // its graph is released at the end of the segment
-      part = solver.solve(forward.slice(seg.begin, seg.end), arcs);
-      report_.add(solver.report());
-    }
-    const bool last = k + 1 == plan.size();
-    const gnss::GpsTime from = timeOf(seg.outBegin), to = last ? gnss::GpsTime{} : timeOf(seg.outEnd);
-    for (const rtk::CombinedEpoch& c : part)
+  for (std::size_t k = 0; k < plan_.size(); ++k) {
+    report_.add(reports_[k]);
+    const bool last = k + 1 == plan_.size();
+    const gnss::GpsTime from = timeOf(plan_[k].outBegin), to = last ? gnss::GpsTime{} : timeOf(plan_[k].outEnd);
+    for (const rtk::CombinedEpoch& c : parts_[k])
       if (!(c.time < from) && (last || c.time < to)) out.push_back(c);
+    parts_[k] = {};
   }
   return out;
 }

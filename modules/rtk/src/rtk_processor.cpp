@@ -5,10 +5,12 @@ namespace gss::rtk {
 namespace {
 
 /** The pass loop; with `observe`, the filter records every DD (Full) and each epoch's records are
- *  cut again after the observer has seen them, leaving a Summary trajectory. */
+ *  cut again after the observer has seen them, leaving a Summary trajectory; `afterEpoch` sees the
+ *  trajectory of `detail` as it grows. */
 FilterTrajectory runPassLoop(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
                              PassDirection dir, FilterStats* stats, TrajectoryDetail detail,
-                             const EpochObserver* observe, const PassProgress& progress) {
+                             const EpochObserver* observe, const PassProgress& progress,
+                             const EpochObserver* afterEpoch = nullptr) {
   FilterTrajectory t;
   t.backward = dir == PassDirection::Backward;
   t.arcs = arcs;
@@ -26,6 +28,7 @@ FilterTrajectory runPassLoop(const RtkOptions& opt, const MeasurementStore& stor
       t.biases.resize(te.firstBias);
       te.numDd = te.numFix = te.numBias = 0;
     }
+    if (afterEpoch) (*afterEpoch)(t, t.epochs.back());
     if (progress && (k & 63) == 63) progress(k + 1);
   }
   if (progress) progress(n);
@@ -44,6 +47,12 @@ FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, c
                          PassDirection dir, FilterStats* stats, const EpochObserver& observe,
                          const PassProgress& progress) {
   return runPassLoop(opt, store, arcs, dir, stats, TrajectoryDetail::Summary, observe ? &observe : nullptr, progress);
+}
+
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats, TrajectoryDetail detail, const EpochObserver& afterEpoch,
+                         const PassProgress& progress) {
+  return runPassLoop(opt, store, arcs, dir, stats, detail, nullptr, progress, afterEpoch ? &afterEpoch : nullptr);
 }
 
 }  // namespace gss::rtk

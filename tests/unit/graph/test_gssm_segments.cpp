@@ -1,7 +1,9 @@
 // The global GSSM in overlapping segments (gssm_segments.h): the plan covers every epoch once with
 // its overlaps clipped to the session; one segment is exactly GssmSolver; a segmented synthetic
-// session gives every epoch once, in time order, at the whole graph's solution (fixed, true
-// integers), with the segments' reports added up.
+// session, its segments handed over during the forward pass, gives every epoch once, in time
+// order, at the whole graph's solution (fixed, true integers), with the segments' reports added
+// up, and the same output for any number of worker threads; a solver dropped before finish()
+// (an error in the pass) ends its workers.
 #include <gss/graph/gssm_segments.h>
 #include <gss/graph/gssm_solver.h>
 #include <gss/rtk/rtk_processor.h>
@@ -33,6 +35,17 @@ struct Session {
     forward = rtk::runPass(filterOptions(), s.store, arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
   }
 };
+
+/** The forward pass of `ss` with the segments handed over as it goes, then finish(). */
+std::vector<rtk::CombinedEpoch> solveSegmented(const Session& ss, const graph::GssmOptions& go, graph::GssmReport& report) {
+  graph::SegmentedGssmSolver solver(filterOptions(), go, ss.s.store, ss.arcs);
+  const rtk::FilterTrajectory t =
+      rtk::runPass(filterOptions(), ss.s.store, ss.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph,
+                   [&solver](const rtk::FilterTrajectory& soFar, const rtk::TrajectoryEpoch&) { solver.epochDone(soFar); });
+  std::vector<rtk::CombinedEpoch> out = solver.finish(t);
+  report = solver.report();
+  return out;
+}
 
 graph::GssmOptions whiteNoiseOptions() {
   graph::GssmOptions go;
@@ -82,8 +95,8 @@ TEST(SegmentedGssmSolver, OneSegmentIsTheGlobalSolver) {
   go.segmentEpochs = 120;  // not more positions than that: one graph
   graph::GssmSolver whole(filterOptions(), go, ss.s.store);
   const std::vector<rtk::CombinedEpoch> a = whole.solve(ss.forward, ss.arcs);
-  graph::SegmentedGssmSolver segmented(filterOptions(), go, ss.s.store);
-  const std::vector<rtk::CombinedEpoch> b = segmented.solve(ss.forward, ss.arcs);
+  graph::GssmReport r;
+  const std::vector<rtk::CombinedEpoch> b = solveSegmented(ss, go, r);
   ASSERT_EQ(a.size(), 120u);
   ASSERT_EQ(b.size(), a.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
@@ -92,8 +105,8 @@ TEST(SegmentedGssmSolver, OneSegmentIsTheGlobalSolver) {
     EXPECT_EQ(b[k].covariance_m2, a[k].covariance_m2);
     EXPECT_EQ(b[k].status, a[k].status);
   }
-  EXPECT_EQ(segmented.report().segments, 1u);
-  EXPECT_EQ(segmented.report().solves, whole.report().solves);
+  EXPECT_EQ(r.segments, 1u);
+  EXPECT_EQ(r.solves, whole.report().solves);
 }
 
 TEST(SegmentedGssmSolver, SegmentsGiveEveryEpochOnceAtTheWholeSolution) {
@@ -103,11 +116,10 @@ TEST(SegmentedGssmSolver, SegmentsGiveEveryEpochOnceAtTheWholeSolution) {
   const std::vector<rtk::CombinedEpoch> a = whole.solve(ss.forward, ss.arcs);
   go.segmentEpochs = 130;  // 4 output ranges of 100, graphs of up to 100 + 2 x 40
   go.segmentOverlapEpochs = 40;
-  graph::SegmentedGssmSolver segmented(filterOptions(), go, ss.s.store);
-  const std::vector<rtk::CombinedEpoch> b = segmented.solve(ss.forward, ss.arcs);
+  graph::GssmReport r;
+  const std::vector<rtk::CombinedEpoch> b = solveSegmented(ss, go, r);
   ASSERT_EQ(a.size(), 400u);
   ASSERT_EQ(b.size(), a.size());
-  const graph::GssmReport& r = segmented.report();
   EXPECT_EQ(r.segments, 4u);
   EXPECT_EQ(r.positions, 4u * 100 + 6 * 40);  // each graph's positions, overlaps included
   EXPECT_LE(r.largestUnknowns, 180u * 3 + 50);
@@ -121,4 +133,40 @@ TEST(SegmentedGssmSolver, SegmentsGiveEveryEpochOnceAtTheWholeSolution) {
   }
   EXPECT_EQ(fixed, 400);
   EXPECT_EQ(r.fixedEpochs, 4u * 100 + 6 * 40);
+}
+
+TEST(SegmentedGssmSolver, TheOutputIsTheSameForAnyNumberOfWorkers) {
+  Session ss(300);
+  graph::GssmOptions go = whiteNoiseOptions();
+  go.segmentEpochs = 50;  // 6 segments
+  go.segmentOverlapEpochs = 30;
+  graph::GssmReport r1, r3;
+  go.segmentThreads = 1;
+  const std::vector<rtk::CombinedEpoch> a = solveSegmented(ss, go, r1);
+  go.segmentThreads = 3;
+  const std::vector<rtk::CombinedEpoch> b = solveSegmented(ss, go, r3);
+  ASSERT_EQ(a.size(), 300u);
+  ASSERT_EQ(b.size(), a.size());
+  EXPECT_EQ(r1.segments, 6u);
+  EXPECT_EQ(r3.segments, 6u);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(b[k].position_m, a[k].position_m) << k;
+    EXPECT_EQ(b[k].covariance_m2, a[k].covariance_m2) << k;
+    EXPECT_EQ(b[k].status, a[k].status) << k;
+  }
+}
+
+TEST(SegmentedGssmSolver, DroppedBeforeFinishEndsItsWorkers) {
+  Session ss(300);
+  graph::GssmOptions go = whiteNoiseOptions();
+  go.segmentEpochs = 50;
+  go.segmentOverlapEpochs = 30;
+  go.segmentThreads = 2;
+  {
+    graph::SegmentedGssmSolver solver(filterOptions(), go, ss.s.store, ss.arcs);
+    rtk::FilterTrajectory part = ss.forward.slice(0, 200);  // the pass stops here (an error)
+    for (std::size_t n = 1; n <= part.epochs.size(); ++n) solver.epochDone(ss.forward.slice(0, n));
+    EXPECT_EQ(solver.numSegments(), 6u);
+  }  // no hang, no crash: the segments in hand end, the queued ones are dropped
+  SUCCEED();
 }

@@ -71,6 +71,10 @@ struct GssmState {
   std::vector<uint32_t> anchor;       ///< held arc its integer is relative to (itself when held)
   std::vector<float> fixRatio;        ///< ratio of the AR step that fixed the arc
   std::vector<uint32_t> arcEpochs;    ///< epochs in which the arc is in a phase group
+  /** The store's satellite records from firstRecord on (the first position's epoch) to the last
+   *  position's epoch have an entry in the next two (indexed by excludedIndex): a segment of a long
+   *  session (gssm_segments.h) holds only its own records' share. */
+  std::size_t firstRecord = 0;
   // per store satellite record and slot: the kExcluded* bits below
   std::vector<uint8_t> excluded;
   /** Per store satellite record and slot: its arc id (the slip detector's, until the graph splits
@@ -141,7 +145,9 @@ struct GssmState {
     clusterOffset_cyc.push_back(0);
     return uint32_t(role.size() - 1);
   }
-  std::size_t excludedIndex(std::size_t storeSat, int slot) const { return storeSat * rtk::kMaxFreqSlots + std::size_t(slot); }
+  std::size_t excludedIndex(std::size_t storeSat, int slot) const {
+    return (storeSat - firstRecord) * rtk::kMaxFreqSlots + std::size_t(slot);
+  }
 };
 
 /** One SD member of a DD group (index 0 of a group = its reference). 16 bytes: a day of 1 Hz G,E

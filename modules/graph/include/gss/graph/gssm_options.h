@@ -230,6 +230,10 @@ struct GssmOptions {
   /** Positions each segment extends beyond its output range on either side: an output epoch near a
    *  cut still has this much data before and after it in its graph. */
   std::size_t segmentOverlapEpochs = 600;
+  /** Worker threads solving segments while the forward pass goes on (each holds one segment's
+   *  graph; the output is the same for any number: a segment is handed over when the pass reaches
+   *  its end). 1: the pass and one graph at a time, the two cores of the reference machine. */
+  int segmentThreads = 1;
 
   // ---- sliding window (`--mode gss-window`, gssm_window.h)
   /** Positions in the fixed-lag window (>= 3): an epoch is output with this many - 1 epochs of

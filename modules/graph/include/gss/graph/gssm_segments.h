@@ -5,10 +5,20 @@
  *  AR in the graph, marginals) on the forward filter's epochs of its range; the output of an epoch
  *  comes from the one segment whose output range holds it, where the graph extends
  *  segmentOverlapEpochs beyond it on both sides. The graph's memory (edges, H, its factor: ~10 kB
- *  per 1 Hz epoch, 1.1 GB for a day) is then that of one segment; the measurement store and the
- *  filter's trajectory stay whole. An arc crossing a cut is two independent ambiguity vertices, one
- *  per graph: each segment only loses the data beyond its own overlap. */
+ *  per 1 Hz epoch, 1.1 GB for a day) is then that of the segments being solved; the measurement
+ *  store and the filter's trajectory stay whole. An arc crossing a cut is two independent
+ *  ambiguity vertices, one per graph: each segment only loses the data beyond its own overlap.
+ *
+ *  The segments are solved while the forward pass goes on: the pass hands each segment over as
+ *  soon as it has processed the segment's last epoch (epochDone, in the pass's thread), and worker
+ *  threads solve them in order. The slice handed over is the trajectory as it is then: each arc's
+ *  start value is its most converged filter state up to the segment's end. */
+#include <condition_variable>
 #include <cstddef>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "gss/graph/gssm_options.h"
@@ -32,19 +42,47 @@ std::vector<GssmSegment> planGssmSegments(std::size_t n, std::size_t segmentEpoc
 
 class SegmentedGssmSolver {
  public:
-  SegmentedGssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store);
+  /** Plans the segments of a forward pass over the whole `store` (one trajectory epoch per store
+   *  epoch) and starts GssmOptions::segmentThreads workers when there is more than one. */
+  SegmentedGssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store,
+                      const std::vector<rtk::ArcInfo>& arcs);
+  ~SegmentedGssmSolver();
+  SegmentedGssmSolver(const SegmentedGssmSolver&) = delete;
+  SegmentedGssmSolver& operator=(const SegmentedGssmSolver&) = delete;
 
-  /** As GssmSolver::solve, one epoch per position in time order; a single segment is exactly
-   *  GssmSolver::solve. */
-  std::vector<rtk::CombinedEpoch> solve(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs);
+  /** After each epoch of the forward pass (its rtk::EpochObserver), with the trajectory so far. */
+  void epochDone(const rtk::FilterTrajectory& soFar);
+  /** With the finished forward pass: waits for the segments (or solves the one graph), then one
+   *  epoch per position in time order. A worker's exception is rethrown here. */
+  std::vector<rtk::CombinedEpoch> finish(const rtk::FilterTrajectory& forward);
 
-  /** The segments' reports added up (GssmReport::add). */
+  std::size_t numSegments() const { return plan_.size(); }
+  /** The segments' reports added up (GssmReport::add); valid after finish(). */
   const GssmReport& report() const { return report_; }
 
  private:
+  struct Task {
+    std::size_t segment;
+    rtk::FilterTrajectory slice;
+  };
+  void work();
+  /** Ends the workers once the queue is empty (`drain`) or after the segments in hand. */
+  void stopWorkers(bool drain);
+
   const rtk::RtkOptions& rtkOptions_;
   const GssmOptions& options_;
   const rtk::MeasurementStore& store_;
+  const std::vector<rtk::ArcInfo>& arcs_;
+  std::vector<GssmSegment> plan_;
+  std::size_t nextHandOver_ = 0;  ///< the next segment the pass hands over
+  std::vector<std::vector<rtk::CombinedEpoch>> parts_;
+  std::vector<GssmReport> reports_;
+  std::vector<std::exception_ptr> errors_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::deque<Task> queue_;
+  bool closed_ = false;
+  std::vector<std::thread> workers_;
   GssmReport report_;
 };
 

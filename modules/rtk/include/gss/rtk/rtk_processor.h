@@ -32,5 +32,10 @@ using EpochObserver = std::function<void(const FilterTrajectory& out, const Traj
 FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
                          PassDirection dir, FilterStats* stats, const EpochObserver& observe,
                          const PassProgress& progress = {});
+/** A pass of `detail` whose trajectory `afterEpoch` sees as it grows, after each epoch (in the
+ *  pass's thread: a consumer such as the segmented graph copies what it needs there). */
+FilterTrajectory runPass(const RtkOptions& opt, const MeasurementStore& store, const std::vector<ArcInfo>& arcs,
+                         PassDirection dir, FilterStats* stats, TrajectoryDetail detail, const EpochObserver& afterEpoch,
+                         const PassProgress& progress = {});
 
 }  // namespace gss::rtk
