@@ -69,9 +69,9 @@ class SegmentedGssmSolver {
   /** Ends the workers once the queue is empty (`drain`) or after the segments in hand. */
   void stopWorkers(bool drain);
 
-  const rtk::RtkOptions& rtkOptions_;
-  const GssmOptions& options_;
-  const rtk::MeasurementStore& store_;
+  const rtk::RtkOptions rtkOptions_;  // copies (as GssmSolver's): the workers outlive a temporary
+  const GssmOptions options_;
+  const rtk::MeasurementStore& store_;  ///< read by the workers: must outlive finish()
   const std::vector<rtk::ArcInfo>& arcs_;
   std::vector<GssmSegment> plan_;
   std::size_t nextHandOver_ = 0;  ///< the next segment the pass hands over
