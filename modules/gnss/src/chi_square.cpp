@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <math.h>  // lgamma_r (glibc, POSIX)
+
 namespace gss::gnss {
 
 namespace {
@@ -10,7 +12,8 @@ namespace {
 /** Regularised lower incomplete gamma P(a, x): series for x < a + 1, else continued fraction. */
 double regularisedGammaP(double a, double x) {
   if (x <= 0.0) return 0.0;
-  const double logPrefactor = a * std::log(x) - x - std::lgamma(a);
+  int sign = 0;  // lgamma_r: std::lgamma writes the global signgam (a data race between graph threads)
+  const double logPrefactor = a * std::log(x) - x - ::lgamma_r(a, &sign);
   if (x < a + 1.0) {
     double term = 1.0 / a, sum = term;
     for (int n = 1; n < 1000 && std::fabs(term) > 1e-16 * std::fabs(sum); ++n) {
