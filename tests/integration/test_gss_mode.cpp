@@ -5,6 +5,8 @@
 //    wrong fix (> 10 cm), fix rate at least fbkf's;
 //  - the degraded Spirent drive (seed 1, shared data): 3-D RMS below 0.4x fbkf's, fewer wrong fixes,
 //    fix rate at least fbkf's;
+//  - the canyon in 3 segments (gss.segment_epochs) as accurate as one graph, the same file for 1 and
+//    2 workers;
 //  - config/default.ini documents every [gss] key with its default: loading it changes nothing;
 //  - bad gss-window window lengths (--window, [gss] window_epochs) are usage errors (exit 2); the
 //    window mode itself is tested in test_gss_window_mode.cpp.
@@ -116,6 +118,43 @@ TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
   EXPECT_LT(g.rms3d_m, 0.65 * f.rms3d_m);
   EXPECT_EQ(g.wrong, 0.0) << "a fixed epoch more than 10 cm off";
   EXPECT_GE(g.fixPct, f.fixPct) << "the graph fixes at least what the filter fixes";
+}
+
+TEST(GssMode, SegmentedCanyonAgreesWithOneGraph) {
+  // The canyon's 892 epochs in 3 segments of ~300 (gss.segment_epochs; 150 epochs of overlap),
+  // solved alongside the filter by 1 and by 2 workers: byte-identical files, and the accuracy of one
+  // graph. Measured: one graph 55.5 % / 0 wrong / 0.375 m, 3 segments 55.6 % / 0 / 0.370 m.
+  const std::string dir = workDir("segments");
+  const std::string exe = shellQuote(gss::test::gssrtkExe());
+  ASSERT_EQ(run(exe + " simulate --scenario " + shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
+                " --seed 1 --quiet --out-dir " + shellQuote(dir)),
+            0);
+  const std::string common = exe + " solve --mode gss --rover " + shellQuote(dir + "/rover.obs") + " --base " +
+                             shellQuote(dir + "/base.obs") + " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " +
+                             basePosArg(dir + "/base.xyz") + " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous --quiet";
+  const std::string segments = " --set gss.segment_epochs=300 --set gss.segment_overlap=150";
+  ASSERT_EQ(run(common + " --out " + shellQuote(dir + "/one.pos")), 0);
+  ASSERT_EQ(run(common + segments + " --set gss.segment_threads=1 --out " + shellQuote(dir + "/seg1.pos")), 0);
+  ASSERT_EQ(run(common + segments + " --set gss.segment_threads=2 --out " + shellQuote(dir + "/seg2.pos")), 0);
+  auto slurp = [](const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  const std::string seg1 = slurp(dir + "/seg1.pos");
+  EXPECT_EQ(seg1, slurp(dir + "/seg2.pos")) << "the output depends on the number of workers";
+  EXPECT_NE(seg1, slurp(dir + "/one.pos")) << "no segments were made";
+  const Track one = gss::test::readGssPos(dir + "/one.pos"), seg = gss::test::readGssPos(dir + "/seg1.pos");
+  ASSERT_GT(one.size(), 800u);
+  EXPECT_EQ(seg.size(), one.size());
+  const Eval a = evaluateSolution(dir + "/one.pos", dir + "/truth.csv");
+  const Eval b = evaluateSolution(dir + "/seg1.pos", dir + "/truth.csv");
+  std::printf("urban canyon seed 1: one graph fix %.1f %% wrong %.0f 3-D RMS %.3f m; 3 segments fix %.1f %% wrong %.0f 3-D RMS %.3f m\n",
+              a.fixPct, a.wrong, a.rms3d_m, b.fixPct, b.wrong, b.rms3d_m);
+  EXPECT_LT(b.rms3d_m, 1.15 * a.rms3d_m);
+  EXPECT_EQ(b.wrong, 0.0);
+  EXPECT_GT(b.fixPct, a.fixPct - 2.0);
 }
 
 TEST(GssMode, DegradedSpirentDriveFloatPeriodsFarBetterThanFbkf) {
