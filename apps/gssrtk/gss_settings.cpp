@@ -108,7 +108,11 @@ const Table::Table& setters() {
       {"fixed_residual_p", number(0, 0.999999, [](Opt& o, double d) { o.fixedResidualTestP = d; })},
       {"correlation_time", number(0, 3600, [](Opt& o, double d) { o.correlationTime_s = d; })},
       {"correlation_window", number(0, 86400, [](Opt& o, double d) { o.correlationHalfWindow_s = d; })},
-      {"segment_epochs", wholeNumber(0, 1e9, [](Opt& o, double d) { o.segmentEpochs = std::size_t(d); })},
+      {"segment_epochs",  // 0 or >= 100: thousands of tiny graphs, each with its overlaps, would crawl
+       [](Opt& o, const std::string& v, std::string& problem) {
+         wholeNumber(0, 1e9, [](Opt& oo, double d) { oo.segmentEpochs = std::size_t(d); })(o, v, problem);
+         if (problem.empty() && o.segmentEpochs > 0 && o.segmentEpochs < 100) problem = "expected 0 (one graph) or a whole number >= 100";
+       }},
       {"segment_overlap", wholeNumber(0, 1e9, [](Opt& o, double d) { o.segmentOverlapEpochs = std::size_t(d); })},
       {"segment_threads", wholeNumber(1, 256, [](Opt& o, double d) { o.segmentThreads = int(d); })},
       {"window_jerk_h", number(0, 1e4, [](Opt& o, double d) { o.windowJerkSqrtPsdH = d; })},

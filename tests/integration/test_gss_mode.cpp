@@ -8,8 +8,8 @@
 //  - the canyon in 3 segments (gss.segment_epochs) as accurate as one graph, the same file for 1 and
 //    2 workers;
 //  - config/default.ini documents every [gss] key with its default: loading it changes nothing;
-//  - bad gss-window window lengths (--window, [gss] window_epochs) are usage errors (exit 2); the
-//    window mode itself is tested in test_gss_window_mode.cpp.
+//  - bad gss-window window lengths (--window, [gss] window_epochs) and bad segment keys are usage
+//    errors (exit 2); the window mode itself is tested in test_gss_window_mode.cpp.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -95,6 +95,11 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   EXPECT_EQ(run(common + " --mode gss --set gss.no_such_key=1 --out " + shellQuote(dir + "/x.pos")), 2);
   EXPECT_EQ(run(common + " --mode gss-window --window 2 --out " + shellQuote(dir + "/x.pos")), 2);
   EXPECT_EQ(run(common + " --mode gss-window --set gss.window_epochs=2.5 --out " + shellQuote(dir + "/x.pos")), 2);
+  // Segments: 0 or >= 100 epochs (thousands of tiny graphs would crawl), whole numbers.
+  EXPECT_EQ(run(common + " --mode gss --set gss.segment_epochs=99 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss --set gss.segment_epochs=7200.5 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss --set gss.segment_overlap=-1 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss --set gss.segment_threads=0 --out " + shellQuote(dir + "/x.pos")), 2);
   EXPECT_FALSE(fs::exists(dir + "/x.pos"));
 }
 
@@ -136,15 +141,9 @@ TEST(GssMode, SegmentedCanyonAgreesWithOneGraph) {
   ASSERT_EQ(run(common + " --out " + shellQuote(dir + "/one.pos")), 0);
   ASSERT_EQ(run(common + segments + " --set gss.segment_threads=1 --out " + shellQuote(dir + "/seg1.pos")), 0);
   ASSERT_EQ(run(common + segments + " --set gss.segment_threads=2 --out " + shellQuote(dir + "/seg2.pos")), 0);
-  auto slurp = [](const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  };
-  const std::string seg1 = slurp(dir + "/seg1.pos");
-  EXPECT_EQ(seg1, slurp(dir + "/seg2.pos")) << "the output depends on the number of workers";
-  EXPECT_NE(seg1, slurp(dir + "/one.pos")) << "no segments were made";
+  const std::string seg1 = gss::test::readFile(dir + "/seg1.pos");
+  EXPECT_EQ(seg1, gss::test::readFile(dir + "/seg2.pos")) << "the output depends on the number of workers";
+  EXPECT_NE(seg1, gss::test::readFile(dir + "/one.pos")) << "no segments were made";
   const Track one = gss::test::readGssPos(dir + "/one.pos"), seg = gss::test::readGssPos(dir + "/seg1.pos");
   ASSERT_GT(one.size(), 800u);
   EXPECT_EQ(seg.size(), one.size());
