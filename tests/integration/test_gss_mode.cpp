@@ -44,6 +44,18 @@ std::string workDir(const std::string& name) {
   return d.string();
 }
 
+/** Simulates the urban-canyon preset (seed 1) into `dir`; returns `gssrtk solve` on its files with
+ *  the harness's settings (no --mode, no --out). */
+std::string simulatedCanyonSolve(const std::string& dir) {
+  const std::string exe = shellQuote(gss::test::gssrtkExe());
+  EXPECT_EQ(run(exe + " simulate --scenario " + shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
+                " --seed 1 --quiet --out-dir " + shellQuote(dir)),
+            0);
+  return exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") + " --nav " +
+         shellQuote(dir + "/nav.rnx") + " --base-pos " + gss::test::basePosArg(dir + "/base.xyz") +
+         " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
+}
+
 using Eval = gss::test::EvalSummary;
 using gss::test::evaluateSolution;
 using gss::test::basePosArg;
@@ -105,13 +117,7 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
 
 TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
   const std::string dir = workDir("urban");
-  const std::string exe = shellQuote(gss::test::gssrtkExe());
-  ASSERT_EQ(run(exe + " simulate --scenario " + shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
-                " --seed 1 --quiet --out-dir " + shellQuote(dir)),
-            0);
-  const std::string common = exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") +
-                             " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " + basePosArg(dir + "/base.xyz") +
-                             " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous";
+  const std::string common = simulatedCanyonSolve(dir);
   ASSERT_EQ(run(common + " --mode fbkf --out " + shellQuote(dir + "/fbkf.pos")), 0);
   ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
   const Eval f = evaluateSolution(dir + "/fbkf.pos", dir + "/truth.csv");
@@ -130,13 +136,7 @@ TEST(GssMode, SegmentedCanyonAgreesWithOneGraph) {
   // solved alongside the filter by 1 and by 2 workers: byte-identical files, and the accuracy of one
   // graph. Measured: one graph 55.5 % / 0 wrong / 0.375 m, 3 segments 55.6 % / 0 / 0.370 m.
   const std::string dir = workDir("segments");
-  const std::string exe = shellQuote(gss::test::gssrtkExe());
-  ASSERT_EQ(run(exe + " simulate --scenario " + shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
-                " --seed 1 --quiet --out-dir " + shellQuote(dir)),
-            0);
-  const std::string common = exe + " solve --mode gss --rover " + shellQuote(dir + "/rover.obs") + " --base " +
-                             shellQuote(dir + "/base.obs") + " --nav " + shellQuote(dir + "/nav.rnx") + " --base-pos " +
-                             basePosArg(dir + "/base.xyz") + " --systems G,E --elmask 15 --ratio 3 --freqs 2 --armode continuous --quiet";
+  const std::string common = simulatedCanyonSolve(dir) + " --mode gss --quiet";
   const std::string segments = " --set gss.segment_epochs=300 --set gss.segment_overlap=150";
   ASSERT_EQ(run(common + " --out " + shellQuote(dir + "/one.pos")), 0);
   ASSERT_EQ(run(common + segments + " --set gss.segment_threads=1 --out " + shellQuote(dir + "/seg1.pos")), 0);

@@ -20,7 +20,7 @@
 #include <Eigen/Cholesky>
 
 #include "../rtk/synthetic_session.h"
-#include "window_test_options.h"
+#include "synthetic_filter_options.h"
 #include "covariance_ratio.h"
 #include "glonass_session.h"
 

@@ -12,7 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "../rtk/synthetic_session.h"
-#include "window_test_options.h"
+#include "synthetic_filter_options.h"
 
 using namespace gss;
 using gss::rtk::test::SyntheticSession;

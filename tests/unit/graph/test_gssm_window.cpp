@@ -23,7 +23,7 @@
 #include "../rtk/synthetic_session.h"
 #include "covariance_ratio.h"
 #include "glonass_session.h"
-#include "window_test_options.h"
+#include "synthetic_filter_options.h"
 #include "numeric_jacobian.h"
 
 using namespace gss;
