@@ -312,8 +312,10 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     meter.finish();
     printPass(a, "backward", sb);
   }
-  const std::vector<rtk::CombinedEpoch> sol =
-      gss ? runGssm(a, opt, gopt, store, arcs) : fwd && bwd ? rtk::combineTrajectories(tf, tb, {opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2}) : rtk::singlePass(fwd ? tf : tb);
+  const rtk::FbkfRules rules{opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2, opt.fbkfCombineVelocity};
+  const std::vector<rtk::CombinedEpoch> sol = gss               ? runGssm(a, opt, gopt, store, arcs)
+                                              : fwd && bwd      ? rtk::combineTrajectories(tf, tb, rules)
+                                                                : rtk::singlePass(fwd ? tf : tb);
   SolutionCounts n;
   for (const auto& c : sol) n.add(c);
   if (satStatus) satStatus->finish();  // a write error fails the run before the .pos is committed

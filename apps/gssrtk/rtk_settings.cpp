@@ -102,6 +102,7 @@ const Table::Table& setters() {
       {"hold_partial", flag([](Opt& o, bool b) { o.holdPartialFixes = b; })},
       {"fbkf_fix_float_chi2", number(0, 1e9, [](Opt& o, double d) { o.fbkfFixFloatChi2 = d; })},
       {"fbkf_float_float_chi2", number(0, 1e9, [](Opt& o, double d) { o.fbkfFloatFloatChi2 = d; })},
+      {"fbkf_combine_velocity", flag([](Opt& o, bool b) { o.fbkfCombineVelocity = b; })},
       {"hold_var", number(1e-9, 1, [](Opt& o, double d) { o.holdVariance_cyc2 = d; })},
   };
   return s;
@@ -121,7 +122,7 @@ const char* rtkSettingsHelp() {
          "    gate_phase gate_code gate_code_sigmas gate_phase_sigmas reset_when_lost postfit_sigma max_postfit_resets adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics velocity_tau_without_doppler accel_h accel_v bias_noise init_bias_std max_outage\n"
          "    slip_gf slip_mw slip_doppler slip_gf_window slip_gf_window_step armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
          "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n"
-         "    fbkf_fix_float_chi2 fbkf_float_float_chi2\n";
+         "    fbkf_fix_float_chi2 fbkf_float_float_chi2 fbkf_combine_velocity\n";
 }
 
 }  // namespace gss::app

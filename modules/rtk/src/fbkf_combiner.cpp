@@ -22,16 +22,34 @@ CombinedEpoch fromPass(const TrajectoryEpoch& t) {
 }
 
 /** Covariance-weighted mean of two estimates; false if a covariance is singular. */
-bool weightedMean(const Eigen::Vector3d& rf, const Eigen::Matrix3d& Cf, const Eigen::Vector3d& rb,
-                  const Eigen::Matrix3d& Cb, Eigen::Vector3d& r, Eigen::Matrix3d& C) {
+template <int N>
+bool weightedMean(const Eigen::Matrix<double, N, 1>& rf, const Eigen::Matrix<double, N, N>& Cf,
+                  const Eigen::Matrix<double, N, 1>& rb, const Eigen::Matrix<double, N, N>& Cb,
+                  Eigen::Matrix<double, N, 1>& r, Eigen::Matrix<double, N, N>& C) {
   // C = Cf (Cf + Cb)^-1 Cb, r = rf + Cf (Cf + Cb)^-1 (rb - rf): the information-form mean without
   // inverting the (possibly near-singular, fixed) covariances themselves.
-  const Eigen::LLT<Eigen::Matrix3d> llt(Cf + Cb);
+  const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(Cf + Cb);
   if (llt.info() != Eigen::Success) return false;
-  const Eigen::Matrix3d G = llt.solve(Cf.transpose()).transpose();  // Cf (Cf+Cb)^-1
+  const Eigen::Matrix<double, N, N> G = llt.solve(Cf.transpose()).transpose();  // Cf (Cf+Cb)^-1
   r = rf + G * (rb - rf);
   C = G * Cb;
   C = 0.5 * (C + C.transpose());
+  return true;
+}
+
+/** Float + float with velocity in both passes: the mean of the 6-D states [r; v]. Where neither
+ *  pass has measurements (an outage, a canyon with one satellite per system) each one only
+ *  extrapolates from its side; the position-only mean then averages two straight lines, while
+ *  the velocities and their position correlations bridge the gap the way a smoother does (the
+ *  two-filter form of the fixed-interval smoother for the linear dynamics). */
+bool weightedMeanWithVelocity(const TrajectoryEpoch& f, const TrajectoryEpoch& b, Eigen::Vector3d& r,
+                              Eigen::Matrix3d& C) {
+  Eigen::Matrix<double, 6, 1> x;
+  Eigen::Matrix<double, 6, 6> P;
+  if (!weightedMean<6>(f.floatState(), f.floatStateCovariance(), b.floatState(), b.floatStateCovariance(), x, P))
+    return false;
+  r = x.head<3>();
+  C = P.topLeftCorner<3, 3>();
   return true;
 }
 
@@ -55,7 +73,7 @@ CombinedEpoch combineEpoch(const TrajectoryEpoch& f, const TrajectoryEpoch& b, c
     CombinedEpoch c = fromPass(flt);
     c.disagreement = true;
     c.numSats = std::max(f.numSats, b.numSats);
-    weightedMean(f.floatPosition(), unpackCovariance(f.floatCov_m2), b.floatPosition(), unpackCovariance(b.floatCov_m2),
+    weightedMean<3>(f.floatPosition(), unpackCovariance(f.floatCov_m2), b.floatPosition(), unpackCovariance(b.floatCov_m2),
                  c.position_m, c.covariance_m2);  // singular: keeps the float pass as is
     return c;
   }
@@ -81,7 +99,10 @@ CombinedEpoch combineEpoch(const TrajectoryEpoch& f, const TrajectoryEpoch& b, c
       return pick;
     }
   }
-  if (!weightedMean(rf, Cf, rb, Cb, c.position_m, c.covariance_m2)) return fromPass(f);
+  if (!ff && rules.combineVelocity && f.hasVelocity && b.hasVelocity &&
+      weightedMeanWithVelocity(f, b, c.position_m, c.covariance_m2))
+    return c;
+  if (!weightedMean<3>(rf, Cf, rb, Cb, c.position_m, c.covariance_m2)) return fromPass(f);
   return c;
 }
 

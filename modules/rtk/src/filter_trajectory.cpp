@@ -38,6 +38,30 @@ Eigen::Matrix3d unpackCovariance(const PackedCov c) {
   return m;
 }
 
+Eigen::Matrix<double, 6, 1> TrajectoryEpoch::floatState() const {
+  Eigen::Matrix<double, 6, 1> x;
+  x << floatPos_m[0], floatPos_m[1], floatPos_m[2], floatVel_mps[0], floatVel_mps[1], floatVel_mps[2];
+  return x;
+}
+
+Eigen::Matrix<double, 6, 6> TrajectoryEpoch::floatStateCovariance() const {
+  Eigen::Matrix<double, 6, 6> c;
+  c.topLeftCorner<3, 3>() = unpackCovariance(floatCov_m2);
+  c.bottomRightCorner<3, 3>() = unpackCovariance(floatVelCov_m2ps2);
+  c.topRightCorner<3, 3>() = Eigen::Map<const Eigen::Matrix<float, 3, 3, Eigen::RowMajor>>(floatPosVelCov_m2ps).cast<double>();
+  c.bottomLeftCorner<3, 3>() = c.topRightCorner<3, 3>().transpose();
+  return c;
+}
+
+void TrajectoryEpoch::setFloatVelocity(const Eigen::Vector3d& velocity_mps, const Eigen::Matrix3d& velocityCov_m2ps2,
+                                       const Eigen::Matrix3d& positionVelocityCov_m2ps) {
+  hasVelocity = true;
+  for (int k = 0; k < 3; ++k) floatVel_mps[k] = float(velocity_mps[k]);
+  packCovariance(velocityCov_m2ps2, floatVelCov_m2ps2);
+  Eigen::Map<Eigen::Matrix<float, 3, 3, Eigen::RowMajor>> pv(floatPosVelCov_m2ps);
+  pv = positionVelocityCov_m2ps.cast<float>();
+}
+
 void FilterTrajectory::reserve(std::size_t numEpochs, std::size_t ddPerEpoch) {
   epochs.reserve(numEpochs);
   dds.reserve(numEpochs * ddPerEpoch);

@@ -659,6 +659,7 @@ void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
     te.numSats = uint8_t(std::min(ns, 255));
     for (int k = 0; k < 3; ++k) te.floatPos_m[k] = x_[k];
     packCovariance(P_.topLeftCorner<3, 3>(), te.floatCov_m2);
+    if (nBase_ == 6) te.setFloatVelocity(x_.segment<3>(3), P_.block<3, 3>(3, 3), P_.block<3, 3>(0, 3));
     resolveAmbiguities(e, te, out);
     if (te.status == EpochStatus::Fixed) ++stats_.fixedEpochs;
   } else {

@@ -7,7 +7,9 @@
  *   - fixed + float (either way): the fixed one; with fixFloatChi2 > 0 only if the fix lies inside the
  *     other pass's float covariance (d^T (C_float + C_fix)^-1 d <= fixFloatChi2, d = r_fix - r_float),
  *     else the weighted mean of the two float solutions, marked float (a disagreement);
- *   - float + float: the covariance-weighted mean C = (C_f^-1 + C_b^-1)^-1, r = C (C_f^-1 r_f + C_b^-1 r_b);
+ *   - float + float: the covariance-weighted mean C = (C_f^-1 + C_b^-1)^-1, r = C (C_f^-1 r_f + C_b^-1 r_b),
+ *     of the positions, or with combineVelocity and a velocity state in both passes of the 6-D
+ *     states [r; v] (its position part);
  *     with floatFloatChi2 > 0, if d^T (C_f + C_b)^-1 d exceeds it (d = r_f - r_b: the two floats are
  *     inconsistent, one followed NLOS code), the pass with the smaller tr(C), marked a disagreement;
  *   - one pass without solution: the other one. */
@@ -33,6 +35,7 @@ struct CombinedEpoch {
 struct FbkfRules {
   double fixFloatChi2 = 0;    ///< fixed + float: keep the fix only inside the other pass's float
   double floatFloatChi2 = 0;  ///< float + float: above this, the tighter pass instead of the mean
+  bool combineVelocity = false;  ///< float + float: the mean of position and velocity together (RtkOptions: on)
 };
 
 /** One epoch's rule (public for tests). */

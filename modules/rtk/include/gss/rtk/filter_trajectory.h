@@ -79,9 +79,15 @@ struct TrajectoryEpoch {
   uint32_t storeEpoch = 0;  ///< index into the MeasurementStore
   EpochStatus status = EpochStatus::None;
   uint8_t numSats = 0, numFixedAmb = 0;
+  /** The pass had a velocity state (kinematic dynamics): floatVel_mps and the velocity blocks of
+   *  the float covariance are set (the FBKF then combines position and velocity together). */
+  bool hasVelocity = false;
   float ratio = 0;
   double floatPos_m[3] = {0, 0, 0};
   PackedCov floatCov_m2 = {0, 0, 0, 0, 0, 0};
+  float floatVel_mps[3] = {0, 0, 0};           ///< float velocity (ECEF)
+  PackedCov floatVelCov_m2ps2 = {0, 0, 0, 0, 0, 0};
+  float floatPosVelCov_m2ps[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};  ///< Cov(position_i, velocity_j), row-major
   double fixedPos_m[3] = {0, 0, 0};
   PackedCov fixedCov_m2 = {0, 0, 0, 0, 0, 0};
   uint32_t firstDd = 0, firstFix = 0, firstBias = 0;
@@ -94,6 +100,12 @@ struct TrajectoryEpoch {
   Eigen::Matrix3d bestCovariance() const {
     return unpackCovariance(status == EpochStatus::Fixed ? fixedCov_m2 : floatCov_m2);
   }
+  /** Float position and velocity [m, m/s] and their 6x6 covariance (hasVelocity only). */
+  Eigen::Matrix<double, 6, 1> floatState() const;
+  Eigen::Matrix<double, 6, 6> floatStateCovariance() const;
+  /** Stores the float state and covariance of a pass with a velocity state (sets hasVelocity). */
+  void setFloatVelocity(const Eigen::Vector3d& velocity_mps, const Eigen::Matrix3d& velocityCov_m2ps2,
+                        const Eigen::Matrix3d& positionVelocityCov_m2ps);
 };
 
 class FilterTrajectory {

@@ -160,6 +160,9 @@ struct RtkOptions {
   /** Float + float epochs: if d^T (C_f + C_b)^-1 d exceeds this, the pass with the smaller tr(C)
    *  instead of the weighted mean (one pass followed NLOS code with an optimistic covariance); 0 = off. */
   double fbkfFloatFloatChi2 = 0.0;
+  /** Float + float epochs of passes with a velocity state: the weighted mean of position and
+   *  velocity together (6-D), not of the positions alone (RTKLIB's). */
+  bool fbkfCombineVelocity = true;
 };
 
 }  // namespace gss::rtk
