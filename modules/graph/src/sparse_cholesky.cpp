@@ -1,9 +1,17 @@
 #include <gss/graph/sparse_cholesky.h>
 
 #include <Eigen/CholmodSupport>
+#include <mutex>
 #include <stdexcept>
 
 namespace gss::graph {
+
+namespace {
+std::mutex& orderingMutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
 
 const char* orderingName(Ordering o) {
   switch (o) {
@@ -45,6 +53,11 @@ class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::
     cholmod_common& c = cholmod();
     cholmod_sparse a = view(upper);
     if (permutation == nullptr) {
+      // METIS (CHOLMOD's METIS and NESDIS orderings) keeps its random generator in process-wide
+      // state, reseeded at every call: analyses in concurrent segment workers interleaved it, and
+      // the orderings, hence the last bits of the solution, depended on the timing (test
+      // SegmentedGssmSolver.TheOutputIsTheSameForAnyNumberOfWorkers failed 2-4 runs in 80).
+      std::lock_guard<std::mutex> lock(orderingMutex());
       m_cholmodFactor = cholmod_analyze(&a, &c);
     } else {
       const int nmethods = c.nmethods, ordering = c.method[0].ordering;
