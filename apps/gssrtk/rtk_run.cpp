@@ -124,10 +124,11 @@ void printPass(const SolveArgs& a, const char* name, const rtk::FilterStats& s) 
   const double fixPct = s.floatEpochs ? 100.0 * double(s.fixedEpochs) / double(s.floatEpochs) : 0.0;
   info(a,
                "gssrtk solve: %s: %zu epochs, %zu float, %zu fixed (%.1f %%), %zu without solution; rejected "
-               "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit test), %zu holds, %zu restarts from SPP "
-               "after losing track\n",
+               "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit and innovation tests; the innovation test "
+               "removed %zu rows), %zu holds, %zu restarts from SPP after losing track\n",
                name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, fixPct, s.noSolution,
-               s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.holds, s.lostResets);
+               s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.innovationTestRemovals, s.holds,
+               s.lostResets);
 }
 
 /** The reading summary: pairing, SPP, arcs and slips, the store's size. */
@@ -268,7 +269,11 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   if (a.base.empty() && a.rawlog.empty()) throw UsageError("--mode " + a.mode + " needs --base FILE");
   const bool gss = a.mode == "gss", gssWindow = a.mode == "gss-window";
   const graph::GssmOptions gopt = gss || gssWindow ? gssOptionsFromConfig(cfg) : graph::GssmOptions{};  // before the unused-key notes
-  const rtk::RtkOptions opt = resolveOptions(a, cfg);
+  const rtk::RtkOptions opt = [&] {
+    rtk::RtkOptions o = resolveOptions(a, cfg);
+    if ((gss || gssWindow) && !gopt.filterInnovationTest) o.innovationTestAlpha = 0;  // the graph tests the rows itself
+    return o;
+  }();
   const SolveInputs in = openSolveInputs(a, true);
   const gnss::EphemerisStore eph(in.nav);
   if (eph.size() == 0) throw gnss::InputError(in.navigationName, 0, "no usable broadcast ephemeris");

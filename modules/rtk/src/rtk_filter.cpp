@@ -56,7 +56,8 @@ bool RtkFilter::kalmanUpdate(Eigen::Ref<Eigen::VectorXd> x, Eigen::Ref<Eigen::Ma
 RtkFilter::RtkFilter(const RtkOptions& opt, const MeasurementStore& store)
     : opt_(opt), store_(store), resolver_(opt),
       nBase_(opt.positionModel == PositionModel::Kinematic && opt.dynamics ? 6 : 3),
-      stateOfKey_(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, -1) {
+      stateOfKey_(std::size_t(gnss::kMaxSatIndex) * kMaxFreqSlots, -1),
+      innovationLimits_(1.0 - opt.innovationTestAlpha) {
   ensureCapacity(nBase_ + 64);
 }
 
@@ -478,13 +479,13 @@ bool RtkFilter::update(TrajectoryEpoch& te, FilterTrajectory& out) {
   return true;
 }
 
-int RtkFilter::worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& out) const {
+int RtkFilter::worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& out, bool dopplerOnly) const {
   if (opt_.postfitSigmaFactor <= 0) return -1;
   int worst = -1;
   double worstRatio = opt_.postfitSigmaFactor;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& r = rows_[k];
-    if (r.rejected) continue;
+    if (r.rejected || (dopplerOnly && !r.doppler)) continue;
     const SdObs &d = obs_[std::size_t(r.obs)], &ref = obs_[std::size_t(r.ref)];
     const double var = r.phase     ? d.varPhase_m2 + ref.varPhase_m2
                        : r.doppler ? d.varDoppler_m2 + ref.varDoppler_m2
@@ -493,6 +494,71 @@ int RtkFilter::worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& o
     if (ratio > worstRatio) {
       worstRatio = ratio;
       worst = int(k);
+    }
+  }
+  return worst;
+}
+
+int RtkFilter::worstInnovation() {
+  if (opt_.innovationTestAlpha <= 0) return -1;
+  int m = 0;
+  for (const Row& r : rows_) m += !r.rejected;
+  // One row alone is an epoch the gates and the prediction judge; removing it leaves nothing.
+  const double nis = ws_.z.head(m).squaredNorm();
+  if (m < 2 || nis <= innovationLimits_.at(m)) return -1;
+  // Data snooping on the innovations: the candidate whose rows, left free, lower v^T S^-1 v the
+  // most, T_g = u_g^T [(S^-1)_gg]^-1 u_g with u = S^-1 v (one row: Baarda's w^2). A satellite's
+  // phase rows of every slot are one candidate: an NLOS onset or a position error moves them by
+  // the same metres, so freeing one slot leaves the other as inconsistent (and with little
+  // redundancy the single-row statistics of all phase rows are nearly equal: no row is
+  // identified). Code rows are candidates one by one; Doppler rows are none (with their cm/s
+  // sigmas a velocity prediction that is off after a gap gives every one a large w; they have
+  // their own inflation). S = L L^T from the update: S^-1 = L^-T L^-1, S^-1 v = L^-T (L^-1 v).
+  const auto L = ws_.S.topLeftCorner(m, m).triangularView<Eigen::Lower>();
+  reserveMatrix(inverseFactor_, m, m);
+  reserveMatrix(inverseS_, m, m);
+  reserveVector(snooping_, m);
+  auto Linv = inverseFactor_.topLeftCorner(m, m);
+  Linv.setIdentity();
+  L.solveInPlace(Linv);
+  auto Sinv = inverseS_.topLeftCorner(m, m);
+  Sinv.noalias() = Linv.transpose() * Linv;
+  auto u = snooping_.head(m);
+  u = ws_.z.head(m);
+  L.transpose().solveInPlace(u);
+  // Row j of the update for every row of rows_ (-1: rejected).
+  updateRow_.assign(rows_.size(), -1);
+  for (int j = 0, k = 0; k < int(rows_.size()); ++k)
+    if (!rows_[std::size_t(k)].rejected) updateRow_[std::size_t(k)] = j++;
+  int worst = -1;
+  double worstT = -1;
+  for (int k = 0; k < int(rows_.size()); ++k) {
+    const Row& r = rows_[std::size_t(k)];
+    const int j = updateRow_[std::size_t(k)];
+    if (j < 0 || r.doppler) continue;
+    double t = u[j] * u[j] / Sinv(j, j);
+    if (r.phase) {
+      // The satellite's phase rows, once (at its first one).
+      const gnss::SatId sat = obs_[std::size_t(r.obs)].sat;
+      bool first = true;
+      int second = -1;
+      for (int q = 0; q < int(rows_.size()); ++q) {
+        const Row& o = rows_[std::size_t(q)];
+        if (q == k || updateRow_[std::size_t(q)] < 0 || !o.phase || !(obs_[std::size_t(o.obs)].sat == sat)) continue;
+        if (q < k) first = false;
+        else if (second < 0) second = updateRow_[std::size_t(q)];
+      }
+      if (!first) continue;
+      if (second >= 0) {  // two slots (a third is rare and is tested with the next removal)
+        Eigen::Matrix2d B;
+        B << Sinv(j, j), Sinv(j, second), Sinv(second, j), Sinv(second, second);
+        const Eigen::Vector2d ug(u[j], u[second]);
+        t = ug.dot(B.ldlt().solve(ug));
+      }
+    }
+    if (t > worstT) {
+      worstT = t;
+      worst = k;
     }
   }
   return worst;
@@ -510,7 +576,13 @@ void RtkFilter::updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out
     buildRows();
     ok = update(te, out);
     if (!ok || attempt >= opt_.maxPostfitResets) return;
-    const int bad = worstPostfit(te, out);
+    // Doppler rows by the post-fit test first (the velocity has the redundancy of every Doppler
+    // row, so a row's own sigma is the right scale, and they are no candidates of the innovation
+    // test), then the innovation test of the whole update, then the post-fit test of every row.
+    int bad = opt_.innovationTestAlpha > 0 ? worstPostfit(te, out, true) : -1;
+    const bool byInnovationTest = bad < 0 && (bad = worstInnovation()) >= 0;
+    if (byInnovationTest) ++stats_.innovationTestRemovals;
+    else if (bad < 0) bad = worstPostfit(te, out, false);
     if (bad < 0) return;
     // Undo the update, remove the offender, and repeat: a phase DD restarts its satellite's bias
     // (a slip the detectors missed), a code DD is dropped for this epoch (multipath, NLOS).
@@ -526,20 +598,26 @@ void RtkFilter::updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out
       ++stats_.postfitCodeRejections;
       continue;
     }
-    const SdObs& d = obs_[std::size_t(row.obs)];
-    const SdObs& ref = obs_[std::size_t(row.ref)];
-    // A restart from the predicted geometry keeps the row inside the phase gate (see initBiasesFromPrediction).
-    const double b0 = opt_.biasInitFromPrediction ? (d.phase_m - (ref.phase_m - ref.lambda_m * x_[ref.state])) / d.lambda_m
-                                                  : d.initialBias_cyc;
-    resetState(d.state, b0, opt_.initialBiasStd_cyc * opt_.initialBiasStd_cyc);
-    xBackup_[d.state] = x_[d.state];
-    PBackup_.row(d.state).head(n_) = P_.row(d.state).head(n_);
-    PBackup_.col(d.state).head(n_) = P_.col(d.state).head(n_);
-    BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
-    b.lock = 1;
-    b.resetNow = true;
-    ++stats_.postfitResets;
+    // The innovation test frees the satellite's phase rows of every slot together (see worstInnovation).
+    const gnss::SatId sat = obs_[std::size_t(row.obs)].sat;
+    for (const Row& r : rows_)
+      if (&r == &row || (byInnovationTest && r.phase && !r.rejected && obs_[std::size_t(r.obs)].sat == sat))
+        restartBias(obs_[std::size_t(r.obs)], obs_[std::size_t(r.ref)]);
   }
+}
+
+void RtkFilter::restartBias(const SdObs& d, const SdObs& ref) {
+  // A restart from the predicted geometry keeps the row inside the phase gate (see initBiasesFromPrediction).
+  const double b0 = opt_.biasInitFromPrediction ? (d.phase_m - (ref.phase_m - ref.lambda_m * x_[ref.state])) / d.lambda_m
+                                                : d.initialBias_cyc;
+  resetState(d.state, b0, opt_.initialBiasStd_cyc * opt_.initialBiasStd_cyc);
+  xBackup_[d.state] = x_[d.state];
+  PBackup_.row(d.state).head(n_) = P_.row(d.state).head(n_);
+  PBackup_.col(d.state).head(n_) = P_.col(d.state).head(n_);
+  BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
+  b.lock = 1;
+  b.resetNow = true;
+  ++stats_.postfitResets;
 }
 
 void RtkFilter::holdAmbiguities(const ArResult& ar) {

@@ -10,6 +10,7 @@ inline rtk::RtkOptions syntheticSessionFilterOptions() {
   o.positionModel = rtk::PositionModel::Static;
   o.arMode = rtk::ArMode::Continuous;
   o.slipDoppler_cyc = 0;
+  o.innovationTestAlpha = 0;  // as `--mode gss` runs its forward pass (gss.filter_innovation_test off)
   return o;
 }
 

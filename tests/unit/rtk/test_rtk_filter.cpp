@@ -310,6 +310,16 @@ TEST(RtkFilter, CodeGateWidensWithThePredictedPositionSigmaAfterAnOutage) {
   checkFixedIntegers(s, t);
 }
 
+/** Runs `f` over epochs 0..last; returns what the last epoch added (its epoch, DDs, biases). */
+FilterTrajectory processThrough(RtkFilter& f, std::size_t last) {
+  FilterTrajectory t;
+  for (std::size_t e = 0; e <= last; ++e) {
+    t = FilterTrajectory{};
+    f.process(e, t);
+  }
+  return t;
+}
+
 TEST(RtkFilter, PhaseRowFarOutsideItsPredictedSigmaIsGated) {
   // A converged filter; at epoch 30 one satellite's phase on both frequencies jumps by 0.5 m (an
   // NLOS onset: the same metres on every frequency, so the geometry-free and MW tests stay quiet).
@@ -333,11 +343,7 @@ TEST(RtkFilter, PhaseRowFarOutsideItsPredictedSigmaIsGated) {
     RtkOptions oo = o;
     oo.phaseGateSigmas = sigmas;
     RtkFilter f(oo, s.store);
-    FilterTrajectory t;
-    for (std::size_t e = 0; e <= 30; ++e) {
-      t = FilterTrajectory{};
-      f.process(e, t);
-    }
+    const FilterTrajectory t = processThrough(f, 30);
     int rejected = 0, phaseRows = 0;
     for (const DdRecord& r : t.dds) {
       if (!r.phase || r.doppler) continue;
@@ -349,6 +355,49 @@ TEST(RtkFilter, PhaseRowFarOutsideItsPredictedSigmaIsGated) {
   };
   EXPECT_EQ(rejectedAt30(0.0), 0);  // the absolute 5 m gate alone lets it in
   EXPECT_GE(rejectedAt30(8.0), 1);
+}
+
+TEST(RtkFilter, InnovationTestCatchesAJumpTheRestartedBiasesWouldAbsorb) {
+  // Five satellites; at epoch 30 every arc restarts (LLI on all), and from epoch 31 one satellite's
+  // phase is 3 m longer on both frequencies (an NLOS onset: no LLI, no geometry-free jump). The
+  // new biases carry the position only through the phase changes since epoch 30, with one DD of
+  // redundancy per frequency: the post-fit test, dividing by the rows' own sigmas, sees residuals
+  // of millimetres while the position moves by metres. Row by row every phase row's w-statistic
+  // is ~100 (no row is identified); the satellite's two phase rows together are.
+  SyntheticSession s = SyntheticSession::standard();
+  s.phaseNoise_m = 0.002;
+  s.codeNoise_m = 0.3;
+  s.build(40, [](int, int i) { return i < 5; });
+  const gnss::SatId jumped = s.store.sats[s.store.epochs[31].firstSat + 2].sat;
+  for (std::size_t e = 30; e < s.store.size(); ++e)
+    for (SatelliteRecord* r = s.store.begin(e); r != s.store.end(e); ++r)
+      for (int f = 0; f < s.store.numFrequencies; ++f) {
+        if (e == 30) r->slot[f].lli = 1;
+        if (e >= 31 && r->sat == jumped) r->slot[f].roverPhase_cyc += 3.0 / r->wavelength_m(f);
+      }
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  o.slipDoppler_cyc = 0;
+  const auto arcs = SlipDetector(o).run(s.store);
+  ASSERT_EQ(s.store.find(31, jumped)->slot[0].arcId, s.store.find(30, jumped)->slot[0].arcId);  // no slip seen
+  const auto errorAt31 = [&](double alpha, FilterStats& st) {
+    RtkOptions oo = o;
+    oo.innovationTestAlpha = alpha;
+    RtkFilter f(oo, s.store);
+    const FilterTrajectory t = processThrough(f, 31);
+    st = f.stats();
+    EXPECT_EQ(t.epochs.back().status, EpochStatus::Float);
+    return (t.epochs.back().floatPosition() - s.rover).norm();
+  };
+  FilterStats off, on;
+  const double errorOff = errorAt31(0.0, off), errorOn = errorAt31(1e-5, on);
+  EXPECT_EQ(off.innovationTestRemovals, 0u);
+  EXPECT_GT(errorOff, 1.0);
+  EXPECT_EQ(on.innovationTestRemovals, 1u);
+  EXPECT_EQ(on.postfitResets, 2u);  // both slots of the jumped satellite restart
+  EXPECT_LT(errorOn, 0.5 * errorOff);
+  std::printf("position error at the jump: %.3f m without the innovation test, %.3f m with it (%zu removals)\n",
+              errorOff, errorOn, on.innovationTestRemovals);
 }
 
 /** Rover Doppler of a static rover: -lambda D = e.(v_s - v_r) + c (dtr_dot - dts_dot) + Sagnac rate, with

@@ -42,6 +42,9 @@ struct GssmOptions {
   /** SDs whose DD the forward filter's innovation gate rejected (against its prediction: NLOS
    *  phase, code outliers) start excluded from the graph. */
   bool useFilterRejections = true;
+  /** The forward pass under the graph runs the filter's innovation test (rtk.innovation_test_alpha).
+   *  Off: the graph tests the rows itself and measured no gain from it (config/default.ini). */
+  bool filterInnovationTest = false;
   /** After the first float solve, those rejections are tested against the graph's solution
    *  (GssmBuilder::readmitFilterRejections): an SD within this many sigmas of it joins again and
    *  the graph is solved once more. <= 0: the rejections stay. */

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "gss/gnss/chi_square.h"
 #include "gss/rtk/ambiguity_resolver.h"
 #include "gss/rtk/filter_trajectory.h"
 #include "gss/rtk/measurement_store.h"
@@ -27,6 +28,7 @@ namespace gss::rtk {
 struct FilterStats {
   std::size_t epochs = 0, floatEpochs = 0, fixedEpochs = 0, noSolution = 0;
   std::size_t postfitResets = 0, postfitCodeRejections = 0;
+  std::size_t innovationTestRemovals = 0;  ///< rows the innovation test removed (counted in the two above too)
   std::size_t rejectedPhase = 0, rejectedCode = 0, biasResets = 0, holds = 0, arAttempts = 0;
   std::size_t lostResets = 0;  ///< restarts from SPP after every DD of an epoch was gated
 };
@@ -111,9 +113,16 @@ class RtkFilter {
   /** adaptiveWeights: scales R per row type by the innovation-based variance factor. */
   void scaleWeightsFromInnovations(int m);
   bool update(TrajectoryEpoch& te, FilterTrajectory& out);
-  /** Index into rows_ of the DD failing the post-fit test (largest |res|/sigma), or -1. */
-  int worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& out) const;
+  /** Index into rows_ of the DD failing the post-fit test (largest |res|/sigma; of the Doppler
+   *  rows only if `dopplerOnly`), or -1. */
+  int worstPostfit(const TrajectoryEpoch& te, const FilterTrajectory& out, bool dopplerOnly) const;
+  /** Index into rows_ of the row the innovation test removes (RtkOptions::innovationTestAlpha), or
+   *  -1; reads the factor of S and L^-1 v the last update() left in ws_. */
+  int worstInnovation();
   void updateWithPostfitTest(TrajectoryEpoch& te, FilterTrajectory& out, bool& ok);
+  /** A phase row removed by the post-fit or innovation test: its satellite's bias restarts as a new
+   *  arc (in the state and in the backup the test repeats the update from). */
+  void restartBias(const SdObs& d, const SdObs& ref);
   void resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTrajectory& out);
   void holdAmbiguities(const ArResult& ar);
   double phaseVariance(const SatelliteRecord& s) const;
@@ -153,6 +162,10 @@ class RtkFilter {
   Eigen::VectorXd v_, xBackup_;
   Eigen::MatrixXd PBackup_;
   KalmanWorkspace ws_;
+  gnss::ChiSquareLimits innovationLimits_;
+  Eigen::MatrixXd inverseFactor_, inverseS_;  ///< worstInnovation's L^-1 and S^-1
+  Eigen::VectorXd snooping_;                  ///< worstInnovation's S^-1 v
+  std::vector<int> updateRow_;                ///< worstInnovation: rows_ index -> row of the update (-1: rejected)
   FilterStats stats_;
 };
 

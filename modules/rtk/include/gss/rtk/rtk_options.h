@@ -82,7 +82,15 @@ struct RtkOptions {
    *  update repeated: a phase DD resets its satellite's bias (a slip the detectors missed), a code
    *  DD is dropped for the epoch (multipath, NLOS); 0 = off. */
   double postfitSigmaFactor = 4.0;
-  int maxPostfitResets = 4;            ///< removals per epoch
+  int maxPostfitResets = 4;            ///< removals per epoch (of this test and the innovation test)
+  /** Innovation test of the whole update (before the post-fit test): if the normalised innovation
+   *  squared v^T S^-1 v exceeds the chi-square quantile of m rows at 1 - this false-alarm
+   *  probability, the candidate whose rows, left free, lower it the most (data snooping: one code
+   *  row, or one satellite's phase rows of every slot; Doppler rows are none) is removed as the
+   *  post-fit test removes one. The post-fit test divides a residual by the row's own sigma, so it
+   *  is blind where the update has little redundancy (every arc just restarted: the new biases
+   *  absorb the phase residuals while the position moves tens of metres). 0 = off. */
+  double innovationTestAlpha = 1e-5;
   /** Robust code weighting against the predicted state: a DD code (or Doppler) row whose innovation
    *  exceeds k sqrt(H P H^T + R) has its variance inflated by (|v| / (k sqrt(S)))^2 (Huber), so NLOS
    *  code cannot pull a phase-connected float solution; 0 = off. */
