@@ -28,6 +28,7 @@ const Table::Table& setters() {
       {"phase_huber_k", number(0, 1e3, [](Opt& o, double d) { o.phaseHuberK = d; })},
       {"filter_rejections", flag([](Opt& o, bool b) { o.useFilterRejections = b; })},
       {"filter_innovation_test", flag([](Opt& o, bool b) { o.filterInnovationTest = b; })},
+      {"filter_rejection_max_fraction", number(0, 1, [](Opt& o, double d) { o.filterRejectionMaxFraction = d; })},
       {"readmit_sigma", number(0, 1e6, [](Opt& o, double d) { o.readmitSigmaFactor = d; })},
       {"jerk_h", number(0, 1e4, [](Opt& o, double d) { o.jerkSqrtPsdH = d; })},
       {"jerk_v", number(0, 1e4, [](Opt& o, double d) { o.jerkSqrtPsdV = d; })},
@@ -135,7 +136,7 @@ graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
 
 const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
-         "    cn0_deficit_weight code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections filter_innovation_test readmit_sigma jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma moving_gap_min stationary_speed moving_gap_prior_sigma no_reverse_sigma no_reverse_reach no_reverse_min_code_dds max_iterations ordering\n"
+         "    cn0_deficit_weight code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections filter_innovation_test filter_rejection_max_fraction readmit_sigma jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k max_motion_gap prior_sigma moving_gap_min stationary_speed moving_gap_prior_sigma no_reverse_sigma no_reverse_reach no_reverse_min_code_dds max_iterations ordering\n"
          "    reweight_passes reweight_tolerance reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
          "    correlation_time correlation_window segment_epochs segment_overlap segment_threads\n"

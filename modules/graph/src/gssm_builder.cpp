@@ -172,6 +172,7 @@ GssmState GssmBuilder::initialState(const rtk::FilterTrajectory& forward, const 
   if (options_.useFilterRejections)
     for (const rtk::TrajectoryEpoch& te : forward.epochs) {
       if (n == 0 || te.storeEpoch < st.storeEpochs.front() || te.storeEpoch > st.storeEpochs.back()) continue;
+      if (!filterRejectionsCredible(te, forward, store_, options_.filterRejectionMaxFraction)) continue;
       for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd && k < forward.dds.size(); ++k) {
         const rtk::DdRecord& d = forward.dds[k];
         if (!d.rejected || d.doppler) continue;
@@ -544,6 +545,17 @@ std::unique_ptr<Edge> GssmBuilder::makeMotionEdge(const GssmState& st, const Gss
   const double kV = p < st.motionFactorV.size() ? std::sqrt(double(st.motionFactorV[p])) : 1.0;
   return std::make_unique<WhiteJerkEdge>(g.positions[p - 3], g.positions[p - 2], g.positions[p - 1], g.positions[p], t,
                                          enu, kH * options_.jerkSqrtPsdH, kV * options_.jerkSqrtPsdV);
+}
+
+bool filterRejectionsCredible(const rtk::TrajectoryEpoch& te, const rtk::FilterTrajectory& forward,
+                              const rtk::MeasurementStore& store, double maxFraction) {
+  if (maxFraction <= 0) return true;
+  std::size_t rejected = 0, phaseSds = 0;
+  for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd && k < forward.dds.size(); ++k)
+    rejected += forward.dds[k].rejected && forward.dds[k].phase && !forward.dds[k].doppler;
+  for (const rtk::SatelliteRecord* s = store.begin(te.storeEpoch); s != store.end(te.storeEpoch); ++s)
+    for (int f = 0; f < store.numFrequencies; ++f) phaseSds += s->slot[f].hasPhase();
+  return double(rejected) <= maxFraction * double(phaseSds);
 }
 
 bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,

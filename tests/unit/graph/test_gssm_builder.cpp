@@ -255,6 +255,53 @@ TEST(GssmBuilder, FilterRejectionsConsistentWithTheGraphAreReadmitted) {
   EXPECT_EQ(b.readmitFilterRejections(st, g, 3.0), 0u);
 }
 
+TEST(GssmBuilder, AnEpochWhoseFilterRejectedMostPhaseKeepsItsSds) {
+  // The filter "rejected" the phase of 6 of the 7 satellites on both slots at position 30 (12 of
+  // 14 phase SDs: its prediction drifted, the gates threw out good phase) and of 2 satellites on
+  // L1 at position 40 (2 of 14: NLOS-like). With filterRejectionMaxFraction 0.5 the graph starts
+  // without the SDs of 40 only; with 0 (no limit) without both.
+  Prepared p;
+  prepare(p, 60, false);
+  rtk::FilterTrajectory forward = p.forward;
+  std::vector<rtk::DdRecord> dds;
+  for (rtk::TrajectoryEpoch& te : forward.epochs) {
+    const uint32_t first = uint32_t(dds.size());
+    dds.insert(dds.end(), p.forward.dds.begin() + te.firstDd, p.forward.dds.begin() + te.firstDd + te.numDd);
+    const rtk::SatelliteRecord* s0 = p.s.store.begin(te.storeEpoch);
+    const auto reject = [&](int sats, int slots) {
+      for (int i = 1; i <= sats; ++i)
+        for (int f = 0; f < slots; ++f) {
+          rtk::DdRecord d;
+          d.sat = s0[i].sat;
+          d.ref = s0[0].sat;
+          d.slot = uint8_t(f);
+          d.phase = true;
+          d.rejected = true;
+          dds.push_back(d);
+        }
+    };
+    if (te.storeEpoch == 30) reject(6, 2);
+    if (te.storeEpoch == 40) reject(2, 1);
+    te.firstDd = first;
+    te.numDd = uint16_t(dds.size() - first);
+  }
+  forward.dds = dds;
+  const auto excludedAt = [&](double maxFraction, std::size_t e) {
+    graph::GssmOptions go;
+    go.filterRejectionMaxFraction = maxFraction;
+    graph::GssmBuilder b(filterOptions(), go, p.s.store);
+    const graph::GssmState st = b.initialState(forward, p.arcs);
+    int n = 0;
+    for (std::size_t k = p.s.store.epochs[e].firstSat; k < std::size_t(p.s.store.end(e) - p.s.store.sats.data()); ++k)
+      for (int f = 0; f < 2; ++f) n += (st.excluded[st.excludedIndex(k, f)] & 8) != 0;
+    return n;
+  };
+  EXPECT_EQ(excludedAt(0.5, 30), 0);
+  EXPECT_EQ(excludedAt(0.5, 40), 2);
+  EXPECT_EQ(excludedAt(0.0, 30), 12);
+  EXPECT_EQ(excludedAt(0.0, 40), 2);
+}
+
 TEST(GssmBuilder, TheGraphWeighsTheCn0DeficitWithItsOwnWeight) {
   // One satellite's records 10 dB below their epochs' strongest: with gss's cn0DeficitWeight 1 its
   // DD members' sigmas grow by 10^((10 - 4) / 20) (the 4 dB free band), with 0 not at all, whatever

@@ -49,6 +49,11 @@ struct GssmOptions {
    *  (GssmBuilder::readmitFilterRejections): an SD within this many sigmas of it joins again and
    *  the graph is solved once more. <= 0: the rejections stay. */
   double readmitSigmaFactor = 4.0;
+  /** `--mode gss`: an epoch whose rejected phase DDs exceed this fraction of its phase SDs keeps
+   *  none of its rejections: the filter's prediction drifted (its gates reject the good phase of
+   *  continuing arcs) rather than that many signals going NLOS at once. 0 = no limit. gss-window
+   *  keeps every rejection (measured worse with it, config/default.ini). */
+  double filterRejectionMaxFraction = 0.5;
 
   // ---- motion and priors
   /** White-jerk sqrt-PSDs in local ENU [m/s^3 / sqrt(Hz)], horizontal and vertical (lesson 2: a real
