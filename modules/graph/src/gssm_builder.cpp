@@ -550,12 +550,14 @@ std::unique_ptr<Edge> GssmBuilder::makeMotionEdge(const GssmState& st, const Gss
 bool filterRejectionsCredible(const rtk::TrajectoryEpoch& te, const rtk::FilterTrajectory& forward,
                               const rtk::MeasurementStore& store, double maxFraction) {
   if (maxFraction <= 0) return true;
-  std::size_t rejected = 0, phaseSds = 0;
+  // With Doppler the filter's velocity, hence its prediction, is measured: mass rejections there
+  // are NLOS onsets (the simulated canyons: 3-D RMS x1.1 with the rule applied to them too).
+  for (const rtk::SatelliteRecord* s = store.begin(te.storeEpoch); s != store.end(te.storeEpoch); ++s)
+    if (s->slot[0].roverDoppler_Hz != 0) return true;
+  std::size_t rejected = 0;
   for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd && k < forward.dds.size(); ++k)
     rejected += forward.dds[k].rejected && forward.dds[k].phase && !forward.dds[k].doppler;
-  for (const rtk::SatelliteRecord* s = store.begin(te.storeEpoch); s != store.end(te.storeEpoch); ++s)
-    for (int f = 0; f < store.numFrequencies; ++f) phaseSds += s->slot[f].hasPhase();
-  return double(rejected) <= maxFraction * double(phaseSds);
+  return double(rejected) <= maxFraction * double(te.phaseDds);
 }
 
 bool GssmBuilder::rangeRateAt(const GssmState& st, std::size_t p, gnss::SatId sat, double dt, std::size_t neighbour,

@@ -720,6 +720,9 @@ void RtkFilter::process(std::size_t e, FilterTrajectory& out) {
     initBiasesFromPrediction();
     updateWithPostfitTest(te, out, ok);
   }
+  int phaseRows = 0;
+  for (const Row& r : rows_) phaseRows += r.phase;
+  te.phaseDds = uint8_t(std::min(phaseRows, 255));
   if (ok) {
     te.status = EpochStatus::Float;
     ++stats_.floatEpochs;

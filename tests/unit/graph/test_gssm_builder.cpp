@@ -256,10 +256,11 @@ TEST(GssmBuilder, FilterRejectionsConsistentWithTheGraphAreReadmitted) {
 }
 
 TEST(GssmBuilder, AnEpochWhoseFilterRejectedMostPhaseKeepsItsSds) {
-  // The filter "rejected" the phase of 6 of the 7 satellites on both slots at position 30 (12 of
-  // 14 phase SDs: its prediction drifted, the gates threw out good phase) and of 2 satellites on
-  // L1 at position 40 (2 of 14: NLOS-like). With filterRejectionMaxFraction 0.5 the graph starts
-  // without the SDs of 40 only; with 0 (no limit) without both.
+  // The filter "rejected" the phase of 6 of the 7 satellites on both slots at position 30 (its 12
+  // phase DDs: its prediction drifted, the gates threw out good phase) and of 2 satellites on L1
+  // at position 40 (2 of 12: NLOS-like). With filterRejectionMaxFraction 0.5 the graph starts
+  // without the SDs of 40 only; with 0 (no limit) without both; with Doppler at 30 (the filter's
+  // velocity measured: a mass NLOS onset) without both.
   Prepared p;
   prepare(p, 60, false);
   rtk::FilterTrajectory forward = p.forward;
@@ -296,10 +297,13 @@ TEST(GssmBuilder, AnEpochWhoseFilterRejectedMostPhaseKeepsItsSds) {
       for (int f = 0; f < 2; ++f) n += (st.excluded[st.excludedIndex(k, f)] & 8) != 0;
     return n;
   };
+  ASSERT_EQ(forward.epochs[30].phaseDds, 12);
   EXPECT_EQ(excludedAt(0.5, 30), 0);
   EXPECT_EQ(excludedAt(0.5, 40), 2);
   EXPECT_EQ(excludedAt(0.0, 30), 12);
   EXPECT_EQ(excludedAt(0.0, 40), 2);
+  for (rtk::SatelliteRecord* r = p.s.store.begin(30); r != p.s.store.end(30); ++r) r->slot[0].roverDoppler_Hz = 100.0f;
+  EXPECT_EQ(excludedAt(0.5, 30), 12);
 }
 
 TEST(GssmBuilder, TheGraphWeighsTheCn0DeficitWithItsOwnWeight) {

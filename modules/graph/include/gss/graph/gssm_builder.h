@@ -195,9 +195,9 @@ struct GssmMotionEdge {
   uint32_t edgeIndex = 0;
 };
 
-/** Whether the filter's innovation-gate rejections of epoch `te` are taken: not when its rejected
- *  phase DDs exceed `maxFraction` of the epoch's phase SDs (GssmOptions::filterRejectionMaxFraction;
- *  <= 0: always). */
+/** Whether the filter's innovation-gate rejections of epoch `te` are taken: not when the epoch has
+ *  no Doppler and its rejected phase DDs exceed `maxFraction` of the phase DDs the filter formed
+ *  (GssmOptions::filterRejectionMaxFraction; <= 0: always). */
 bool filterRejectionsCredible(const rtk::TrajectoryEpoch& te, const rtk::FilterTrajectory& forward,
                               const rtk::MeasurementStore& store, double maxFraction);
 

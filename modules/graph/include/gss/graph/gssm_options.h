@@ -49,10 +49,11 @@ struct GssmOptions {
    *  (GssmBuilder::readmitFilterRejections): an SD within this many sigmas of it joins again and
    *  the graph is solved once more. <= 0: the rejections stay. */
   double readmitSigmaFactor = 4.0;
-  /** `--mode gss`: an epoch whose rejected phase DDs exceed this fraction of its phase SDs keeps
-   *  none of its rejections: the filter's prediction drifted (its gates reject the good phase of
-   *  continuing arcs) rather than that many signals going NLOS at once. 0 = no limit. gss-window
-   *  keeps every rejection (measured worse with it, config/default.ini). */
+  /** `--mode gss`: an epoch without Doppler whose rejected phase DDs exceed this fraction of the
+   *  phase DDs the filter formed keeps none of its rejections: without Doppler the filter's
+   *  velocity comes from position changes, and its drifted prediction then rejects the good phase
+   *  of continuing arcs. With Doppler mass rejections are NLOS onsets and are kept. 0 = no limit.
+   *  gss-window keeps every rejection (config/default.ini). */
   double filterRejectionMaxFraction = 0.5;
 
   // ---- motion and priors

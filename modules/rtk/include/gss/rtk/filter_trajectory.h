@@ -79,6 +79,7 @@ struct TrajectoryEpoch {
   uint32_t storeEpoch = 0;  ///< index into the MeasurementStore
   EpochStatus status = EpochStatus::None;
   uint8_t numSats = 0, numFixedAmb = 0;
+  uint8_t phaseDds = 0;  ///< phase DD rows the update formed, the gated ones included (255 at most)
   /** The pass had a velocity state (kinematic dynamics): floatVel_mps and the velocity blocks of
    *  the float covariance are set (the FBKF then combines position and velocity together). */
   bool hasVelocity = false;
