@@ -15,6 +15,16 @@
 namespace gss::graph {
 
 namespace {
+/** A satellite of store epoch e has a rover Doppler (the filter's velocity is measured there). */
+bool epochHasRoverDoppler(const rtk::MeasurementStore& store, std::size_t e) {
+  for (const rtk::SatelliteRecord* s = store.begin(e); s != store.end(e); ++s)
+    if (s->slot[0].roverDoppler_Hz != 0) return true;
+  return false;
+}
+}  // namespace
+
+
+namespace {
 
 
 /** The runs [a, b] of positions 0..n-1 without a phase DD group and with fewer than minCodeDds code
@@ -207,15 +217,11 @@ double GssmBuilder::codePhaseRatioAt(const GssmState& state, std::size_t positio
   // With many satellites a biased pseudorange stands out in the residuals (reweighting, post-fit
   // test), so code may carry its real weight; with few it cannot be seen and stays de-weighted.
   const std::size_t e = state.storeEpochs[position];
-  bool doppler = false;
   int withCode = 0;
-  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) {
-    doppler = doppler || s->slot[0].roverDoppler_Hz != 0;
-    withCode += s->slot[0].hasCode();
-  }
+  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s) withCode += s->slot[0].hasCode();
   if (options_.codeRedundantMinSatellites > 0 && withCode >= options_.codeRedundantMinSatellites)
     return options_.codePhaseRatioRedundant;
-  return doppler ? options_.codePhaseRatio : options_.codePhaseRatioWithoutDoppler;
+  return epochHasRoverDoppler(store_, e) ? options_.codePhaseRatio : options_.codePhaseRatioWithoutDoppler;
 }
 
 void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,
@@ -552,8 +558,7 @@ bool filterRejectionsCredible(const rtk::TrajectoryEpoch& te, const rtk::FilterT
   if (maxFraction <= 0) return true;
   // With Doppler the filter's velocity, hence its prediction, is measured: mass rejections there
   // are NLOS onsets (the simulated canyons: 3-D RMS x1.1 with the rule applied to them too).
-  for (const rtk::SatelliteRecord* s = store.begin(te.storeEpoch); s != store.end(te.storeEpoch); ++s)
-    if (s->slot[0].roverDoppler_Hz != 0) return true;
+  if (epochHasRoverDoppler(store, te.storeEpoch)) return true;
   std::size_t rejected = 0;
   for (uint32_t k = te.firstDd; k < te.firstDd + te.numDd && k < forward.dds.size(); ++k)
     rejected += forward.dds[k].rejected && forward.dds[k].phase && !forward.dds[k].doppler;
