@@ -92,12 +92,15 @@ const Table::Table& setters() {
       {"ratio_override", number(1, 1e9, [](Opt& o, double d) { o.ratioOverridingSuccessRate = d; })},
       {"ar_chi2_z", number(0, 100, [](Opt& o, double d) { o.arChiSquareZ = d; })},
       {"ar_max_shift_chi2", number(0, 1e9, [](Opt& o, double d) { o.arMaxShiftChi2 = d; })},
+      {"ar_fixed_residual_k", number(0, 1e3, [](Opt& o, double d) { o.arFixedResidualSigmaFactor = d; })},
       {"min_lock", number(0, 1e6, [](Opt& o, double d) { o.minLockForAr = int(d); })},
       {"ar_elmask", number(0, 89.9, [=](Opt& o, double d) { o.arElevationMask_rad = d * d2r; })},
       {"glonass_ar", flag([](Opt& o, bool b) { o.glonassAr = b; })},
       {"partial_ar", flag([](Opt& o, bool b) { o.partialAr = b; })},
       {"max_partial_exclusions", number(0, 100, [](Opt& o, double d) { o.maxPartialExclusions = int(d); })},
       {"min_ambiguities", number(1, 100, [](Opt& o, double d) { o.minAmbiguities = int(d); })},
+      {"ar_min_dd_sats", number(0, 100, [](Opt& o, double d) { o.arMinDdSatellites = int(d); })},
+      {"ar_small_set_lock", number(0, 1e6, [](Opt& o, double d) { o.arSmallSetMinLock_s = d; })},
       {"ar_max_pos_var", number(0, 1e9, [](Opt& o, double d) { o.arMaxPosVariance_m2 = d; })},
       {"min_fix_hold", number(0, 1e6, [](Opt& o, double d) { o.minFixForHold = int(d); })},
       {"hold_partial", flag([](Opt& o, bool b) { o.holdPartialFixes = b; })},
@@ -121,8 +124,8 @@ const char* rtkSettingsHelp() {
   return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
          "    systems exclude freqs elmask err_a err_b eratio eratio_converged eratio_without_doppler eratio_init_epochs err_snr snr_max cn0_deficit_weight cn0_deficit_free cn0_elevation_slope glonass_err_factor iono trop trop_humidity max_age\n"
          "    gate_phase gate_code gate_code_sigmas gate_phase_sigmas reset_when_lost postfit_sigma max_postfit_resets innovation_test_alpha adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics velocity_tau_without_doppler accel_h accel_v bias_noise init_bias_std max_outage\n"
-         "    slip_gf slip_mw slip_doppler slip_gf_window slip_gf_window_step armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 min_lock ar_elmask glonass_ar partial_ar\n"
-         "    max_partial_exclusions min_ambiguities ar_max_pos_var min_fix_hold hold_partial hold_var\n"
+         "    slip_gf slip_mw slip_doppler slip_gf_window slip_gf_window_step armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 ar_fixed_residual_k min_lock ar_elmask glonass_ar partial_ar\n"
+         "    max_partial_exclusions min_ambiguities ar_min_dd_sats ar_small_set_lock ar_max_pos_var min_fix_hold hold_partial hold_var\n"
          "    fbkf_fix_float_chi2 fbkf_float_float_chi2 fbkf_combine_velocity\n";
 }
 

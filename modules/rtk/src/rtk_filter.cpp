@@ -87,6 +87,7 @@ bool RtkFilter::initialise(const EpochRecord& ep) {
   for (int i = 0; i < 3; ++i) P_(i, i) = opt_.initialPosStd_m * opt_.initialPosStd_m;
   for (int i = 3; i < nBase_; ++i) P_(i, i) = opt_.initialVelStd_mps * opt_.initialVelStd_mps;
   initialised_ = true;
+  initTime_ = ep.solutionTime;
   consecutiveFixes_ = 0;
   epochsSinceInit_ = 0;
   return true;
@@ -189,6 +190,7 @@ void RtkFilter::manageBiases(std::size_t e) {
       BiasSlot& b = slotOfState_[std::size_t(i - nBase_)];
       b.lastSeen = step_;
       b.resetNow = b.lock == 0;
+      if (b.lock == 0) b.lockStart = lastTime_;
       ++b.lock;
     }
   }
@@ -616,6 +618,7 @@ void RtkFilter::restartBias(const SdObs& d, const SdObs& ref) {
   PBackup_.col(d.state).head(n_) = P_.col(d.state).head(n_);
   BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
   b.lock = 1;
+  b.lockStart = lastTime_;
   b.resetNow = true;
   ++stats_.postfitResets;
 }
@@ -640,6 +643,31 @@ void RtkFilter::holdAmbiguities(const ArResult& ar) {
   if (kalmanUpdate(x_.head(n_), P_.topLeftCorner(n_, n_), v_.head(m), H, R, ws_)) ++stats_.holds;
 }
 
+bool RtkFilter::acceptFix(const Eigen::Ref<const Eigen::VectorXd>& dxFixed, gnss::SatId& offender) {
+  const double k = opt_.arFixedResidualSigmaFactor;
+  const Eigen::Vector3d dr = dxFixed.head<3>();
+  double worst = k;
+  bool ok = true;
+  offender = gnss::SatId{};  // none: only code rows fail (the resolver then drops by elevation)
+  for (std::size_t q = 0; q < rows_.size(); ++q) {
+    const Row& row = rows_[q];
+    if (row.rejected || row.doppler) continue;
+    const SdObs &d = obs_[std::size_t(row.obs)], &r = obs_[std::size_t(row.ref)];
+    const DdRecord& rec = fixCheckDds_[q];
+    // h = [-(e_d - e_r)^T, lambda_d, -lambda_r] on (position, B_d, B_r); res_fix = res - h dx.
+    double res = rec.residual_m + (d.los - r.los).dot(dr);
+    if (row.phase) res -= d.lambda_m * dxFixed[d.state] - r.lambda_m * dxFixed[r.state];
+    const double ratio = std::fabs(res) / double(rec.sigma_m);
+    if (ratio <= k) continue;
+    ok = false;
+    if (row.phase && ratio > worst) {
+      worst = ratio;
+      offender = d.sat;
+    }
+  }
+  return ok;
+}
+
 void RtkFilter::resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTrajectory& out) {
   (void)e;
   te.firstFix = uint32_t(out.fixes.size());
@@ -661,9 +689,13 @@ void RtkFilter::resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTra
     const BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
     if (!used[i] || b.lock < opt_.minLockForAr || d.el_rad < opt_.arElevationMask_rad) continue;
     if (d.sat.sys == gnss::GnssSystem::GLONASS && !opt_.glonassAr) continue;
-    cands_.push_back({d.sat, uint8_t(d.slot), d.state, d.el_rad, b.arcId});
+    const bool young = !(b.lockStart == initTime_) && std::fabs(lastTime_ - b.lockStart) < opt_.arSmallSetMinLock_s;
+    cands_.push_back({d.sat, uint8_t(d.slot), d.state, d.el_rad, b.arcId, young});
   }
-  const ArResult& ar = resolver_.resolve(cands_, x_.head(n_), P_.topLeftCorner(n_, n_));
+  fixCheckDds_ = out.dds.data() + te.firstDd;
+  const ArResult& ar = resolver_.resolve(cands_, x_.head(n_), P_.topLeftCorner(n_, n_),
+                                         opt_.arFixedResidualSigmaFactor > 0 ? this : nullptr);
+  stats_.fixResidualExclusions += std::size_t(ar.residualExclusions);
   stats_.arAttempts += std::size_t(ar.attempts);
   te.ratio = float(std::min(ar.ratio, 999.9));
   if (!ar.fixed) {

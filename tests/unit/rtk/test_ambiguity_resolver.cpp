@@ -63,9 +63,16 @@ FloatState makeState(const std::vector<double>& offsets_cyc, double sigma_cyc) {
   return s;
 }
 
-TEST(AmbiguityResolver, FixesCleanFloatsAndConditionsPosition) {
+/** The mechanism on small sets: 4 ambiguities and any number of satellites suffice. */
+RtkOptions smallSetOptions() {
   RtkOptions o;
-  o.minAmbiguities = 4;  // the mechanism, on a small set
+  o.minAmbiguities = 4;
+  o.arMinDdSatellites = 0;
+  return o;
+}
+
+TEST(AmbiguityResolver, FixesCleanFloatsAndConditionsPosition) {
+  RtkOptions o = smallSetOptions();
   FloatState s = makeState({0.02, -0.03, 0.01, 0.04, -0.02, 0.03}, 0.05);
   AmbiguityResolver ar(o);
   const ArResult& r = ar.resolve(s.cands, s.x, s.P);
@@ -92,8 +99,7 @@ TEST(AmbiguityResolver, FixesCleanFloatsAndConditionsPosition) {
 }
 
 TEST(AmbiguityResolver, PartialArDropsTheLowSatelliteThatSpoilsValidation) {
-  RtkOptions o;
-  o.minAmbiguities = 4;
+  RtkOptions o = smallSetOptions();
   // The lowest satellite (last) sits half-way between two integers: the full set fails the ratio.
   FloatState s = makeState({0.02, -0.03, 0.01, 0.04, -0.02, 0.03, 0.48}, 0.05);
   o.partialAr = false;
@@ -115,8 +121,7 @@ TEST(AmbiguityResolver, PartialArDropsTheLowSatelliteThatSpoilsValidation) {
 }
 
 TEST(AmbiguityResolver, LowSuccessRateRejectsUnlessRatioIsOverwhelming) {
-  RtkOptions o;
-  o.minAmbiguities = 4;
+  RtkOptions o = smallSetOptions();
   // Wide floats (0.3 cycles) close to integers: the ratio passes but the success rate is low.
   FloatState s = makeState({0.01, -0.01, 0.02, 0.0, -0.02, 0.01}, 0.3);
   o.ratioOverridingSuccessRate = 1e9;
@@ -135,9 +140,77 @@ TEST(AmbiguityResolver, LowSuccessRateRejectsUnlessRatioIsOverwhelming) {
   EXPECT_TRUE(noSr.resolve(s.cands, s.x, s.P).fixed);
 }
 
+/** Rejects every set that fixes `bad` and checks the fixed-state increment it is handed. */
+class RejectsOneSatellite : public FixValidator {
+ public:
+  RejectsOneSatellite(const FloatState& s, SatId bad) : s_(s), bad_(bad) {}
+  bool acceptFix(const Eigen::Ref<const Eigen::VectorXd>& dx, SatId& offender) override {
+    ++calls;
+    // x + dx is the float state conditioned on the integers: its DD of every fixed pair is whole.
+    const Eigen::VectorXd xf = s_.x + dx;
+    int fixedDds = 0;
+    for (const ArCandidate& c : s_.cands)
+      if (!(c.sat == refSat) && std::fabs(xf[c.stateIndex] - xf[3] - std::round(xf[c.stateIndex] - xf[3])) < 1e-9)
+        ++fixedDds;
+    wholeDds = fixedDds;
+    for (const ArCandidate& c : s_.cands)
+      if (c.sat == bad_ && std::fabs(dx[c.stateIndex]) > 1e-12) {  // the bad bias moved: it was fixed
+        offender = bad_;
+        return false;
+      }
+    return true;
+  }
+  SatId refSat = SatId(GnssSystem::GPS, 1);  ///< the highest candidate of makeState
+  int calls = 0, wholeDds = 0;
+
+ private:
+  const FloatState& s_;
+  SatId bad_;
+};
+
+TEST(AmbiguityResolver, SetTheValidatorRejectsIsRetriedWithoutTheSatelliteItNames) {
+  RtkOptions o = smallSetOptions();
+  FloatState s = makeState({0.02, -0.03, 0.01, 0.04, -0.02, 0.03, 0.01}, 0.05);
+  const SatId g03(GnssSystem::GPS, 3);  // mid elevation: elevation-order exclusion would drop G07 first
+  RejectsOneSatellite v(s, g03);
+  AmbiguityResolver ar(o);
+  const ArResult& r = ar.resolve(s.cands, s.x, s.P, &v);
+  ASSERT_TRUE(r.fixed);
+  EXPECT_EQ(v.calls, 2);
+  EXPECT_EQ(r.attempts, 2);
+  EXPECT_EQ(r.residualExclusions, 1);
+  EXPECT_EQ(r.excludedSatellites, 1);
+  ASSERT_EQ(r.ambiguities.size(), 5u);
+  for (const DdAmbiguity& d : r.ambiguities) EXPECT_FALSE(s.cands[std::size_t(d.sat)].sat == g03);
+  EXPECT_EQ(v.wholeDds, 5);  // the accepted increment makes exactly the 5 fixed DDs whole
+  // Without the validator the full set is accepted at once.
+  AmbiguityResolver plain(o);
+  EXPECT_EQ(plain.resolve(s.cands, s.x, s.P).ambiguities.size(), 6u);
+  // Without partial AR a rejected set is no fix.
+  o.partialAr = false;
+  AmbiguityResolver strict(o);
+  RejectsOneSatellite v2(s, g03);
+  EXPECT_FALSE(strict.resolve(s.cands, s.x, s.P, &v2).fixed);
+  EXPECT_EQ(v2.calls, 1);
+}
+
+TEST(AmbiguityResolver, SmallSetWithAYoungArcIsNoFix) {
+  RtkOptions o = smallSetOptions();
+  FloatState s = makeState({0.02, -0.03, 0.01, 0.04, -0.02, 0.03}, 0.05);  // 5 DD satellites
+  s.cands[3].young = true;  // G04 restarted a moment ago while the filter ran
+  o.arMinDdSatellites = 5;  // 5 is not small: the young arc takes part
+  EXPECT_TRUE(AmbiguityResolver(o).resolve(s.cands, s.x, s.P).fixed);
+  o.arMinDdSatellites = 6;  // small: no set with G04 is fixed; partial AR finds none without it
+  o.partialAr = false;
+  EXPECT_FALSE(AmbiguityResolver(o).resolve(s.cands, s.x, s.P).fixed);
+  s.cands[3].young = false;
+  EXPECT_TRUE(AmbiguityResolver(o).resolve(s.cands, s.x, s.P).fixed);
+  s.cands[0].young = true;  // a young reference counts too
+  EXPECT_FALSE(AmbiguityResolver(o).resolve(s.cands, s.x, s.P).fixed);
+}
+
 TEST(AmbiguityResolver, TooFewAmbiguitiesIsNoFix) {
-  RtkOptions o;
-  o.minAmbiguities = 4;
+  RtkOptions o = smallSetOptions();
   FloatState s = makeState({0.0, 0.0, 0.0}, 0.01);
   AmbiguityResolver ar(o);
   EXPECT_FALSE(ar.resolve(s.cands, s.x, s.P).fixed);

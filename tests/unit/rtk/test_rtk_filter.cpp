@@ -258,6 +258,35 @@ TEST(RtkFilter, SlipResetsOnlyThatSatellitesBiases) {
 }
 
 
+TEST(RtkFilter, FixedStateResidualTestKeepsRightFixesAndJudgesEveryRow) {
+  // Clean data: the right integers leave every DD residual at the fixed state within 4 sigmas, so
+  // the test changes nothing; a limit far below the noise rejects every set (each partial set too),
+  // which shows the residuals are those of the fixed state, not the float post-fit ones.
+  SyntheticSession s = SyntheticSession::standard();
+  s.codeNoise_m = 0.3;
+  s.phaseNoise_m = 0.002;
+  s.build(40, [](int, int) { return true; });
+  auto run = [&](double k, FilterStats& st) {
+    RtkOptions o = staticOptions();
+    o.arFixedResidualSigmaFactor = k;
+    SlipDetector d(o);
+    return runPass(o, s.store, d.run(s.store), PassDirection::Forward, &st);
+  };
+  FilterStats off, on, tiny;
+  const FilterTrajectory tOff = run(0, off), tOn = run(4, on), tTiny = run(1e-3, tiny);
+  EXPECT_GT(off.fixedEpochs, 30u);
+  EXPECT_EQ(on.fixedEpochs, off.fixedEpochs);
+  EXPECT_EQ(on.fixResidualExclusions, 0u);
+  EXPECT_GT(checkFixedIntegers(s, tOn), 100);
+  for (std::size_t e = 0; e < tOn.epochs.size(); ++e) {
+    if (tOn.epochs[e].status != EpochStatus::Fixed) continue;
+    EXPECT_LT((tOn.epochs[e].fixedPosition() - tOff.epochs[e].fixedPosition()).norm(), 1e-9);
+  }
+  EXPECT_EQ(tiny.fixedEpochs, 0u);
+  EXPECT_GT(tiny.fixResidualExclusions, 0u);
+  EXPECT_EQ(tiny.floatEpochs, off.floatEpochs);
+}
+
 /** A rover that moved 150 m during a 20 s outage, after which no SPP is verifiable: the filter's
  *  prediction sits where the rover was, with a position sigma of ~50 m from the dynamics model. */
 SyntheticSession roverMovedDuringOutage() {

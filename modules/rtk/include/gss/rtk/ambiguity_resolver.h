@@ -26,6 +26,9 @@ struct ArCandidate {
   int stateIndex = 0;
   double el_rad = 0;
   uint32_t arcId = 0;
+  /** The arc started while the filter ran and is younger than RtkOptions::arSmallSetMinLock_s: it
+   *  may not take part in a set with fewer than arMinDdSatellites DD satellites. */
+  bool young = false;
 };
 
 /** One DD ambiguity: stateIndex(sat) - stateIndex(ref). */
@@ -39,6 +42,7 @@ struct ArResult {
   double successRate = 0;  ///< bootstrapped, of the last tried set
   int attempts = 0;
   int excludedSatellites = 0;             ///< dropped by partial AR for the accepted fix
+  int residualExclusions = 0;             ///< of those, named by the FixValidator
   std::vector<DdAmbiguity> ambiguities;   ///< those fixed (when fixed), else the last tried
   Eigen::VectorXd integers;               ///< fixed values [cycles]
   Eigen::VectorXd floatValues;            ///< float DD values of the same ambiguities
@@ -46,12 +50,24 @@ struct ArResult {
   Eigen::Matrix3d covariance_m2 = Eigen::Matrix3d::Zero();
 };
 
+/** Tests an integer set that passed the ratio and success-rate tests on the epoch's measurements
+ *  (RTKLIB's valpos on the fixed state). */
+class FixValidator {
+ public:
+  virtual ~FixValidator() = default;
+  /** dxFixed: the fixed state minus the float state, every entry (x_fix = x - P_xa Q_a^-1 (a - a_int)).
+   *  Returns false when the fix contradicts a measurement and names the satellite to leave out. */
+  virtual bool acceptFix(const Eigen::Ref<const Eigen::VectorXd>& dxFixed, gnss::SatId& offender) = 0;
+};
+
 class AmbiguityResolver {
  public:
   explicit AmbiguityResolver(const RtkOptions& opt) : opt_(opt) {}
-  /** Tries AR on the active state (x, P, the first 3 entries are the position). */
+  /** Tries AR on the active state (x, P, the first 3 entries are the position). A set the
+   *  validator rejects is retried without the satellite it names (partial AR, counted in
+   *  maxPartialExclusions) before the elevation-order exclusions go on. */
   const ArResult& resolve(const std::vector<ArCandidate>& cands, const Eigen::Ref<const Eigen::VectorXd>& x,
-                          const Eigen::Ref<const Eigen::MatrixXd>& P);
+                          const Eigen::Ref<const Eigen::MatrixXd>& P, FixValidator* validator = nullptr);
   const ArResult& result() const { return res_; }
 
   /** DD ambiguities against the highest-elevation candidate per (system, slot), skipping excluded
@@ -60,8 +76,12 @@ class AmbiguityResolver {
                               std::vector<DdAmbiguity>& out);
 
  private:
-  bool attempt(const std::vector<ArCandidate>& cands, const Eigen::Ref<const Eigen::VectorXd>& x,
-               const Eigen::Ref<const Eigen::MatrixXd>& P);
+  enum class Outcome { Fixed, NotValidated, ResidualRejected };
+  Outcome attempt(const std::vector<ArCandidate>& cands, const Eigen::Ref<const Eigen::VectorXd>& x,
+                  const Eigen::Ref<const Eigen::MatrixXd>& P, FixValidator* validator);
+  bool isExcluded(gnss::SatId s) const;
+  /** Distinct satellites of amb_ (the references not counted). */
+  int ddSatellites(const std::vector<ArCandidate>& cands) const;
 
   RtkOptions opt_;
   LambdaSolver lambda_;
@@ -70,7 +90,9 @@ class AmbiguityResolver {
   std::vector<DdAmbiguity> amb_;
   std::vector<std::pair<double, gnss::SatId>> order_;  // partial AR: satellites by elevation
   Eigen::VectorXd a_;
-  Eigen::MatrixXd Qa_, Pxa_;
+  Eigen::VectorXd dxFixed_;
+  gnss::SatId offender_;
+  Eigen::MatrixXd Qa_, Pxa_;  ///< Pxa_: every state against the ambiguities (n x n_a)
 };
 
 }  // namespace gss::rtk

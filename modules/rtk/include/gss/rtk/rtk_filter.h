@@ -31,9 +31,10 @@ struct FilterStats {
   std::size_t innovationTestRemovals = 0;  ///< rows the innovation test removed (counted in the two above too)
   std::size_t rejectedPhase = 0, rejectedCode = 0, biasResets = 0, holds = 0, arAttempts = 0;
   std::size_t lostResets = 0;  ///< restarts from SPP after every DD of an epoch was gated
+  std::size_t fixResidualExclusions = 0;  ///< satellites partial AR left out for a fixed-state residual
 };
 
-class RtkFilter {
+class RtkFilter : private FixValidator {
  public:
   RtkFilter(const RtkOptions& opt, const MeasurementStore& store);
   /** Processes store epoch `e` (call in increasing order for forward, decreasing for backward)
@@ -72,6 +73,7 @@ class RtkFilter {
     uint32_t arcId = 0;
     int64_t lastSeen = 0;  ///< processing step of the last measurement
     int lock = 0;          ///< epochs since the arc (re)started in this pass
+    gnss::GpsTime lockStart;  ///< epoch of the (re)start
     bool resetNow = false;
   };
   /** A satellite-slot measurement of this epoch, zero-difference residuals already differenced SD. */
@@ -124,6 +126,10 @@ class RtkFilter {
    *  arc (in the state and in the backup the test repeats the update from). */
   void restartBias(const SdObs& d, const SdObs& ref);
   void resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTrajectory& out);
+  /** FixValidator (RtkOptions::arFixedResidualSigmaFactor): the epoch's phase and code DD residuals
+   *  at the fixed state, res_fix = res - H dx_fix, each within k of its sigma; else the satellite of
+   *  the worst phase row is named. Reads the post-fit residuals at fixCheckDds_. */
+  bool acceptFix(const Eigen::Ref<const Eigen::VectorXd>& dxFixed, gnss::SatId& offender) override;
   void holdAmbiguities(const ArResult& ar);
   double phaseVariance(const SatelliteRecord& s) const;
   /** Code sigma / phase sigma of this epoch (codePhaseRatio .. codePhaseRatioConverged, see options). */
@@ -149,12 +155,14 @@ class RtkFilter {
   void keepGraphDetails(TrajectoryEpoch& te, FilterTrajectory& out);
   int64_t step_ = 0;
   gnss::GpsTime lastTime_;
+  gnss::GpsTime initTime_;  ///< epoch of the last initialise()
   int consecutiveFixes_ = 0;
   int epochsSinceInit_ = 0;  ///< epochs processed since initialise() (codeRatio)
   bool dopplerSeen_ = false;  ///< a Doppler row has been formed in this pass (predict's velocity model)
   std::vector<SdObs> obs_;
   std::vector<Row> rows_;
   std::vector<ArCandidate> cands_;
+  const DdRecord* fixCheckDds_ = nullptr;  ///< acceptFix: this epoch's DD records (parallel to rows_)
   std::vector<char> usedObs_;
   std::vector<char> codeExcluded_;  // per obs_: code DD removed by the post-fit test this epoch
   std::vector<char> dopplerExcluded_;  // per obs_: Doppler row removed by the post-fit test this epoch

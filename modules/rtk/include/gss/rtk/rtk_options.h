@@ -149,12 +149,23 @@ struct RtkOptions {
   /** Fix only if the position shift d = r_fix - r_float is consistent with the float covariance:
    *  d^T P_rr^-1 d below this (chi-square, 3 degrees of freedom; 16.3 = 0.999); 0 = off. */
   double arMaxShiftChi2 = 0.0;
+  /** Fix only if every phase and code DD of the epoch, evaluated at the fixed state, is within this
+   *  many of its sigmas (RTKLIB's valpos of the fixed solution, 4 there); a failing set is retried
+   *  without the satellite of the worst phase row. 0 = off. */
+  double arFixedResidualSigmaFactor = 4.0;
   int minLockForAr = 0;               ///< epochs of continuous lock before an arc joins AR (5 excludes new arcs; 0 measured best)
   double arElevationMask_rad = 15.0 * gnss::kDegToRad;
   bool glonassAr = false;             ///< GLONASS FDMA ambiguities take part in AR (needs calibrated IFBs)
   bool partialAr = true;              ///< drop satellites in ascending elevation until validation passes
   int maxPartialExclusions = 6;
   int minAmbiguities = 8;             ///< fewer DD ambiguities: no AR (4 let wrong partial fixes through in canyons)
+  /** A set with fewer satellites than this besides the references (satellites minus systems: the
+   *  geometry's redundancy whatever the frequencies) is fixed only if none of its arcs started while
+   *  the filter ran less than arSmallSetMinLock_s ago (at the filter's start every arc is new and
+   *  the float honest). Such sets, 6-7 satellites in G+E inside canyons with restarted arcs, fixed
+   *  wrongly 1 in 5 (doc/filter.md, "Fewer, right fixes"). */
+  int arMinDdSatellites = 6;
+  double arSmallSetMinLock_s = 10.0;
   double arMaxPosVariance_m2 = 1e9;   ///< no AR while the float position variance (mean of diag) is above (0.25 as RTKLIB-EX costs fixes; off)
   /** Fix-and-hold also holds fixes that partial AR found by dropping satellites. */
   bool holdPartialFixes = false;
