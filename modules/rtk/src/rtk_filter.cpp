@@ -87,7 +87,6 @@ bool RtkFilter::initialise(const EpochRecord& ep) {
   for (int i = 0; i < 3; ++i) P_(i, i) = opt_.initialPosStd_m * opt_.initialPosStd_m;
   for (int i = 3; i < nBase_; ++i) P_(i, i) = opt_.initialVelStd_mps * opt_.initialVelStd_mps;
   initialised_ = true;
-  initTime_ = ep.solutionTime;
   consecutiveFixes_ = 0;
   epochsSinceInit_ = 0;
   return true;
@@ -689,7 +688,7 @@ void RtkFilter::resolveAmbiguities(std::size_t e, TrajectoryEpoch& te, FilterTra
     const BiasSlot& b = slotOfState_[std::size_t(d.state - nBase_)];
     if (!used[i] || b.lock < opt_.minLockForAr || d.el_rad < opt_.arElevationMask_rad) continue;
     if (d.sat.sys == gnss::GnssSystem::GLONASS && !opt_.glonassAr) continue;
-    const bool young = !(b.lockStart == initTime_) && std::fabs(lastTime_ - b.lockStart) < opt_.arSmallSetMinLock_s;
+    const bool young = std::fabs(lastTime_ - b.lockStart) < opt_.arSmallSetMinLock_s;
     cands_.push_back({d.sat, uint8_t(d.slot), d.state, d.el_rad, b.arcId, young});
   }
   fixCheckDds_ = out.dds.data() + te.firstDd;

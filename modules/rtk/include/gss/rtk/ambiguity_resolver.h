@@ -26,8 +26,8 @@ struct ArCandidate {
   int stateIndex = 0;
   double el_rad = 0;
   uint32_t arcId = 0;
-  /** The arc started while the filter ran and is younger than RtkOptions::arSmallSetMinLock_s: it
-   *  may not take part in a set with fewer than arMinDdSatellites DD satellites. */
+  /** The arc is younger than RtkOptions::arSmallSetMinLock_s: it may not take part in a set with
+   *  fewer than arMinDdSatellites DD satellites. */
   bool young = false;
 };
 

@@ -155,7 +155,6 @@ class RtkFilter : private FixValidator {
   void keepGraphDetails(TrajectoryEpoch& te, FilterTrajectory& out);
   int64_t step_ = 0;
   gnss::GpsTime lastTime_;
-  gnss::GpsTime initTime_;  ///< epoch of the last initialise()
   int consecutiveFixes_ = 0;
   int epochsSinceInit_ = 0;  ///< epochs processed since initialise() (codeRatio)
   bool dopplerSeen_ = false;  ///< a Doppler row has been formed in this pass (predict's velocity model)

@@ -160,10 +160,9 @@ struct RtkOptions {
   int maxPartialExclusions = 6;
   int minAmbiguities = 8;             ///< fewer DD ambiguities: no AR (4 let wrong partial fixes through in canyons)
   /** A set with fewer satellites than this besides the references (satellites minus systems: the
-   *  geometry's redundancy whatever the frequencies) is fixed only if none of its arcs started while
-   *  the filter ran less than arSmallSetMinLock_s ago (at the filter's start every arc is new and
-   *  the float honest). Such sets, 6-7 satellites in G+E inside canyons with restarted arcs, fixed
-   *  wrongly 1 in 5 (doc/filter.md, "Fewer, right fixes"). */
+   *  geometry's redundancy whatever the frequencies) is fixed only if none of its arcs started less
+   *  than arSmallSetMinLock_s ago. Such sets, 6-7 satellites in G+E inside canyons with restarted
+   *  arcs (or a pass starting there), fixed wrongly 1 in 5 (doc/filter.md, "Fewer, right fixes"). */
   int arMinDdSatellites = 6;
   double arSmallSetMinLock_s = 10.0;
   double arMaxPosVariance_m2 = 1e9;   ///< no AR while the float position variance (mean of diag) is above (0.25 as RTKLIB-EX costs fixes; off)
