@@ -6,11 +6,14 @@
 #include <Eigen/Cholesky>
 
 namespace gss::rtk {
+namespace {
+bool contains(const std::vector<gnss::SatId>& sats, gnss::SatId s) { return std::find(sats.begin(), sats.end(), s) != sats.end(); }
+}  // namespace
 
 void AmbiguityResolver::formAmbiguities(const std::vector<ArCandidate>& cands, const std::vector<gnss::SatId>& excluded,
                                         std::vector<DdAmbiguity>& out) {
   out.clear();
-  auto isExcluded = [&](gnss::SatId s) { return std::find(excluded.begin(), excluded.end(), s) != excluded.end(); };
+  auto isExcluded = [&](gnss::SatId s) { return contains(excluded, s); };
   for (std::size_t i = 0; i < cands.size(); ++i) {
     const ArCandidate& c = cands[i];
     if (isExcluded(c.sat)) continue;
@@ -25,9 +28,7 @@ void AmbiguityResolver::formAmbiguities(const std::vector<ArCandidate>& cands, c
   }
 }
 
-bool AmbiguityResolver::isExcluded(gnss::SatId s) const {
-  return std::find(excluded_.begin(), excluded_.end(), s) != excluded_.end();
-}
+bool AmbiguityResolver::isExcluded(gnss::SatId s) const { return contains(excluded_, s); }
 
 int AmbiguityResolver::ddSatellites(const std::vector<ArCandidate>& cands) const {
   int n = 0;
