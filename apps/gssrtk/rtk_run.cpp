@@ -125,11 +125,11 @@ void printPass(const SolveArgs& a, const char* name, const rtk::FilterStats& s) 
   info(a,
                "gssrtk solve: %s: %zu epochs, %zu float, %zu fixed (%.1f %%), %zu without solution; rejected "
                "%zu phase / %zu code DDs; %zu bias resets (%zu by the post-fit and innovation tests; the innovation test "
-               "removed %zu rows), %zu holds, %zu restarts from SPP after losing track; partial AR left out %zu satellites for "
+               "removed %zu rows), %zu holds, %zu restarts from SPP after losing track, %zu of the position for its variance; partial AR left out %zu satellites for "
                "their fixed-state residuals\n",
                name, s.epochs, s.floatEpochs - s.fixedEpochs, s.fixedEpochs, fixPct, s.noSolution,
                s.rejectedPhase, s.rejectedCode, s.biasResets, s.postfitResets, s.innovationTestRemovals, s.holds,
-               s.lostResets, s.fixResidualExclusions);
+               s.lostResets, s.largeVarianceResets, s.fixResidualExclusions);
 }
 
 /** The reading summary: pairing, SPP, arcs and slips, the store's size. */

@@ -56,6 +56,8 @@ const Table::Table& setters() {
       {"max_postfit_resets", number(0, 100, [](Opt& o, double d) { o.maxPostfitResets = int(d); })},
       {"innovation_test_alpha", number(0, 0.5, [](Opt& o, double d) { o.innovationTestAlpha = d; })},
       {"reset_when_lost", flag([](Opt& o, bool b) { o.resetWhenLost = b; })},
+      {"reset_pos_sigma", number(0, 1e6, [](Opt& o, double d) { o.resetPositionSigma_m = d; })},
+      {"reset_pos_with_doppler", flag([](Opt& o, bool b) { o.resetPositionWithoutDopplerOnly = !b; })},
       {"adaptive_weights", flag([](Opt& o, bool b) { o.adaptiveWeights = b; })},
       {"adaptive_max_factor", number(1, 1e6, [](Opt& o, double d) { o.adaptiveMaxFactor = d; })},
       {"code_robust_k", number(0, 1000, [](Opt& o, double d) { o.codeRobustK = d; })},
@@ -123,7 +125,7 @@ rtk::RtkOptions rtkOptionsFromConfig(IniConfig& cfg) {
 const char* rtkSettingsHelp() {
   return "  [rtk] keys (INI file or --set rtk.KEY=VALUE; each is documented in config/default.ini):\n"
          "    systems exclude freqs elmask err_a err_b eratio eratio_converged eratio_without_doppler eratio_init_epochs err_snr snr_max cn0_deficit_weight cn0_deficit_free cn0_elevation_slope glonass_err_factor iono trop trop_humidity max_age\n"
-         "    gate_phase gate_code gate_code_sigmas gate_phase_sigmas reset_when_lost postfit_sigma max_postfit_resets innovation_test_alpha adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics velocity_tau_without_doppler accel_h accel_v bias_noise init_bias_std max_outage\n"
+         "    gate_phase gate_code gate_code_sigmas gate_phase_sigmas reset_when_lost reset_pos_sigma reset_pos_with_doppler postfit_sigma max_postfit_resets innovation_test_alpha adaptive_weights adaptive_max_factor code_robust_k doppler_sigma bias_init model dynamics velocity_tau_without_doppler accel_h accel_v bias_noise init_bias_std max_outage\n"
          "    slip_gf slip_mw slip_doppler slip_gf_window slip_gf_window_step armode ratio min_success_rate ratio_override ar_chi2_z ar_max_shift_chi2 ar_fixed_residual_k min_lock ar_elmask glonass_ar partial_ar\n"
          "    max_partial_exclusions min_ambiguities ar_min_dd_sats ar_small_set_lock ar_max_pos_var min_fix_hold hold_partial hold_var\n"
          "    fbkf_fix_float_chi2 fbkf_float_float_chi2 fbkf_combine_velocity\n";

@@ -477,6 +477,7 @@ TEST(RtkFilter, WithoutDopplerTheVelocityDecaysInAStretchWithoutDds) {
   s.build(40, [](int e, int i) { return e < 10 || e >= 30 || i == 0; });
   RtkOptions o;
   o.arMode = ArMode::Off;
+  o.resetPositionSigma_m = 0;  // the growth itself (the restart from SPP: the next test)
   SlipDetector(o).run(s.store);
   const auto positionSigmaAtTheEnd = [&](double tau_s, bool doppler) {
     RtkOptions oo = o;
@@ -492,6 +493,49 @@ TEST(RtkFilter, WithoutDopplerTheVelocityDecaysInAStretchWithoutDds) {
   // Once a pass has formed a Doppler row the velocity is a random walk again: the same numbers.
   addStaticRoverDoppler(s, 0.3);
   EXPECT_DOUBLE_EQ(positionSigmaAtTheEnd(5.0, true), positionSigmaAtTheEnd(0.0, true));
+}
+
+TEST(RtkFilter, WithoutDopplerALargePositionSigmaRestartsFromTheSpp) {
+  // The stretch of the test above: 20 s without a DD. Once the predicted position sigma exceeds
+  // resetPositionSigma_m, position and velocity restart from the epoch's SPP (RTKLIB's udpos), only
+  // in a pass without Doppler rows unless resetPositionWithoutDopplerOnly is off.
+  SyntheticSession s = SyntheticSession::standard();
+  s.build(40, [](int e, int i) { return e < 10 || e >= 30 || i == 0; });
+  RtkOptions o;
+  o.arMode = ArMode::Off;
+  o.velocityTimeConstantWithoutDoppler_s = 0;
+  o.resetPositionSigma_m = 5.0;
+  SlipDetector(o).run(s.store);
+  struct End {
+    std::size_t resets;
+    Eigen::Vector3d position;
+    double sigma_m;
+  };
+  const auto runTo29 = [&](const RtkOptions& oo) {
+    RtkFilter f(oo, s.store);
+    FilterTrajectory t;
+    for (std::size_t e = 0; e < 30; ++e) f.process(e, t);  // epoch 29: the 20th without a DD
+    return End{f.stats().largeVarianceResets, f.state().head<3>(),
+               std::sqrt(f.covariance().block<3, 3>(0, 0).trace() / 3.0)};
+  };
+  const End reset = runTo29(o);
+  EXPECT_GT(reset.resets, 0u);
+  const Eigen::Vector3d spp = s.store.epochs[29].sppPosition_m;  // the synthetic SPP: 4 m off
+  EXPECT_LT((reset.position - spp).norm(), 1.0);
+  EXPECT_LT(reset.sigma_m, 5.0 * 1.5);
+  RtkOptions off = o;
+  off.resetPositionSigma_m = 0;
+  const End grown = runTo29(off);
+  EXPECT_EQ(grown.resets, 0u);
+  EXPECT_GT(grown.sigma_m, 5.0 * 3);
+  EXPECT_GT((grown.position - spp).norm(), 1.0);  // the prediction, not the SPP
+  // A pass with Doppler rows keeps its prediction, unless the restart is asked for with Doppler too.
+  addStaticRoverDoppler(s, 0.3);
+  RtkOptions doppler = o;
+  doppler.dopplerSigma_mps = 0.05;
+  EXPECT_EQ(runTo29(doppler).resets, 0u);
+  doppler.resetPositionWithoutDopplerOnly = false;
+  EXPECT_GT(runTo29(doppler).resets, 0u);
 }
 
 TEST(RtkFilter, WithoutDopplerTheCodeWeightStaysAtItsOwnRatio) {

@@ -31,6 +31,7 @@ struct FilterStats {
   std::size_t innovationTestRemovals = 0;  ///< rows the innovation test removed (counted in the two above too)
   std::size_t rejectedPhase = 0, rejectedCode = 0, biasResets = 0, holds = 0, arAttempts = 0;
   std::size_t lostResets = 0;  ///< restarts from SPP after every DD of an epoch was gated
+  std::size_t largeVarianceResets = 0;  ///< position/velocity restarts from SPP (RtkOptions::resetPositionSigma_m)
   std::size_t fixResidualExclusions = 0;  ///< satellites partial AR left out for a fixed-state residual
 };
 

@@ -120,6 +120,13 @@ struct RtkOptions {
   double biasNoise_cyc = 1e-4;        ///< bias random walk [cycles/sqrt(s)] (RTKLIB prn[0])
   double initialBiasStd_cyc = 30.0;   ///< sigma of a new arc's bias around Phi - P/lambda
   double initialPosStd_m = 30.0, initialVelStd_mps = 10.0;
+  /** Kinematic with dynamics: when the predicted position sigma (sqrt of the mean of the diagonal)
+   *  exceeds this [m], position and velocity restart from a verified SPP of the epoch with this
+   *  sigma and initialVelStd_mps (RTKLIB's udpos, VAR_POS = 30^2); the biases stay. 0 = off. */
+  double resetPositionSigma_m = 30.0;
+  /** The restart only in passes that have not formed a Doppler row: with Doppler the prediction
+   *  through an outage stays better than its white-acceleration sigma and than a canyon SPP. */
+  bool resetPositionWithoutDopplerOnly = true;
   int maxOutage_epochs = 5;           ///< a gap longer than this ends the arc (RTKLIB maxout)
 
   // ---- cycle slips
