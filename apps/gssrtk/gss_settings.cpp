@@ -73,6 +73,8 @@ const Table::Table& setters() {
       {"filter_fix_hypotheses", flag([](Opt& o, bool b) { o.testFilterFixes = b; })},
       {"filter_fix_max_offset", number(0, 0.5, [](Opt& o, double d) { o.filterFixMaxOffset_cyc = d; })},
       {"filter_fix_max_sigma", number(0, 10, [](Opt& o, double d) { o.filterFixMaxSigma_cyc = d; })},
+      {"filter_fix_set_min_sats", number(0, 100, [](Opt& o, double d) { o.filterFixSetMinSatellites = int(d); })},
+      {"filter_fix_set_p", number(0.5, 0.999999, [](Opt& o, double d) { o.filterFixSetProbability = d; })},
       {"ar_combination_constraints", flag([](Opt& o, bool b) { o.arCombinationConstraints = b; })},
       {"integer_constraint_sigma", number(1e-9, 1, [](Opt& o, double d) { o.integerConstraintSigma_cyc = d; })},
       {"min_success_rate", number(0, 1, [](Opt& o, double d) { o.minSuccessRate = d; })},
@@ -140,7 +142,7 @@ const char* gssSettingsHelp() {
          "    reweight_passes reweight_tolerance reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
          "    correlation_time correlation_window segment_epochs segment_overlap segment_threads\n"
-         "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma\n"
+         "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma filter_fix_set_min_sats filter_fix_set_p\n"
          "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step window_split_min_epochs_after window_max_fixed_sigma (--mode gss-window)\n";
 }
 

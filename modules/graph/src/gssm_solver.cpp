@@ -10,6 +10,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "gss/gnss/chi_square.h"
 #include "gss/gnss/median.h"
 #include "gss/graph/gssm_fixed_test.h"
 #include "gss/graph/optimizer.h"
@@ -661,6 +662,19 @@ std::size_t GssmSolver::fixDecorrelated(const std::vector<uint32_t>& set, const 
   return fix.resolved.size() + pairs + holdAnchoredClusters();
 }
 
+bool GssmSolver::graphArcsOfFilterFix(const GssmGraph& g, uint32_t storeEpoch, const rtk::FixedAmbiguity& f, uint32_t& a,
+                                      uint32_t& b) const {
+  if (!arEligibleSystem(rtkOptions_, f.sat.sys)) return false;
+  a = b = 0;
+  for (const rtk::SatelliteRecord* sr = store_.begin(storeEpoch); sr != store_.end(storeEpoch); ++sr) {
+    const uint32_t arc = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f.slot)];
+    if (sr->sat == f.sat) a = arc;
+    if (sr->sat == f.ref) b = arc;
+  }
+  if (a == 0 || b == 0 || a == b || a >= g.ambiguities.size() || b >= g.ambiguities.size()) return false;
+  return g.ambiguities[a] && g.ambiguities[b] && state_.anchor[a] == state_.anchor[b];
+}
+
 std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
   if (!forward_ || forward_->fixes.empty()) return 0;
   const GssmGraph& g = *s.graph;
@@ -674,15 +688,8 @@ std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
     if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
     for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
       const rtk::FixedAmbiguity& f = forward_->fixes[k];
-      if (!arEligibleSystem(rtkOptions_, f.sat.sys)) continue;
       uint32_t a = 0, b = 0;
-      for (const rtk::SatelliteRecord* sr = store_.begin(te.storeEpoch); sr != store_.end(te.storeEpoch); ++sr) {
-        const uint32_t arc = state_.arcOf[state_.excludedIndex(std::size_t(sr - store_.sats.data()), f.slot)];
-        if (sr->sat == f.sat) a = arc;
-        if (sr->sat == f.ref) b = arc;
-      }
-      if (a == 0 || b == 0 || a == b || a >= g.ambiguities.size() || b >= g.ambiguities.size()) continue;
-      if (!g.ambiguities[a] || !g.ambiguities[b] || state_.anchor[a] != state_.anchor[b] || state_.sameCluster(a, b)) continue;
+      if (!graphArcsOfFilterFix(g, te.storeEpoch, f, a, b) || state_.sameCluster(a, b)) continue;
       hyp.push_back(a < b ? Hypothesis{a, b, f.value_cyc} : Hypothesis{b, a, -f.value_cyc});
     }
   }
@@ -714,8 +721,89 @@ std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
     if (sigma > options_.filterFixMaxSigma_cyc || std::fabs(d - h.value) > options_.filterFixMaxOffset_cyc) continue;
     if (state_.joinClusters(h.a, h.b, h.value)) ++joined;
   }
+  joined += adoptFilterFixSets(g, marginals);
   report_.arcPairs += joined;
   return joined + (joined > 0 ? holdAnchoredClusters() : 0);
+}
+
+std::size_t GssmSolver::adoptFilterFixSets(const GssmGraph& g, const Marginals& marginals) {
+  // A filter epoch's whole integer set, tested jointly against the graph's float: an isolated open
+  // window of fresh arcs between canyons is fixed by the filter (forward and backward) but left
+  // metres off by the graph, where the motion chain carries the canyons' bias into it; each pair is
+  // then many cycles from the filter's integer (the pairwise test) while the set as a whole is one
+  // position shift within the joint covariance: T = d^T (s C Q C^T)^-1 d <= chi2_m(p).
+  if (options_.filterFixSetMinSatellites <= 0) return 0;
+  const double scale = std::max(1.0, options_.arCovarianceScale);
+  gnss::ChiSquareLimits limit(options_.filterFixSetProbability);
+  std::size_t joined = 0;
+  std::vector<uint32_t> a, b, lastA, lastB;
+  std::vector<int32_t> value;
+  std::vector<gnss::SatId> sats;
+  std::vector<const Vertex*> vertices;
+  std::vector<uint32_t> vertexArc;
+  for (const rtk::TrajectoryEpoch& te : forward_->epochs) {
+    if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
+    a.clear(), b.clear(), value.clear(), sats.clear();
+    for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
+      const rtk::FixedAmbiguity& f = forward_->fixes[k];
+      if (!arEligibleSystem(rtkOptions_, f.sat.sys)) continue;
+      if (std::find(sats.begin(), sats.end(), f.sat) == sats.end()) sats.push_back(f.sat);
+      uint32_t x = 0, y = 0;
+      if (graphArcsOfFilterFix(g, te.storeEpoch, f, x, y)) a.push_back(x), b.push_back(y), value.push_back(f.value_cyc);
+    }
+    if (a.empty()) continue;
+    if (a == lastA && b == lastB) continue;  // the previous epoch's set: tested already
+    lastA = a, lastB = b;
+    if (int(sats.size()) < options_.filterFixSetMinSatellites) continue;
+    // Pairs the graph's integers already relate must agree with them (else the set is refused) and
+    // leave the test; the rest are tested together.
+    bool conflict = false;
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      int64_t oa = 0, ob = 0;
+      if (state_.clusterRoot(a[j], oa) == state_.clusterRoot(b[j], ob)) {
+        conflict = conflict || oa - ob != value[j];
+        continue;
+      }
+      a[kept] = a[j], b[kept] = b[j], value[kept] = value[j], ++kept;
+    }
+    if (conflict || kept == 0) continue;
+    a.resize(kept), b.resize(kept), value.resize(kept);
+    vertices.clear(), vertexArc.clear();
+    const auto column = [&](uint32_t arc) {
+      const AmbiguityVertex* v = g.ambiguities[arc];
+      if (v->fixed()) return -1;
+      for (std::size_t i = 0; i < vertexArc.size(); ++i)
+        if (vertexArc[i] == arc) return int(i);
+      vertices.push_back(v), vertexArc.push_back(arc);
+      return int(vertexArc.size() - 1);
+    };
+    const int m = int(a.size());
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, 2 * m);
+    Eigen::VectorXd d(m);
+    for (int j = 0; j < m; ++j) {
+      const int ca = column(a[std::size_t(j)]), cb = column(b[std::size_t(j)]);
+      if (ca >= 0) C(j, ca) += 1.0;
+      if (cb >= 0) C(j, cb) -= 1.0;
+      d[j] = g.ambiguities[a[std::size_t(j)]]->cycles() - g.ambiguities[b[std::size_t(j)]]->cycles() - value[std::size_t(j)];
+    }
+    if (vertices.empty()) continue;
+    const Eigen::MatrixXd Q = marginals.jointCovariance(vertices);
+    const auto Cv = C.leftCols(Eigen::Index(vertices.size()));
+    const Eigen::MatrixXd S = scale * (Cv * Q * Cv.transpose());
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff())) continue;
+    const double T = d.dot(ldlt.solve(d));
+    if (!(T <= limit.at(m))) continue;
+    // The joined arcs carry the filter's ratio (the Q=1 label's ratio: the AR step that fixed them).
+    for (int j = 0; j < m; ++j) {
+      if (!state_.joinClusters(a[std::size_t(j)], b[std::size_t(j)], value[std::size_t(j)])) continue;
+      ++joined;
+      for (uint32_t arc : {a[std::size_t(j)], b[std::size_t(j)]})
+        if (state_.fixRatio[arc] <= 0) state_.fixRatio[arc] = std::max(te.ratio, 1e-3f);
+    }
+  }
+  return joined;
 }
 
 void GssmSolver::fixArc(uint32_t arc, double integer_cyc, double ratio) {

@@ -432,6 +432,55 @@ TEST(GssmSolver, CovarianceInflationKeepsAMarginalSessionFloat) {
   checkFixedIntegers(p, solver.state());
 }
 
+TEST(GssmSolver, TheFiltersWholeFixedSetIsAdoptedOnlyWhenTheGraphsJointCovarianceAgrees) {
+  // The marginal session above with the covariance inflated 9x: the graph alone fixes nothing and
+  // the filter's fixed pairs fail the pairwise test (off here: max offset 0). Tested as whole sets
+  // (filterFixSetMinSatellites, chi-square on the joint covariance), the filter's true integers
+  // are adopted and the epochs they fix are labelled fixed, every one at the truth; the same sets
+  // with one integer off by a cycle are refused and nothing is fixed.
+  const auto run = [](int offsetCycles, int& fixedEpochs) {
+    Prepared p;
+    prepare(p, 150, true);
+    graph::GssmOptions go;
+    go.codePhaseRatioWithoutDoppler = go.codePhaseRatio;
+    go.maxMotionGap_s = 5.0;
+    go.arCovarianceScale = 9.0;
+    go.filterFixMaxOffset_cyc = 0.0;
+    go.filterFixSetMinSatellites = 5;
+    std::size_t fixesWithTheFilter = 0;
+    for (rtk::TrajectoryEpoch& te : p.forward.epochs) {
+      fixesWithTheFilter += te.numFix > 0;
+      if (te.numFix > 0) p.forward.fixes[te.firstFix].value_cyc += offsetCycles;  // one pair per set
+    }
+    EXPECT_GT(fixesWithTheFilter, 0u);  // (the filter hands on each fixed pair once: at its first epoch)
+    graph::GssmSolver solver(filterOptions(), go, p.s.store);
+    const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+    EXPECT_EQ(sol.size(), 140u);
+    fixedEpochs = 0;
+    for (const rtk::CombinedEpoch& c : sol)
+      if (c.status == rtk::EpochStatus::Fixed) {
+        ++fixedEpochs;
+        EXPECT_LT((c.position_m - p.s.rover).norm(), 0.01);
+      }
+    // Every arc tied to its anchor by adopted integers holds the true DD integer.
+    const graph::GssmState& st = solver.state();
+    for (std::size_t a = 1; a < st.numArcs(); ++a) {
+      int64_t oa = 0, oAnchor = 0;
+      if (st.role[a] == graph::ArcRole::Unused || st.anchor[a] == a ||
+          st.clusterRoot(uint32_t(a), oa) != st.clusterRoot(st.anchor[a], oAnchor))
+        continue;
+      const rtk::ArcInfo &arc = p.arcs[a - 1], &anchor = p.arcs[st.anchor[a] - 1];
+      EXPECT_EQ(oa - oAnchor, -p.s.ddInteger(anchor.sat.prn, arc.sat.prn, arc.slot)) << arc.sat.toString();
+    }
+    return solver.report().fixedEpochs;
+  };
+  int withTruth = 0, withOffset = 0;
+  run(0, withTruth);
+  run(1, withOffset);
+  EXPECT_GT(withTruth, 100);
+  EXPECT_EQ(withOffset, 0);
+}
+
 TEST(GssmSolver, EnoughSatellitesGiveTheCodeItsRedundantWeight) {
   // The marginal session above (code as weak as with Doppler, covariance inflated 9x: nothing
   // fixed) has 7 satellites: with code_redundant_min_sats 7 its code takes code_ratio_redundant and

@@ -202,6 +202,11 @@ struct GssmOptions {
   bool testFilterFixes = true;
   double filterFixMaxOffset_cyc = 0.25;
   double filterFixMaxSigma_cyc = 0.15;
+  /** A filter epoch's whole fixed set (>= this many satellites besides the references; 0 = off)
+   *  is also tested jointly: d^T (s C Q C^T)^-1 d <= chi2_m(filterFixSetProbability), d the graph's
+   *  float DD differences minus the filter's integers, s = arCovarianceScale. */
+  int filterFixSetMinSatellites = 8;
+  double filterFixSetProbability = 0.999;
   /** AR -> fix -> re-solve rounds (stop earlier when nothing new fixes). */
   int maxArRounds = 4;
   /** Q=1: an epoch needs phase DDs between fixed arcs (the pivot counts as fixed) to this many

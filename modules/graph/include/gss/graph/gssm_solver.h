@@ -16,6 +16,7 @@
 #include "gss/graph/gssm_builder.h"
 #include "gss/graph/gssm_options.h"
 #include "gss/graph/gssm_partial_ar.h"
+#include "gss/graph/marginals.h"
 #include "gss/rtk/fbkf_combiner.h"
 #include "gss/rtk/filter_trajectory.h"
 #include "gss/rtk/lambda.h"
@@ -178,6 +179,13 @@ class GssmSolver {
    *  is within GssmOptions::filterFixMaxOffset_cyc of the filter's integer with a scaled sigma
    *  below filterFixMaxSigma_cyc joins one integer cluster. Returns the number joined. */
   std::size_t adoptFilterFixes(Solution& s);
+  /** The graph's arcs (a: f.sat, b: f.ref) at a filter fix of store epoch `storeEpoch`; false when
+   *  the system takes no part in AR, either arc has no vertex, or they have different anchors. */
+  bool graphArcsOfFilterFix(const GssmGraph& g, uint32_t storeEpoch, const rtk::FixedAmbiguity& f, uint32_t& a,
+                            uint32_t& b) const;
+  /** The filter's fixed sets of an epoch with >= GssmOptions::filterFixSetMinSatellites satellites,
+   *  tested as a whole (chi-square on the graph's joint covariance); returns the pairs joined. */
+  std::size_t adoptFilterFixSets(const GssmGraph& g, const Marginals& marginals);
   /** Holds `arc` at anchor + integer_cyc (and joins it to its anchor's cluster). */
   void fixArc(uint32_t arc, double integer_cyc, double ratio);
   /** Free arcs whose cluster reached their anchor's become Fixed at anchor + their offset. */
