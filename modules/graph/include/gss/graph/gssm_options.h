@@ -116,7 +116,7 @@ struct GssmOptions {
   /** Bounds of the variance factors: phase factors stay >= 1 (the elevation model is the open-sky
    *  floor); code factors may fall to minCodeVarianceFactor (the a-priori code ratio is deliberately
    *  weak, the residuals tell how good the code really is). */
-  double maxVarianceFactor = 100.0;
+  double maxVarianceFactor = 1000.0;
   double minCodeVarianceFactor = 1.0;
   /** Post-fit test: an SD (phase or code) whose common-mode-free residual exceeds this many sigmas
    *  (its scaled sigma) is removed for that epoch before the next solve (the worst per group and
