@@ -118,16 +118,7 @@ void RtkFilter::predict(const EpochRecord& ep, double dt) {
       P_.block<3, 3>(0, 3) += Q * (dt * adt / 2.0);
       P_.block<3, 3>(3, 0) += Q * (dt * adt / 2.0);
       P_.block<3, 3>(3, 3) += Q * adt;
-      const double lim = opt_.resetPositionSigma_m;
-      if (lim > 0 && (!dopplerSeen_ || !opt_.resetPositionWithoutDopplerOnly) && ep.sppRedundant && P_.topLeftCorner<3, 3>().trace() / 3.0 > lim * lim) {
-        x_.head<3>() = ep.sppPosition_m;
-        if (!ep.sppVelocity_mps.isZero()) x_.segment<3>(3) = ep.sppVelocity_mps;
-        P_.block(0, 0, 6, n_).setZero();
-        P_.block(0, 0, n_, 6).setZero();
-        for (int i = 0; i < 3; ++i) P_(i, i) = lim * lim;
-        for (int i = 3; i < 6; ++i) P_(i, i) = opt_.initialVelStd_mps * opt_.initialVelStd_mps;
-        ++stats_.largeVarianceResets;
-      }
+      restartPositionIfVarianceLarge(ep);
     } else if (ep.sppOk) {
       // No dynamics: the position restarts from SPP every epoch (RTKLIB kinematic without dynamics).
       x_.head<3>() = ep.sppPosition_m;
@@ -138,6 +129,22 @@ void RtkFilter::predict(const EpochRecord& ep, double dt) {
   }
   const double qb = opt_.biasNoise_cyc * opt_.biasNoise_cyc * adt;
   for (int i = nBase_; i < n_; ++i) P_(i, i) += qb;
+}
+
+void RtkFilter::restartPositionIfVarianceLarge(const EpochRecord& ep) {
+  // RTKLIB's udpos: a prediction whose sigma grew beyond what SPP gives is worth less than the SPP
+  // (after an outage without Doppler, degraded Fujisawa s12: 40 m off at a 35-42 m sigma, held there
+  // by 3 code DDs). The biases stay; their correlation with the old position is dropped.
+  const double lim = opt_.resetPositionSigma_m;
+  if (lim <= 0 || (dopplerSeen_ && opt_.resetPositionWithoutDopplerOnly) || !ep.sppRedundant) return;
+  if (P_.topLeftCorner<3, 3>().trace() / 3.0 <= lim * lim) return;
+  x_.head<3>() = ep.sppPosition_m;
+  if (!ep.sppVelocity_mps.isZero()) x_.segment<3>(3) = ep.sppVelocity_mps;
+  P_.block(0, 0, 6, n_).setZero();
+  P_.block(0, 0, n_, 6).setZero();
+  for (int i = 0; i < 3; ++i) P_(i, i) = lim * lim;
+  for (int i = 3; i < 6; ++i) P_(i, i) = opt_.initialVelStd_mps * opt_.initialVelStd_mps;
+  ++stats_.largeVarianceResets;
 }
 
 void RtkFilter::addState(int key, const BiasSlot& info, double value, double var) {

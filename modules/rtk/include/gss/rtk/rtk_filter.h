@@ -101,6 +101,9 @@ class RtkFilter : private FixValidator {
 
   bool initialise(const EpochRecord& ep);
   void predict(const EpochRecord& ep, double dt);
+  /** Position and velocity restart from the epoch's verified SPP when the predicted position sigma
+   *  exceeds RtkOptions::resetPositionSigma_m (kinematic with dynamics; see the option). */
+  void restartPositionIfVarianceLarge(const EpochRecord& ep);
   void manageBiases(std::size_t e);
   void addState(int slotKey, const BiasSlot& info, double value, double var);
   void removeState(int index);
