@@ -683,16 +683,11 @@ std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
     uint32_t a, b;  // a < b
     int32_t value;  // N_a - N_b
   };
+  const std::vector<FilterFixSet> sets = filterFixSets(g);
   std::vector<Hypothesis> hyp;
-  for (const rtk::TrajectoryEpoch& te : forward_->epochs) {
-    if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
-    for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
-      const rtk::FixedAmbiguity& f = forward_->fixes[k];
-      uint32_t a = 0, b = 0;
-      if (!graphArcsOfFilterFix(g, te.storeEpoch, f, a, b) || state_.sameCluster(a, b)) continue;
-      hyp.push_back(a < b ? Hypothesis{a, b, f.value_cyc} : Hypothesis{b, a, -f.value_cyc});
-    }
-  }
+  for (const FilterFixSet& set : sets)
+    for (const FilterFixSet::Pair& p : set.pairs)
+      if (!state_.sameCluster(p.a, p.b)) hyp.push_back(p.a < p.b ? Hypothesis{p.a, p.b, p.value} : Hypothesis{p.b, p.a, -p.value});
   std::sort(hyp.begin(), hyp.end(), [](const Hypothesis& x, const Hypothesis& y) {
     return x.a != y.a ? x.a < y.a : x.b != y.b ? x.b < y.b : x.value < y.value;
   });
@@ -721,12 +716,34 @@ std::size_t GssmSolver::adoptFilterFixes(Solution& s) {
     if (sigma > options_.filterFixMaxSigma_cyc || std::fabs(d - h.value) > options_.filterFixMaxOffset_cyc) continue;
     if (state_.joinClusters(h.a, h.b, h.value)) ++joined;
   }
-  joined += adoptFilterFixSets(g, marginals);
+  joined += adoptFilterFixSets(g, marginals, sets);
   report_.arcPairs += joined;
   return joined + (joined > 0 ? holdAnchoredClusters() : 0);
 }
 
-std::size_t GssmSolver::adoptFilterFixSets(const GssmGraph& g, const Marginals& marginals) {
+std::vector<GssmSolver::FilterFixSet> GssmSolver::filterFixSets(const GssmGraph& g) const {
+  std::vector<FilterFixSet> sets;
+  std::vector<gnss::SatId> sats;
+  for (const rtk::TrajectoryEpoch& te : forward_->epochs) {
+    if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
+    FilterFixSet set;
+    set.ratio = te.ratio;
+    sats.clear();
+    for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
+      const rtk::FixedAmbiguity& f = forward_->fixes[k];
+      if (!arEligibleSystem(rtkOptions_, f.sat.sys)) continue;
+      if (std::find(sats.begin(), sats.end(), f.sat) == sats.end()) sats.push_back(f.sat);
+      uint32_t a = 0, b = 0;
+      if (graphArcsOfFilterFix(g, te.storeEpoch, f, a, b)) set.pairs.push_back({a, b, f.value_cyc});
+    }
+    set.satellites = int(sats.size());
+    if (!set.pairs.empty()) sets.push_back(std::move(set));
+  }
+  return sets;
+}
+
+std::size_t GssmSolver::adoptFilterFixSets(const GssmGraph& g, const Marginals& marginals,
+                                           const std::vector<FilterFixSet>& sets) {
   // A filter epoch's whole integer set, tested jointly against the graph's float: an isolated open
   // window of fresh arcs between canyons is fixed by the filter (forward and backward) but left
   // metres off by the graph, where the motion chain carries the canyons' bias into it; each pair is
@@ -736,25 +753,16 @@ std::size_t GssmSolver::adoptFilterFixSets(const GssmGraph& g, const Marginals& 
   const double scale = std::max(1.0, options_.arCovarianceScale);
   gnss::ChiSquareLimits limit(options_.filterFixSetProbability);
   std::size_t joined = 0;
-  std::vector<uint32_t> a, b, lastA, lastB;
+  std::vector<uint32_t> a, b;
   std::vector<int32_t> value;
-  std::vector<gnss::SatId> sats;
   std::vector<const Vertex*> vertices;
   std::vector<uint32_t> vertexArc;
-  for (const rtk::TrajectoryEpoch& te : forward_->epochs) {
-    if (te.numFix == 0 || te.storeEpoch >= store_.size()) continue;
-    a.clear(), b.clear(), value.clear(), sats.clear();
-    for (uint32_t k = te.firstFix; k < te.firstFix + te.numFix && k < forward_->fixes.size(); ++k) {
-      const rtk::FixedAmbiguity& f = forward_->fixes[k];
-      if (!arEligibleSystem(rtkOptions_, f.sat.sys)) continue;
-      if (std::find(sats.begin(), sats.end(), f.sat) == sats.end()) sats.push_back(f.sat);
-      uint32_t x = 0, y = 0;
-      if (graphArcsOfFilterFix(g, te.storeEpoch, f, x, y)) a.push_back(x), b.push_back(y), value.push_back(f.value_cyc);
-    }
-    if (a.empty()) continue;
-    if (a == lastA && b == lastB) continue;  // the previous epoch's set: tested already
-    lastA = a, lastB = b;
-    if (int(sats.size()) < options_.filterFixSetMinSatellites) continue;
+  for (std::size_t i = 0; i < sets.size(); ++i) {
+    const FilterFixSet& set = sets[i];
+    if (i > 0 && set.sameArcsAs(sets[i - 1])) continue;  // the previous epoch's set: tested already
+    if (set.satellites < options_.filterFixSetMinSatellites) continue;
+    a.clear(), b.clear(), value.clear();
+    for (const FilterFixSet::Pair& p : set.pairs) a.push_back(p.a), b.push_back(p.b), value.push_back(p.value);
     // Pairs the graph's integers already relate must agree with them (else the set is refused) and
     // leave the test; the rest are tested together.
     bool conflict = false;
@@ -800,7 +808,7 @@ std::size_t GssmSolver::adoptFilterFixSets(const GssmGraph& g, const Marginals& 
       if (!state_.joinClusters(a[std::size_t(j)], b[std::size_t(j)], value[std::size_t(j)])) continue;
       ++joined;
       for (uint32_t arc : {a[std::size_t(j)], b[std::size_t(j)]})
-        if (state_.fixRatio[arc] <= 0) state_.fixRatio[arc] = std::max(te.ratio, 1e-3f);
+        if (state_.fixRatio[arc] <= 0) state_.fixRatio[arc] = std::max(set.ratio, 1e-3f);
     }
   }
   return joined;

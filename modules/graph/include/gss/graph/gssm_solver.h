@@ -183,9 +183,25 @@ class GssmSolver {
    *  the system takes no part in AR, either arc has no vertex, or they have different anchors. */
   bool graphArcsOfFilterFix(const GssmGraph& g, uint32_t storeEpoch, const rtk::FixedAmbiguity& f, uint32_t& a,
                             uint32_t& b) const;
+  /** One forward-filter epoch's fixed DD integers, mapped to the graph's arcs once per AR round for
+   *  both hypothesis tests. */
+  struct FilterFixSet {
+    struct Pair {
+      uint32_t a, b;  // the graph's arcs of the satellite and of its reference
+      int32_t value;  // N_a - N_b
+    };
+    std::vector<Pair> pairs;  ///< the pairs graphArcsOfFilterFix could map
+    int satellites = 0;       ///< distinct AR-eligible satellites besides the references
+    float ratio = 0;          ///< the filter's ratio at that epoch
+    bool sameArcsAs(const FilterFixSet& o) const {
+      return pairs.size() == o.pairs.size() &&
+             std::equal(pairs.begin(), pairs.end(), o.pairs.begin(), [](const Pair& x, const Pair& y) { return x.a == y.a && x.b == y.b; });
+    }
+  };
+  std::vector<FilterFixSet> filterFixSets(const GssmGraph& g) const;
   /** The filter's fixed sets of an epoch with >= GssmOptions::filterFixSetMinSatellites satellites,
    *  tested as a whole (chi-square on the graph's joint covariance); returns the pairs joined. */
-  std::size_t adoptFilterFixSets(const GssmGraph& g, const Marginals& marginals);
+  std::size_t adoptFilterFixSets(const GssmGraph& g, const Marginals& marginals, const std::vector<FilterFixSet>& sets);
   /** Holds `arc` at anchor + integer_cyc (and joins it to its anchor's cluster). */
   void fixArc(uint32_t arc, double integer_cyc, double ratio);
   /** Free arcs whose cluster reached their anchor's become Fixed at anchor + their offset. */
