@@ -299,6 +299,134 @@ void DoubleDifferenceGroupEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jac
   (*J)[1].setConstant(wavelength_m_);  // d r_k / d N_ref = lambda_ref for every k
 }
 
+// ---- inter-system differences ------------------------------------------------------------------
+
+namespace {
+std::vector<Vertex*> interSystemVertices(PositionVertex* x, const std::vector<InterSystemBiasVertex*>& biases,
+                                         const std::vector<AmbiguityVertex*>& ambiguities) {
+  std::vector<Vertex*> v{x};
+  v.insert(v.end(), biases.begin(), biases.end());
+  v.insert(v.end(), ambiguities.begin(), ambiguities.end());
+  return v;
+}
+
+/** W_S = sum 1/sigma_i^2 per system index. */
+std::vector<double> systemWeights(const std::vector<InterSystemDifferenceEdge::Member>& members, int numSystems) {
+  std::vector<double> w(std::size_t(std::max(numSystems, 0)), 0.0);
+  for (const InterSystemDifferenceEdge::Member& m : members) {
+    if (m.system < 0 || m.system >= numSystems || !(m.sigma_m > 0))
+      throw std::invalid_argument("InterSystemDifferenceEdge: a member's system index or sigma is invalid");
+    w[std::size_t(m.system)] += 1.0 / (m.sigma_m * m.sigma_m);
+  }
+  for (double x : w)
+    if (!(x > 0)) throw std::invalid_argument("InterSystemDifferenceEdge: every system needs a member");
+  return w;
+}
+}  // namespace
+
+NoiseModel InterSystemDifferenceEdge::noiseOf(const std::vector<Member>& members, int numSystems) {
+  const std::vector<double> w = systemWeights(members, numSystems);
+  Eigen::VectorXd sigmas(numSystems);
+  for (int j = 0; j < numSystems; ++j) sigmas(j) = 1.0 / std::sqrt(w[std::size_t(j)]);  // sigma of mu_j
+  return NoiseModel::doubleDifference(sigmas);
+}
+
+InterSystemDifferenceEdge::InterSystemDifferenceEdge(PositionVertex* x, const std::vector<InterSystemBiasVertex*>& biases,
+                                                     const std::vector<AmbiguityVertex*>& ambiguities,
+                                                     const std::vector<Member>& members, const Eigen::Vector3d* base_m,
+                                                     RobustKernel kernel)
+    : Edge(interSystemVertices(x, biases, ambiguities), int(biases.size()), noiseOf(members, int(biases.size()) + 1),
+           kernel),
+      terms_(std::make_unique<Term[]>(members.size())),
+      sd_m_(std::make_unique<double[]>(members.size())),
+      numTerms_(members.size()),
+      offset_m_(std::make_unique<double[]>(biases.size())),
+      base_m_(base_m) {
+  if (biases.empty() || !base_m || (!ambiguities.empty() && ambiguities.size() != members.size()))
+    throw std::invalid_argument("InterSystemDifferenceEdge: needs >= 2 systems, a base and one ambiguity per member");
+  const int rows = int(biases.size());
+  const std::vector<double> w = systemWeights(members, rows + 1);
+  std::fill(offset_m_.get(), offset_m_.get() + rows, 0.0);
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const Member& m = members[i];
+    if (i > 0 && m.system < members[i - 1].system)
+      throw std::invalid_argument("InterSystemDifferenceEdge: members must be sorted by system");
+    const double wi = 1.0 / (m.sigma_m * m.sigma_m);
+    Term& t = terms_[i];
+    t.sat_m = m.sat_m;
+    t.satToBase_m = m.satToBase_m;
+    t.wavelength_m = m.wavelength_m;
+    t.row = m.system - 1;
+    t.coefficient = m.system == 0 ? wi / w[0] : -wi / w[std::size_t(m.system)];
+    sd_m_[i] = m.sd_m;
+    if (t.row < 0)
+      for (int j = 0; j < rows; ++j) offset_m_[std::size_t(j)] -= t.coefficient * m.sd_m;
+    else
+      offset_m_[std::size_t(t.row)] -= t.coefficient * m.sd_m;
+  }
+}
+
+void InterSystemDifferenceEdge::memberResiduals(std::vector<double>& out) const {
+  const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const int rows = residualDimension();
+  const bool phase = hasAmbiguities();
+  const std::size_t firstAmbiguity = std::size_t(1 + rows);
+  // The SD measurement of member i: sd_i = -offset share; recover it from the coefficient form.
+  out.resize(numTerms_);
+  for (std::size_t i = 0; i < numTerms_; ++i) {
+    const Term& t = terms_[i];
+    double y = DoubleDifferenceRange::rangeChange_m(*t.sat_m, t.satToBase_m, x, *base_m_) - sd_m_[i];
+    if (phase) y += t.wavelength_m * static_cast<const AmbiguityVertex*>(vertices()[firstAmbiguity + i])->cycles();
+    if (t.row >= 0) y -= static_cast<const InterSystemBiasVertex*>(vertices()[std::size_t(1 + t.row)])->meters();
+    out[i] = y;
+  }
+}
+
+void InterSystemDifferenceEdge::evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const {
+  const auto& x = static_cast<const PositionVertex*>(vertices()[0])->value();
+  const int rows = residualDimension();
+  const bool phase = hasAmbiguities();
+  for (int j = 0; j < rows; ++j)
+    r(j) = offset_m_[std::size_t(j)] + static_cast<const InterSystemBiasVertex*>(vertices()[std::size_t(1 + j)])->meters();
+  // sum c_i lambda_i N_i as sum c_i lambda_i (N_i - N_0) + N_0 sum c_i lambda_i: SD values of ~1e7
+  // cycles, whose products would not cancel to the precision of the small residual.
+  const std::size_t firstAmbiguity = std::size_t(1 + rows);
+  auto n = [&](std::size_t i) { return static_cast<const AmbiguityVertex*>(vertices()[firstAmbiguity + i])->cycles(); };
+  const double n0 = phase ? n(0) : 0.0;
+  for (std::size_t i = 0; i < numTerms_; ++i) {
+    const Term& t = terms_[i];
+    double y = DoubleDifferenceRange::rangeChange_m(*t.sat_m, t.satToBase_m, x, *base_m_);
+    if (phase) y += t.wavelength_m * (n(i) - n0);
+    const double term = t.coefficient * y + (phase ? t.coefficient * t.wavelength_m * n0 : 0.0);
+    if (t.row < 0)
+      r.array() += term;
+    else
+      r(t.row) += term;
+  }
+  if (!J) return;
+  (*J)[0].setZero();
+  for (int j = 0; j < rows; ++j) {
+    (*J)[std::size_t(1 + j)].setZero();
+    (*J)[std::size_t(1 + j)](j, 0) = 1.0;
+  }
+  for (std::size_t i = 0; i < numTerms_; ++i) {
+    const Term& t = terms_[i];
+    const Eigen::RowVector3d g = t.coefficient * geometricRangeGradient(*t.sat_m, x);
+    if (t.row < 0)
+      (*J)[0].rowwise() += g;
+    else
+      (*J)[0].row(t.row) += g;
+    if (!phase) continue;
+    Eigen::MatrixXd& jn = (*J)[firstAmbiguity + i];
+    if (t.row < 0)
+      jn.setConstant(t.coefficient * t.wavelength_m);
+    else {
+      jn.setZero();
+      jn(t.row, 0) = t.coefficient * t.wavelength_m;
+    }
+  }
+}
+
 DopplerDisplacementGroupEdge::DopplerDisplacementGroupEdge(PositionVertex* x0, PositionVertex* x1, double dt_s,
                                                            Eigen::MatrixXd losDifferences,
                                                            Eigen::VectorXd rangeRateDifferences_mps,

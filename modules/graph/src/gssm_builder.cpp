@@ -54,6 +54,15 @@ std::vector<std::pair<std::size_t, std::size_t>> unmeasuredRuns(const GssmGraph&
   return runs;
 }
 
+/** The members an edge was built from are those of now (same SDs, arcs and sigmas): it stays. */
+bool sameMembers(const std::vector<GssmMember>& now, const GssmMember* old, std::size_t numOld) {
+  if (now.size() != numOld) return false;
+  for (std::size_t i = 0; i < numOld; ++i)
+    if (now[i].storeSat != old[i].storeSat || now[i].arcId != old[i].arcId || now[i].sigma_m != old[i].sigma_m)
+      return false;
+  return true;
+}
+
 }  // namespace
 
 GssmBuilder::GssmBuilder(const rtk::RtkOptions& rtkOptions, const GssmOptions& options,
@@ -274,6 +283,16 @@ std::size_t GssmBuilder::updateGauge(GssmState& st) const {
         }
       }
     }
+  // Inter-system edges: a system's lone satellite measures there (its arc its own component
+  // unless a group joins it elsewhere; the edge's bias absorbs the gauge).
+  if (options_.interSystemPhase != InterSystemPairs::Off) {
+    EdgeScratch scratch;
+    for (std::size_t p = 0; p < st.storeEpochs.size(); ++p)
+      for (int f = 0; f < store_.numFrequencies; ++f) {
+        crossSystemMembers(st, p, f, true, scratch, members);
+        for (const GssmMember& m : members) used[m.arcId] = 1;
+      }
+  }
   // Per component: a held arc (pivot or fixed) if any, else the longest arc becomes the pivot.
   std::vector<uint32_t> held(numArcs, 0), longest(numArcs, 0);
   for (uint32_t a = 1; a < numArcs; ++a) {
@@ -311,6 +330,9 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
   g.motion.clear();
   g.motionEdges = 0;
   g.dopplerEdges = 0;
+  g.crossEdges.clear();
+  g.crossMembers.clear();
+  g.interSystemBiases.clear();
   // Upper bounds: per position a prior, a Doppler and a motion edge and per (system, slot) two
   // groups; per satellite record and slot a phase and a code member, plus a Doppler member.
   std::size_t sats = 0;
@@ -385,6 +407,28 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
         }
     }
 
+  if (options_.interSystemPhase != InterSystemPairs::Off || options_.interSystemCode != InterSystemPairs::Off) {
+    std::vector<GssmMember> members;
+    for (std::size_t p = 0; p < n; ++p)
+      for (int f = 0; f < store_.numFrequencies; ++f)
+        for (int type = 0; type < 2; ++type) {
+          const bool phase = type == 0;
+          crossSystemMembers(st, p, f, phase, scratch, members);
+          std::unique_ptr<Edge> edge = makeCrossEdge(st, g, p, f, phase, members, scratch, true);
+          if (!edge) continue;
+          GssmCrossEdge ce;
+          ce.position = uint32_t(p);
+          ce.slot = uint8_t(f);
+          ce.phase = phase;
+          ce.firstMember = uint32_t(g.crossMembers.size());
+          ce.numMembers = uint16_t(members.size());
+          ce.edgeIndex = uint32_t(g.graph.edges().size());
+          g.graph.addEdge(std::move(edge));
+          g.crossMembers.insert(g.crossMembers.end(), members.begin(), members.end());
+          g.crossEdges.push_back(ce);
+        }
+  }
+
   // Runs of positions without a DD (the groups are complete here). Moving gaps: their priors
   // weakened in place (the edge order, and so every other run's bits, unchanged).
   if (options_.positionPriorSigma_m > 0 && options_.movingGapMin_s > 0) {
@@ -456,12 +500,7 @@ bool GssmBuilder::refresh(const GssmState& st, GssmGraph& g, const EdgeReplacer&
     }
     groupMembers(st, grp.position, gnss::GnssSystem(grp.system), grp.slot, grp.phase, scratch.members);
     // Unchanged members and sigmas: the edge stays as it is (most groups of a reweighting pass).
-    const GssmMember* old = g.members.data() + grp.firstMember;
-    bool same = scratch.members.size() == grp.numMembers;
-    for (std::size_t i = 0; same && i < scratch.members.size(); ++i)
-      same = scratch.members[i].storeSat == old[i].storeSat && scratch.members[i].arcId == old[i].arcId &&
-             scratch.members[i].sigma_m == old[i].sigma_m;
-    if (same) continue;
+    if (sameMembers(scratch.members, g.members.data() + grp.firstMember, grp.numMembers)) continue;
     if (scratch.members.size() > grp.numMembers) return false;  // only exclusions keep the structure
     std::unique_ptr<Edge> edge = makeGroupEdge(g, grp.position, grp.slot, grp.phase, scratch);
     if (!edge) return false;
@@ -470,11 +509,95 @@ bool GssmBuilder::refresh(const GssmState& st, GssmGraph& g, const EdgeReplacer&
     grp.edge = edge.get();
     if (!replace(grp.edgeIndex, std::move(edge))) return false;
   }
+  std::vector<GssmMember> members;
+  for (GssmCrossEdge& ce : g.crossEdges) {
+    crossSystemMembers(st, ce.position, ce.slot, ce.phase, scratch, members);
+    if (sameMembers(members, g.crossMembers.data() + ce.firstMember, ce.numMembers)) continue;
+    if (members.size() > ce.numMembers) return false;
+    std::unique_ptr<Edge> edge = makeCrossEdge(st, g, ce.position, ce.slot, ce.phase, members, scratch, false);
+    if (!edge) return false;
+    std::copy(members.begin(), members.end(), g.crossMembers.begin() + ce.firstMember);
+    ce.numMembers = uint16_t(members.size());
+    if (!replace(ce.edgeIndex, std::move(edge))) return false;
+  }
   for (const GssmMotionEdge& me : g.motion) {
     std::unique_ptr<Edge> edge = makeMotionEdge(st, g, me.position);
     if (!edge || !replace(me.edgeIndex, std::move(edge))) return false;
   }
   return true;
+}
+
+void GssmBuilder::crossSystemMembers(const GssmState& st, std::size_t p, int f, bool phase, EdgeScratch& scratch,
+                                     std::vector<GssmMember>& out) const {
+  out.clear();
+  const InterSystemPairs pairs = phase ? options_.interSystemPhase : options_.interSystemCode;
+  if (pairs == InterSystemPairs::Off) return;
+  int systems = 0;
+  for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
+    const auto system = gnss::GnssSystem(sys);
+    if (!graphUsesSystem(rtkOptions_, system)) continue;
+    if (pairs == InterSystemPairs::GpsQzss && system != gnss::GnssSystem::GPS && system != gnss::GnssSystem::QZSS) continue;
+    groupMembers(st, p, system, f, phase, scratch.systemMembers);
+    if (scratch.systemMembers.empty()) continue;
+    ++systems;
+    out.insert(out.end(), scratch.systemMembers.begin(), scratch.systemMembers.end());
+  }
+  if (systems < 2) out.clear();
+}
+
+std::unique_ptr<Edge> GssmBuilder::makeCrossEdge(const GssmState& st, GssmGraph& g, std::size_t p, int f, bool phase,
+                                                 const std::vector<GssmMember>& members, EdgeScratch& scratch,
+                                                 bool mayAddVertices) const {
+  if (members.empty()) return nullptr;
+  const Eigen::Vector3d& base = store_.basePosition_m;
+  scratch.crossMembers.clear();
+  scratch.others.clear();
+  scratch.biases.clear();
+  int system = -1;
+  gnss::GnssSystem firstSys{}, lastSys{};
+  uint32_t firstAnchor = 0;
+  std::vector<int> newBiases;  // rows whose bias vertex this edge creates
+  for (const GssmMember& m : members) {
+    const rtk::SatelliteRecord& s = store_.sats[m.storeSat];
+    if (phase && g.ambiguities[m.arcId] == nullptr) return nullptr;  // not after updateGauge
+    if (system < 0 || s.sat.sys != lastSys) {
+      ++system;
+      lastSys = s.sat.sys;
+      const uint32_t anchor = phase ? st.anchor[m.arcId] : 0;
+      if (system == 0) {
+        firstSys = s.sat.sys;
+        firstAnchor = anchor;
+      } else {
+        const std::array<uint32_t, 5> key{uint32_t(phase), uint32_t(f), uint32_t(firstSys) * 16u + uint32_t(s.sat.sys),
+                                          firstAnchor, anchor};
+        auto it = g.interSystemBiases.find(key);
+        if (it == g.interSystemBiases.end()) {
+          if (!mayAddVertices) return nullptr;
+          it = g.interSystemBiases.emplace(key, g.graph.addVertex<InterSystemBiasVertex>(0.0)).first;
+          newBiases.push_back(int(scratch.biases.size()));
+        }
+        scratch.biases.push_back(it->second);
+      }
+    }
+    const rtk::SdResidual y = rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
+    scratch.crossMembers.push_back({&s.satPos_m, (s.satPos_m - base).norm(), phase ? y.phase_m : y.code_m, m.sigma_m,
+                                    s.wavelength_m(f), system});
+    if (phase) scratch.others.push_back(g.ambiguities[m.arcId]);
+  }
+  if (scratch.biases.empty()) return nullptr;
+  const double huberK = phase ? options_.phaseHuberK : options_.codeHuberK;
+  const double rows = double(scratch.biases.size());
+  const RobustKernel kernel = huberK > 0 ? RobustKernel::huber(std::sqrt(rows) + huberK) : RobustKernel::none();
+  auto edge = std::make_unique<InterSystemDifferenceEdge>(g.positions[p], scratch.biases, scratch.others,
+                                                          scratch.crossMembers, &base, kernel);
+  // A new bias starts where this epoch puts it (the gauges' difference is arbitrary, often metres:
+  // from 0 the robust kernel would crawl to it).
+  if (!newBiases.empty()) {
+    Eigen::VectorXd r(edge->residualDimension());
+    edge->evaluateError(r, nullptr);
+    for (int j : newBiases) scratch.biases[std::size_t(j)]->setValue(InterSystemBiasVertex::Value::Constant(-r(j)));
+  }
+  return edge;
 }
 
 std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t p, int f, bool phase,

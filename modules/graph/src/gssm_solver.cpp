@@ -265,6 +265,41 @@ bool GssmSolver::reweight(const Solution& s) {
     changed = true;
     ++(t == 0 ? report_.excludedPhase : t == 1 ? report_.excludedCode : report_.excludedDoppler);
   }
+  // Inter-system edges: into the pooled statistics, and their members tested together (the
+  // systems' biases removed), so a system's lone satellite, which no group tests, is tested too.
+  std::vector<double> sd;
+  for (const GssmCrossEdge& ce : g.crossEdges) {
+    const auto& edge = static_cast<const InterSystemDifferenceEdge&>(*g.graph.edges()[ce.edgeIndex]);
+    const int t = ce.phase ? 0 : 1;
+    sumS[t][ce.position + 1] += edge.squaredWhitenedNorm();
+    sumM[t][ce.position + 1] += edge.residualDimension();
+    if (options_.postfitSigmaFactor <= 0 || ce.numMembers < 3) continue;
+    edge.memberResiduals(sd);
+    const GssmMember* members = g.crossMembers.data() + ce.firstMember;
+    double sw = 0, swe = 0;
+    for (std::size_t i = 0; i < sd.size(); ++i) {
+      const double w = 1.0 / (members[i].sigma_m * members[i].sigma_m);
+      sw += w;
+      swe += w * sd[i];
+    }
+    const double c = swe / sw;  // the common (clock-like) mode
+    int worst = -1;
+    double worstU = options_.postfitSigmaFactor;
+    for (std::size_t i = 0; i < sd.size(); ++i) {
+      const double u = std::fabs(sd[i] - c) / members[i].sigma_m;
+      if (u > worstU) {
+        worstU = u;
+        worst = int(i);
+      }
+    }
+    if (worst < 0) continue;
+    const GssmMember& bad = members[worst];
+    uint8_t& bits = state_.excluded[state_.excludedIndex(bad.storeSat, bad.slot)];
+    if (bits & kExcludedBit[t]) continue;  // its group's test took it already
+    bits |= kExcludedBit[t];
+    changed = true;
+    ++(t == 0 ? report_.excludedPhase : report_.excludedCode);
+  }
   Eigen::VectorXd jerk(3);
   for (const GssmMotionEdge& me : g.motion) {
     const std::size_t p = me.position;
@@ -781,8 +816,8 @@ std::size_t GssmSolver::adoptFilterFixSets(const GssmGraph& g, const Marginals& 
     const auto column = [&](uint32_t arc) {
       const AmbiguityVertex* v = g.ambiguities[arc];
       if (v->fixed()) return -1;
-      for (std::size_t i = 0; i < vertexArc.size(); ++i)
-        if (vertexArc[i] == arc) return int(i);
+      for (std::size_t k = 0; k < vertexArc.size(); ++k)
+        if (vertexArc[k] == arc) return int(k);
       vertices.push_back(v), vertexArc.push_back(arc);
       return int(vertexArc.size() - 1);
     };

@@ -51,6 +51,8 @@ GssmOptions windowModel(GssmOptions o) {
   o.jerkSqrtPsdH = o.windowJerkSqrtPsdH;
   o.jerkSqrtPsdV = o.windowJerkSqrtPsdV;
   o.reweightMotion = false;
+  // Its bias vertices are not in the window's marginalisation.
+  o.interSystemPhase = o.interSystemCode = InterSystemPairs::Off;
   return o;
 }
 }  // namespace

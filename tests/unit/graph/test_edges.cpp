@@ -2,9 +2,11 @@
 #include <gss/graph/edges.h>
 #include <gss/graph/graph.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "numeric_jacobian.h"
@@ -336,6 +338,137 @@ TEST(GraphEdges, GroupEdgeWithSharedPositionsEqualsTheCopyingOne) {
   const Eigen::Vector3d otherBase = s.base_m + Eigen::Vector3d(1, 0, 0);
   EXPECT_THROW(DoubleDifferenceGroupEdge(x, nullptr, {}, ranges, {sats, otherBase}, 0.0, {}, dd, corr, noise),
                std::invalid_argument);
+}
+
+namespace {
+/** Five satellites of one epoch: three of system 0 (GPS-like), two of system 1 (QZSS-like), one
+ *  position each (as the builder has them), SD residuals at the base and sigmas. */
+struct TwoSystemEpoch {
+  std::vector<Eigen::Vector3d> sats{{-12e6, 21e6, 9e6}, {-20e6, 5e6, 16e6}, {-2e6, 15e6, 21e6},
+                                    {-16e6, 18e6, -4e6}, {-9e6, 24e6, 2e6}};
+  std::vector<double> sd{103.25, -41.5, 7.125, 55.0, -12.75};  // any values: the edges only difference them
+  std::vector<double> sigma{0.003, 0.004, 0.005, 0.0035, 0.006};
+  std::vector<int> system{0, 0, 0, 1, 1};
+  std::vector<InterSystemDifferenceEdge::Member> members(double wavelength) const {
+    std::vector<InterSystemDifferenceEdge::Member> m;
+    for (std::size_t i = 0; i < sats.size(); ++i) m.push_back({&sats[i], 0.0, sd[i], sigma[i], wavelength, system[i]});
+    return m;
+  }
+};
+
+/** Sum of the edges' Gauss-Newton information J^T W J over `vertices` (others, e.g. a bias held
+ *  at its value, left out). */
+Eigen::MatrixXd information(const std::vector<const Edge*>& edges, const std::vector<const Vertex*>& vertices) {
+  std::vector<int> offset;
+  int n = 0;
+  for (const Vertex* v : vertices) offset.push_back(n), n += v->dimension();
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n, n);
+  for (const Edge* e : edges) {
+    const_cast<Edge*>(e)->linearize();
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(e->residualDimension(), n);
+    for (std::size_t k = 0; k < e->vertices().size(); ++k) {
+      const auto it = std::find(vertices.begin(), vertices.end(), e->vertices()[k]);
+      if (it == vertices.end()) continue;
+      const int o = offset[std::size_t(it - vertices.begin())];
+      J.middleCols(o, e->vertices()[k]->dimension()) += e->whitenedJacobian(int(k));
+    }
+    info += J.transpose() * J;
+  }
+  return info;
+}
+}  // namespace
+
+TEST(GraphEdges, InterSystemDifferenceJacobiansAndNoise) {
+  const Scene s;
+  TwoSystemEpoch ep;
+  ep.system = {0, 0, 1, 2, 2};  // three systems, the second with a lone satellite
+  std::vector<InterSystemDifferenceEdge::Member> members = ep.members(0.19);
+  for (auto& m : members) m.satToBase_m = (*m.sat_m - s.base_m).norm();
+  members[4].wavelength_m = 0.25;  // another band's wavelength in the third system
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m);
+  std::vector<InterSystemBiasVertex*> biases{g.addVertex<InterSystemBiasVertex>(0.7), g.addVertex<InterSystemBiasVertex>(-2.1)};
+  std::vector<AmbiguityVertex*> n;
+  for (double c : {10.0, -3.0, 44.0, 7.5, 1.2e7}) n.push_back(g.addVertex<AmbiguityVertex>(c));
+  InterSystemDifferenceEdge phase(x, biases, n, members, &s.base_m);
+  InterSystemDifferenceEdge code(x, biases, {}, members, &s.base_m);
+  EXPECT_TRUE(phase.hasAmbiguities());
+  EXPECT_FALSE(code.hasAmbiguities());
+  EXPECT_EQ(phase.residualDimension(), 2);
+  expectJacobiansMatch(phase, 0.5, 1e-8);
+  expectJacobiansMatch(code, 0.5, 1e-8);
+  // Sigma = diag(1/W_j) + 1/W_0 1 1^T for the contrasts of the system means.
+  double w[3] = {0, 0, 0};
+  for (const auto& m : members) w[m.system] += 1.0 / (m.sigma_m * m.sigma_m);
+  Eigen::Matrix2d cov;
+  cov << 1 / w[1] + 1 / w[0], 1 / w[0], 1 / w[0], 1 / w[2] + 1 / w[0];
+  EXPECT_LT((phase.noise().information() * cov - Eigen::Matrix2d::Identity()).norm(), 1e-9);
+  // Row j: mu_0 - mu_j + beta_j, mu the weighted means of y_i = lambda_i N_i + rho change - sd_i.
+  Eigen::VectorXd r(2);
+  phase.evaluateError(r, nullptr);
+  double mu[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    const auto& m = members[i];
+    const double y = m.wavelength_m * n[i]->cycles() +
+                     DoubleDifferenceRange::rangeChange_m(*m.sat_m, m.satToBase_m, s.rover_m, s.base_m) - m.sd_m;
+    mu[m.system] += y / (m.sigma_m * m.sigma_m) / w[m.system];
+  }
+  EXPECT_NEAR(r(0), mu[0] - mu[1] + 0.7, 1e-7);  // ~1e6 m terms (the 1.2e7-cycle ambiguity)
+  EXPECT_NEAR(r(1), mu[0] - mu[2] - 2.1, 1e-7);
+  // A system without a member, or members out of system order, are refused.
+  std::vector<InterSystemDifferenceEdge::Member> unsorted = members;
+  std::swap(unsorted[0], unsorted[4]);
+  EXPECT_THROW(InterSystemDifferenceEdge(x, biases, {}, unsorted, &s.base_m), std::invalid_argument);
+  std::vector<InterSystemDifferenceEdge::Member> twoSystems(members.begin(), members.begin() + 3);
+  EXPECT_THROW(InterSystemDifferenceEdge(x, biases, {}, twoSystems, &s.base_m), std::invalid_argument);
+}
+
+TEST(GraphEdges, GroupsAndTheInterSystemDifferenceCarryOneCommonReferenceSet) {
+  // Per-system DD groups plus the contrast of the system means (bias at its true value, 0) hold
+  // the same information and cost as one DD group over both systems against one reference: the
+  // weighted mean of a system's SDs is uncorrelated with its DD contrasts.
+  const Scene s;
+  const TwoSystemEpoch ep;
+  Graph g;
+  auto* x = g.addVertex<PositionVertex>(s.rover_m + Eigen::Vector3d(0.31, -0.12, 0.47));
+  std::vector<AmbiguityVertex*> n;
+  for (double c : {10.2, -3.1, 44.05, 7.5, -8.4}) n.push_back(g.addVertex<AmbiguityVertex>(c));
+  auto* bias = g.addVertex<InterSystemBiasVertex>(0.0);
+  const double lambda = 0.19;
+  auto geometry = [&](std::size_t i) {
+    SatelliteGeometry sg;
+    sg.atRover_m = sg.atBase_m = ep.sats[i];
+    return sg;
+  };
+  auto group = [&](std::vector<std::size_t> idx) {
+    std::vector<DoubleDifferenceRange> ranges;
+    std::vector<AmbiguityVertex*> others;
+    Eigen::VectorXd dd(idx.size() - 1), sig(idx.size());
+    sig(0) = ep.sigma[idx[0]];
+    for (std::size_t k = 1; k < idx.size(); ++k) {
+      ranges.emplace_back(geometry(idx[0]), geometry(idx[k]), s.base_m);
+      others.push_back(n[idx[k]]);
+      dd(Eigen::Index(k - 1)) = ep.sd[idx[0]] - ep.sd[idx[k]];
+      sig(Eigen::Index(k)) = ep.sigma[idx[k]];
+    }
+    return std::make_unique<DoubleDifferencePhaseGroupEdge>(x, n[idx[0]], others, ranges, lambda, dd,
+                                                            Eigen::VectorXd::Zero(dd.size()), doubleDifferenceCovariance(sig));
+  };
+  const auto gps = group({0, 1, 2}), qzss = group({3, 4}), common = group({0, 1, 2, 3, 4});
+  std::vector<InterSystemDifferenceEdge::Member> members = ep.members(lambda);
+  for (auto& m : members) m.satToBase_m = (*m.sat_m - s.base_m).norm();
+  const InterSystemDifferenceEdge cross(x, {bias}, n, members, &s.base_m);
+  const double split = gps->squaredWhitenedNorm() + qzss->squaredWhitenedNorm() + cross.squaredWhitenedNorm();
+  EXPECT_NEAR(split, common->squaredWhitenedNorm(), 1e-9 * common->squaredWhitenedNorm());
+  const std::vector<const Vertex*> unknowns{x, n[0], n[1], n[2], n[3], n[4]};
+  const Eigen::MatrixXd a = information({gps.get(), qzss.get(), &cross}, unknowns);
+  const Eigen::MatrixXd b = information({common.get()}, unknowns);
+  EXPECT_LT((a - b).norm(), 1e-9 * b.norm());
+  // Without the inter-system edge the groups miss exactly that information (rank one).
+  const Eigen::MatrixXd groupsOnly = information({gps.get(), qzss.get()}, unknowns);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> missing(b - groupsOnly);
+  EXPECT_GT(missing.eigenvalues().maxCoeff(), 1e-3 * b.norm());
+  EXPECT_LT(missing.eigenvalues()(missing.eigenvalues().size() - 2), 1e-9 * b.norm());
 }
 
 TEST(GraphEdges, NoiseModelCopiesAreDeep) {

@@ -620,6 +620,117 @@ TEST(GssmSolver, PostfitTestRemovesOutliers) {
   EXPECT_GT(checkFixedIntegers(p, solver.state()), 0);
 }
 
+namespace {
+/** The standard session with PRN 3 (the highest) as a QZSS satellite, the only one of its system:
+ *  in every epoch a lone satellite, which no DD group of its own can hold. In [30, 70) only it and
+ *  G07, G11, G14 are up: two GPS DDs per slot, three with the QZSS one. */
+rtk::RtkOptions loneQzssSession(Prepared& p, double codeNoise_m, double phaseNoise_m) {
+  p.s.codeNoise_m = codeNoise_m;
+  p.s.phaseNoise_m = phaseNoise_m;
+  p.s.build(100, [](int e, int i) { return !(e >= 30 && e < 70 && i > 3); });
+  for (rtk::SatelliteRecord& r : p.s.store.sats)
+    if (r.sat.prn == 3) r.sat = gnss::SatId(gnss::GnssSystem::QZSS, 3);
+  rtk::RtkOptions o = filterOptions();
+  o.systems = gnss::systemBit(gnss::GnssSystem::GPS) | gnss::systemBit(gnss::GnssSystem::QZSS);
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
+  return o;
+}
+
+uint32_t qzssArc(const Prepared& p, int slot) {
+  for (std::size_t a = 0; a < p.arcs.size(); ++a)
+    if (p.arcs[a].sat.sys == gnss::GnssSystem::QZSS && p.arcs[a].slot == slot) return uint32_t(a + 1);
+  return 0;
+}
+}  // namespace
+
+TEST(GssmBuilder, ALoneQzssSatelliteJoinsTheGraphThroughInterSystemDifferences) {
+  Prepared p;
+  const rtk::RtkOptions o = loneQzssSession(p, 0.0, 0.0);
+  ASSERT_EQ(gss::rtk::slotWavelength_m(gnss::GnssSystem::QZSS, 1, 0), gss::rtk::slotWavelength_m(gnss::GnssSystem::GPS, 1, 0));
+  for (const graph::InterSystemPairs pairs : {graph::InterSystemPairs::Off, graph::InterSystemPairs::GpsQzss}) {
+    graph::GssmOptions go;
+    go.interSystemPhase = go.interSystemCode = pairs;
+    graph::GssmBuilder b(o, go, p.s.store);
+    graph::GssmState st = b.initialState(p.forward, p.arcs);
+    b.updateGauge(st);
+    graph::GssmGraph g;
+    b.build(st, g);
+    const uint32_t j1 = qzssArc(p, 0);
+    ASSERT_GT(j1, 0u);
+    if (pairs == graph::InterSystemPairs::Off) {
+      EXPECT_EQ(st.role[j1], graph::ArcRole::Unused);  // in no group: no vertex, nothing measured
+      EXPECT_TRUE(g.crossEdges.empty());
+      continue;
+    }
+    // Its own gauge component (held: the edge's bias absorbs its offset); one phase and one code
+    // edge per epoch and slot; one phase bias per slot (one component pair) and one code bias per slot.
+    EXPECT_EQ(st.role[j1], graph::ArcRole::Pivot);
+    ASSERT_NE(g.ambiguities[j1], nullptr);
+    EXPECT_EQ(g.crossEdges.size(), 100u * 2 * 2);
+    EXPECT_EQ(g.interSystemBiases.size(), 4u);
+    // Noise-free: at the truth (position, true SD integers n_r - n_b, biases 0: no receiver
+    // inter-system bias, each SD its true value) every inter-system residual vanishes.
+    for (graph::PositionVertex* x : g.positions) x->setValue(p.s.rover);
+    for (std::size_t a = 1; a < g.ambiguities.size(); ++a) {
+      if (!g.ambiguities[a]) continue;
+      const rtk::ArcInfo& arc = p.arcs[a - 1];
+      for (const auto& sat : p.s.sats)
+        if (sat.prn == arc.sat.prn)
+          g.ambiguities[a]->setValue(graph::AmbiguityVertex::Value::Constant(
+              double(arc.slot == 0 ? sat.n1r - sat.n1b : sat.n2r - sat.n2b)));
+    }
+    for (auto& [key, bias] : g.interSystemBiases) bias->setValue(graph::InterSystemBiasVertex::Value::Zero());
+    for (const graph::GssmCrossEdge& ce : g.crossEdges) {
+      const graph::Edge& e = *g.graph.edges()[ce.edgeIndex];
+      EXPECT_EQ(e.residualDimension(), 1);
+      EXPECT_EQ(ce.numMembers, ce.position >= 30 && ce.position < 70 ? 4 : 7);
+      Eigen::VectorXd r(1);
+      e.evaluateError(r, nullptr);
+      EXPECT_LT(std::fabs(r(0)), 1e-6) << ce.position << " slot " << int(ce.slot) << " phase " << ce.phase;
+    }
+  }
+}
+
+TEST(GssmSolver, ALoneQzssSatelliteNarrowsTheFloatSolution) {
+  // Noise-free, the float solution with inter-system edges recovers the truth (model and bias
+  // start consistent); with noise, the lone satellite adds a direction where GPS has two DDs.
+  {
+    Prepared p;
+    const rtk::RtkOptions o = loneQzssSession(p, 0.0, 0.0);
+    graph::GssmOptions go;
+    go.ambiguityResolution = false;
+    graph::GssmSolver solver(o, go, p.s.store);
+    const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+    ASSERT_EQ(sol.size(), 100u);
+    for (const rtk::CombinedEpoch& c : sol) EXPECT_LT((c.position_m - p.s.rover).norm(), 1e-4);
+  }
+  Prepared p;
+  const rtk::RtkOptions o = loneQzssSession(p, 0.3, 0.003);
+  double sigma2[2] = {0, 0}, growth[2] = {0, 0}, err2[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    graph::GssmOptions go;
+    go.ambiguityResolution = false;
+    go.interSystemPhase = go.interSystemCode = k == 0 ? graph::InterSystemPairs::Off : graph::InterSystemPairs::GpsQzss;
+    graph::GssmSolver solver(o, go, p.s.store);
+    const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+    ASSERT_EQ(sol.size(), 100u);
+    for (std::size_t e = 30; e < 70; ++e) {
+      sigma2[k] += sol[e].covariance_m2.trace();
+      err2[k] += (sol[e].position_m - p.s.rover).squaredNorm();
+      growth[k] = std::max(growth[k], sol[e].covariance_m2.trace() / sol[25].covariance_m2.trace());
+    }
+  }
+  // Measured: without it the stretch's variance grows to 1.17x the open epochs', with it it stays
+  // flat (1.000), and its sum is 0.55x; the errors (float ambiguities, common to all epochs) stay
+  // within 3 sigma.
+  EXPECT_GT(growth[0], 1.1);
+  EXPECT_LT(growth[1], 1.02);
+  EXPECT_LT(sigma2[1], 0.65 * sigma2[0]) << sigma2[0] << " " << sigma2[1];
+  EXPECT_LT(err2[1], 9.0 * sigma2[1]);
+}
+
 TEST(GssmBuilder, RefreshInPlaceEqualsARebuild) {
   // What a reweighting pass changes (variance factors, an excluded SD, moved positions) applied to a
   // built graph in place must give exactly the edges a rebuild of the new state gives.

@@ -238,6 +238,53 @@ class DoubleDifferenceCodeGroupEdge : public DoubleDifferenceGroupEdge {
                                   kernel) {}
 };
 
+/** The between-system part of one epoch's SDs on one frequency slot, which the per-system DD
+ *  groups drop: system means mu_S = sum_i w_i y_i / W_S (w = 1/sigma_i^2, W_S = sum w) of the SD
+ *  residuals y_i = lambda_i N_i + rho(s_i, x) - rho(s_i, b) - sd_i, contrasted with the first
+ *  system's:  r_j = mu_0 - mu_j + beta_j,  j = 1..k-1 [m].  The receiver clock cancels as in a DD;
+ *  a system's weighted mean is uncorrelated with its DD contrasts, so with the groups this is the
+ *  information of one DD set over all systems (a common reference), Sigma = diag(1/W_j) +
+ *  1/W_0 1 1^T (NoiseModel::doubleDifference of the sigmas W^-1/2). beta_j: InterSystemBiasVertex
+ *  (receiver inter-system bias; phase also the gauges' difference). A system with one satellite
+ *  counts (no DD of its own): the lone satellite of a canyon still measures.
+ *  Vertices: x, beta_1..beta_{k-1}, then (phase) one ambiguity per member in member order. */
+class InterSystemDifferenceEdge : public Edge {
+ public:
+  struct Member {
+    const Eigen::Vector3d* sat_m;  ///< read in place (the MeasurementStore's record)
+    double satToBase_m;            ///< |s - b|
+    double sd_m;                   ///< the SD residual at the base (as the DD groups' sd)
+    double sigma_m;                ///< SD sigma
+    double wavelength_m;           ///< phase: lambda_i (code: unused)
+    int system;                    ///< 0 = the first system, 1..k-1 the others (their row + 1)
+  };
+  /** `members` sorted by system index, every system 0..k-1 (k >= 2) with at least one member;
+   *  `ambiguities` empty (code) or one per member. */
+  InterSystemDifferenceEdge(PositionVertex* x, const std::vector<InterSystemBiasVertex*>& biases,
+                            const std::vector<AmbiguityVertex*>& ambiguities, const std::vector<Member>& members,
+                            const Eigen::Vector3d* base_m, RobustKernel kernel = RobustKernel::none());
+  void evaluateError(Eigen::Ref<Eigen::VectorXd> r, Jacobians* J) const override;
+  const char* typeName() const override { return "InterSystemDifference"; }
+  bool hasAmbiguities() const { return vertices().size() > 1 + std::size_t(residualDimension()); }
+  /** Per member (in member order) its SD residual less its system's bias, y_i - beta_S(i) (beta_0 =
+   *  0), at the current values: up to a common clock-like mode, what the post-fit test examines. */
+  void memberResiduals(std::vector<double>& out) const;
+  /** The noise of the k - 1 contrasts from the members' sigmas (for tests and the builder). */
+  static NoiseModel noiseOf(const std::vector<Member>& members, int numSystems);
+
+ private:
+  struct Term {
+    const Eigen::Vector3d* sat_m;
+    double satToBase_m, coefficient, wavelength_m;  ///< coefficient: +w/W_0 or -w/W_j
+    int row;                                        ///< -1: every row (the first system)
+  };
+  std::unique_ptr<Term[]> terms_;
+  std::unique_ptr<double[]> sd_m_;  ///< per member (memberResiduals)
+  std::size_t numTerms_ = 0;
+  std::unique_ptr<double[]> offset_m_;  ///< per row: -sum c_i sd_i
+  const Eigen::Vector3d* base_m_;
+};
+
 /** Rover displacement between two epochs dt apart from between-satellite differences of the
  *  rover's Doppler range rates (the receiver clock drift cancels):  r_k = u_k (x1 - x0) / dt - z_k
  *  with u_k = -(e_k - e_ref)^T (unit LOS receiver -> satellite, at the interval's midpoint) and

@@ -13,7 +13,9 @@
  *  The graph's structure is frozen once an Optimizer is built on it, so the solver keeps what
  *  changes between solves (values, fixed integers, variance factors, excluded measurements) in a
  *  GssmState and rebuilds the graph from it. */
+#include <array>
 #include <cstdint>
+#include <map>
 #include <functional>
 #include <memory>
 #include <utility>
@@ -201,6 +203,17 @@ struct GssmMotionEdge {
 bool filterRejectionsCredible(const rtk::TrajectoryEpoch& te, const rtk::FilterTrajectory& forward,
                               const rtk::MeasurementStore& store, double maxFraction);
 
+/** An inter-system difference edge of the built graph (GssmOptions::interSystemDifferences): its
+ *  position, slot and type, its members (all systems', in system order) and edge index. */
+struct GssmCrossEdge {
+  uint32_t position = 0;
+  uint8_t slot = 0;
+  bool phase = true;
+  uint32_t firstMember = 0;
+  uint16_t numMembers = 0;
+  uint32_t edgeIndex = 0;
+};
+
 /** A built graph with the indexes the solver needs to read it back. */
 struct GssmGraph {
   Graph graph;
@@ -210,6 +223,11 @@ struct GssmGraph {
   std::vector<GssmMember> members;
   std::vector<GssmMotionEdge> motion;
   std::size_t motionEdges = 0, dopplerEdges = 0;
+  std::vector<GssmCrossEdge> crossEdges;
+  std::vector<GssmMember> crossMembers;
+  /** Inter-system bias vertices by key (phase or code, slot, the two systems, and for phase the
+   *  two gauge components' anchors). */
+  std::map<std::array<uint32_t, 5>, InterSystemBiasVertex*> interSystemBiases;
 };
 
 class GssmBuilder {
@@ -277,7 +295,20 @@ class GssmBuilder {
     std::vector<double> wavelengths_m;  // phase: per non-reference member (FDMA)
     std::vector<const Eigen::Vector3d*> satellites_m;  // the members' store positions (the edge reads them in place)
     std::vector<DopplerMember> doppler;
+    std::vector<GssmMember> systemMembers;  // groupMembers of one system (inter-system edges)
+    std::vector<InterSystemDifferenceEdge::Member> crossMembers;
+    std::vector<InterSystemBiasVertex*> biases;
   };
+
+  /** Members of the inter-system edge of position p, slot f and type: every used system's
+   *  groupMembers, in system order, when at least two systems have one (else `out` empty). */
+  void crossSystemMembers(const GssmState& state, std::size_t p, int f, bool phase, EdgeScratch& scratch,
+                          std::vector<GssmMember>& out) const;
+  /** The inter-system edge of `members` (crossSystemMembers of p, f); nullptr when fewer than two
+   *  systems or a bias vertex is missing and `g` may not grow (refresh). */
+  std::unique_ptr<Edge> makeCrossEdge(const GssmState& state, GssmGraph& g, std::size_t p, int f, bool phase,
+                                      const std::vector<GssmMember>& members, EdgeScratch& scratch,
+                                      bool mayAddVertices) const;
 
   /** The DD group edge of scratch.members (groupMembers of position p, slot f); nullptr when fewer
    *  than two members or a phase member's arc has no vertex. */

@@ -11,6 +11,10 @@
 
 namespace gss::graph {
 
+/** Systems that inter-system difference edges join: none, GPS with QZSS (one signal design,
+ *  one time scale), or every system the graph uses. */
+enum class InterSystemPairs : uint8_t { Off, GpsQzss, All };
+
 struct GssmOptions {
   // ---- measurements
   /** Code sigma / phase sigma of the DD code groups. As the filter's converged eratio: the graph
@@ -71,6 +75,12 @@ struct GssmOptions {
   bool dopplerCurvature = true;
   /** Huber threshold of a Doppler group, as for code (<= 0: no kernel). */
   double dopplerHuberK = 2.0;
+  /** Inter-system differences (InterSystemDifferenceEdge): per epoch and slot the contrast of the
+   *  systems' weighted-mean SDs, with a float bias per system pair (phase: per pair of gauge
+   *  components), so a system with one satellite still measures. Which systems take part, for
+   *  phase and for code (config/default.ini has the measurements). gss only (gss-window: off). */
+  InterSystemPairs interSystemPhase = InterSystemPairs::GpsQzss;
+  InterSystemPairs interSystemCode = InterSystemPairs::GpsQzss;
   /** A gap longer than this between consecutive solutions breaks the motion chain [s]. The
    *  white-jerk covariance grows with the gap (WhiteJerkEdge), so bridging an outage only adds
    *  what the motion model knows: a cut chain leaves the positions after the outage tied to

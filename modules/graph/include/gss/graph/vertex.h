@@ -74,4 +74,15 @@ class AmbiguityVertex : public VectorVertex<1> {
   double cycles() const { return value()(0); }
 };
 
+/** Between-system offset of two systems' single differences on one frequency slot [m]: the
+ *  receivers' differential inter-system bias plus, for phase, the two SD ambiguity gauges'
+ *  difference (each system's gauge is held separately; doc/design.md "Inter-system differences").
+ *  A float constant, never fixed to an integer. */
+class InterSystemBiasVertex : public VectorVertex<1> {
+ public:
+  explicit InterSystemBiasVertex(double initial_m = 0.0) : VectorVertex<1>(Value::Constant(initial_m)) {}
+  const char* typeName() const override { return "InterSystemBias"; }
+  double meters() const { return value()(0); }
+};
+
 }  // namespace gss::graph
