@@ -41,7 +41,7 @@ endif()
 # sources it exercises in GSS_APP_SOURCES_<test name> and the libraries they need in GSS_APP_LIBS_<test name>.
 set(GSS_APP_SOURCES_test_progress_meter ${PROJECT_SOURCE_DIR}/apps/gssrtk/progress_meter.cpp)
 set(GSS_APP_SOURCES_test_sat_status_writer ${PROJECT_SOURCE_DIR}/apps/gssrtk/sat_status_writer.cpp)
-set(GSS_APP_LIBS_test_sat_status_writer gss::rtk gss::io gss::gnss)
+set(GSS_APP_LIBS_test_sat_status_writer gss::graph gss::rtk gss::io gss::gnss)
 file(GLOB app_test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/app/test_*.cpp)
 foreach(src ${app_test_srcs})
   get_filename_component(name ${src} NAME_WE)

@@ -187,8 +187,9 @@ void printSolveHelp() {
       "                   az_deg,el_deg,residual_m,sigma_m; forward/backward/fbkf: one line per\n"
       "                   satellite, frequency and filter pass with the DD reference, phase and code\n"
       "                   DD residuals and sigmas, used/rejected flags, arc id and lock count (fbkf:\n"
-      "                   the forward pass's lines, then the backward pass's, pass column F/B); not\n"
-      "                   written by gss/gss-window yet\n"
+      "                   the forward pass's lines, then the backward pass's, pass column F/B);\n"
+      "                   gss: the graph's post-fit SD residuals less their group's common mode per\n"
+      "                   solved position (pass G); not written by gss-window yet\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
       "  --config F.conf  an RTKLIB options file (rnx2rtkp -k, rtkpost): pos1-posmode, -soltype (mode),\n"
@@ -251,8 +252,8 @@ int runSolve(const std::vector<std::string>& args) {
     for (const std::string& s : a.sets) cfg.set(s);
     // Checked after the config: an RTKLIB .conf may set the mode. The graph modes have no
     // per-satellite writer yet; silently producing no file would look like a result.
-    if (!a.satStatus.empty() && (a.mode == "gss" || a.mode == "gss-window"))
-      throw UsageError("--sat-status: not written by --mode " + a.mode + " yet (spp, forward, backward, fbkf write it)");
+    if (!a.satStatus.empty() && a.mode == "gss-window")
+      throw UsageError("--sat-status: not written by --mode gss-window yet (spp, forward, backward, fbkf, gss write it)");
     if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));
   } catch (const UsageError& e) {

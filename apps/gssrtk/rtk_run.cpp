@@ -194,10 +194,12 @@ rtk::FilterTrajectory forwardWithDetails(const SolveArgs& a, const rtk::RtkOptio
  *  A long session's segments are solved while the pass goes on (graph::SegmentedGssmSolver): the
  *  graph's time is then what is left after the pass. */
 std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOptions& opt, const graph::GssmOptions& gopt,
-                                        const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs) {
+                                        const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs,
+                                        graph::GssmStatusSink statusSink) {
   using Clock = std::chrono::steady_clock;
   double filter_s = 0;
   graph::SegmentedGssmSolver solver(opt, gopt, store, arcs);
+  if (statusSink) solver.setStatusSink(std::move(statusSink));
   rtk::EpochObserver handOver;
   if (solver.numSegments() > 1) handOver = [&solver](const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch&) { solver.epochDone(t); };
   const rtk::FilterTrajectory tf = forwardWithDetails(a, opt, store, arcs, filter_s, handOver);
@@ -284,13 +286,14 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   rtk::MeasurementBuilder builder(opt, eph, basePos);
   if (gssWindow) return runGssWindowStream(a, opt, gopt, in, builder, basePos, t0);
   rtk::MeasurementStore store;
-  // --sat-status (not gss, see runSolve): opened before the reading so that a bad path fails at
-  // once; the passes stream their lines into it; published only together with the .pos.
+  // --sat-status (not gss-window, see runSolve): opened before the reading so that a bad path fails
+  // at once; the passes stream their lines into it (gss: the graph's, at its end); published only
+  // together with the .pos.
   std::optional<SatStatusWriter> satStatus;
   rtk::EpochObserver observe;
   if (!a.satStatus.empty()) {
     satStatus.emplace(a.satStatus, SatStatusLayout::Rtk);
-    observe = [&](const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch& te) { satStatus->write(store, t, te); };
+    if (!gss) observe = [&](const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch& te) { satStatus->write(store, t, te); };
   }
   {
     ProgressMeter meter("gssrtk solve: reading", 0, "epochs", a.quiet);
@@ -319,7 +322,9 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
     printPass(a, "backward", sb);
   }
   const rtk::FbkfRules rules{opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2, opt.fbkfCombineVelocity};
-  const std::vector<rtk::CombinedEpoch> sol = gss               ? runGssm(a, opt, gopt, store, arcs)
+  graph::GssmStatusSink gssStatus;  // gss: the graph's lines, after its solve (the forward pass writes none)
+  if (gss && satStatus) gssStatus = [&](const graph::GssmEpochStatus& e) { satStatus->write(store, arcs, e); };
+  const std::vector<rtk::CombinedEpoch> sol = gss               ? runGssm(a, opt, gopt, store, arcs, gssStatus)
                                               : fwd && bwd      ? rtk::combineTrajectories(tf, tb, rules)
                                                                 : rtk::singlePass(fwd ? tf : tb);
   SolutionCounts n;

@@ -198,4 +198,35 @@ void SatStatusWriter::write(const rtk::MeasurementStore& store, const rtk::Filte
   }
 }
 
+void SatStatusWriter::write(const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs,
+                            const graph::GssmEpochStatus& e) {
+  RtkSatLine l;
+  l.time = e.epoch.time;
+  l.pass = 'G';
+  l.q = uint8_t(e.epoch.status);
+  char line[kRtkSatLineMax];
+  for (const graph::GssmSdStatus& sd : e.sds) {
+    const rtk::SatelliteRecord& s = store.sats[sd.storeSat];
+    const rtk::SlotObservation& o = s.slot[sd.slot];
+    if (!o.hasPhase() && !o.hasCode()) continue;
+    l.sat = s.sat;
+    l.az_deg = float(s.az_rad * gnss::kRadToDeg);
+    l.el_deg = float(s.el_rad * gnss::kRadToDeg);
+    l.hasRef = sd.hasRef;
+    l.ref = sd.hasRef ? store.sats[sd.refStoreSat].sat : gnss::SatId{};
+    l.phase = DdStatus{sd.phaseResidual_m, sd.phaseSigma_m, sd.phaseUsed};
+    l.code = DdStatus{sd.codeResidual_m, sd.codeSigma_m, sd.codeUsed};
+    l.used = sd.phaseUsed == 1 || sd.codeUsed == 1 ? 1 : sd.phaseUsed == -1 || sd.codeUsed == -1 ? -1 : 0;
+    l.frq = uint8_t(sd.slot + 1);
+    l.band = rtk::bandOfSlot(s.sat.sys, sd.slot);
+    if (l.band == 0) l.band = '0';
+    l.arc = sd.arc;
+    const bool haveArc = o.arcId > 0 && o.arcId <= arcs.size();
+    l.lock = haveArc ? uint32_t(e.storeEpoch - std::min<std::size_t>(e.storeEpoch, arcs[o.arcId - 1].firstEpoch)) : 0;
+    l.slip = uint8_t(o.arcStartCause);
+    l.lli = uint8_t(o.lli);
+    file_.write(line, formatRtkSatLine(l, line, sizeof line));
+  }
+}
+
 }  // namespace gss::app

@@ -6,8 +6,9 @@
  *      week,tow_s,sat,used,az_deg,el_deg,residual_m,sigma_m
  *    (week/tow of the receiver time tag; residual = measured - modelled code at the solution),
  *    `used` 1 (in the solution), 0 (masked/unusable) or -1 (excluded by RAIM);
- *  - RTK (forward, backward, fbkf), one line per satellite and frequency slot of every filter
- *    epoch, with the double differences (DD) the filter formed (RTKLIB's .pos.stat $SAT lines):
+ *  - RTK (forward, backward, fbkf; gss), one line per satellite and frequency slot of every filter
+ *    epoch (gss: every solved position), with the double differences (DD) the filter formed, or the
+ *    graph's post-fit SD residuals (RTKLIB's .pos.stat $SAT lines):
  *      week,tow_s,sat,used,az_deg,el_deg,pass,q,frq,band,ref,phase_res_m,phase_sigma_m,phase_used,
  *      code_res_m,code_sigma_m,code_used,arc,lock,slip,lli
  *  Lines are written as the estimator produces them (nothing is held for the whole file), under a
@@ -19,6 +20,7 @@
 #include "gss/gnss/satellite.h"
 #include "gss/gnss/spp.h"
 #include "gss/gnss/time.h"
+#include "gss/graph/gssm_solver.h"
 #include "gss/io/staged_file.h"
 #include "gss/rtk/filter_trajectory.h"
 #include "gss/rtk/measurement_store.h"
@@ -43,7 +45,7 @@ struct RtkSatLine {
   bool hasRef = false; ///< false: no DD of this satellite-slot (ref written "-")
   int8_t used = 0;     ///< 1 a DD in the update, -1 all its DDs rejected, 0 none
   float az_deg = 0, el_deg = 0;
-  char pass = 'F';     ///< 'F' forward, 'B' backward
+  char pass = 'F';     ///< 'F' forward, 'B' backward, 'G' the graph (gss)
   uint8_t q = 0;       ///< the pass's epoch status: 1 fixed, 2 float, 0 none
   uint8_t frq = 1;     ///< frequency slot + 1 (RTKLIB's frq)
   char band = '0';     ///< RINEX band digit of the slot
@@ -72,6 +74,9 @@ class SatStatusWriter {
   /** The RTK lines of filter epoch `te` (just appended to `t`, its DDs present): every satellite
    *  and slot of its store epoch with phase or code. */
   void write(const rtk::MeasurementStore& store, const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch& te);
+  /** The RTK lines of a position the graph solved (`--mode gss`, pass 'G'): every satellite and slot
+   *  with phase or code; DD columns from its groups (graph::GssmSdStatus). */
+  void write(const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs, const graph::GssmEpochStatus& e);
   /** Flushes and closes the temporary file (throws gnss::InputError on a write error). */
   void finish() { file_.finish(); }
   /** Renames it to the final name. */

@@ -1,5 +1,5 @@
-// `gssrtk solve --sat-status FILE` with the RTK filter modes (doc/formats.md, "Satellite status,
-// RTK"): the file is there with its header, its values are plausible (elevations 0-90 deg, fixed
+// `gssrtk solve --sat-status FILE` with the RTK filter modes and gss (doc/formats.md, "Satellite
+// status, RTK"): the file is there with its header, its values are plausible (elevations 0-90 deg, fixed
 // epochs' phase DD residuals below 2 cm, one reference line per DD group, both passes of fbkf), it
 // does not change the .pos, and a run that fails leaves no file.
 #include <gtest/gtest.h>
@@ -185,6 +185,59 @@ TEST(RtkSatStatusCli, ForwardWritesOnePassInTimeOrderWithGrowingLock) {
     lastTow = l.tow;
   }
   expectLockGrowsAlongEachArc(lines);
+}
+
+TEST(RtkSatStatusCli, GssWritesTheGraphsResidualsPerPosition) {
+  // --mode gss: one line per satellite and slot of every solved position (pass G), in time order;
+  // the residuals are each group's SDs less their weighted common mode, so per group
+  // sum res / sigma^2 = 0, and every member names the group's reference, itself a member.
+  GSS_NAGOYA(ds);
+  const std::string dir = workDir("gss"), pos = dir + "/g.pos", plain = dir + "/plain.pos", sat = dir + "/g.sat.csv";
+  const gss::test::CommandResult r = gss::test::runCommand(ds.command("gss", pos) + " --sat-status " + gss::test::shellQuote(sat));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  ASSERT_EQ(gss::test::runCommand(ds.command("gss", plain)).exitCode, 0);
+  EXPECT_EQ(gss::test::readFile(pos), gss::test::readFile(plain));
+  std::string header;
+  const std::vector<Line> lines = readStatus(sat, header);
+  EXPECT_EQ(header, kHeader);
+  ASSERT_GT(lines.size(), 1000u);
+  using Group = std::tuple<double, char, int>;  // tow, system, frq
+  std::map<Group, double> weightedSum, weightedScale;
+  std::map<Group, std::set<std::string>> refs, members;
+  double lastTow = -1, worstFixed_m = 0;
+  std::size_t fixedPhase = 0;
+  for (const Line& l : lines) {
+    EXPECT_EQ(l.pass, "G");
+    EXPECT_GE(l.tow, lastTow);
+    lastTow = l.tow;
+    if (l.phaseUsed != 1) continue;
+    EXPECT_GT(l.phaseSigma, 0.001);
+    EXPECT_GT(l.arc, 0);
+    const Group g{l.tow, l.sat[0], l.frq};
+    weightedSum[g] += l.phaseRes / (l.phaseSigma * l.phaseSigma);
+    // The file's 4 decimals: each residual within 0.05 mm, each weight within ~2 % (sigma +- 0.05 mm).
+    weightedScale[g] += (0.6e-4 + 0.02 * std::abs(l.phaseRes)) / (l.phaseSigma * l.phaseSigma);
+    refs[g].insert(l.ref);
+    members[g].insert(l.sat);
+    if (l.q == 1) {
+      ++fixedPhase;
+      worstFixed_m = std::max(worstFixed_m, std::abs(l.phaseRes));
+    }
+  }
+  EXPECT_GT(fixedPhase, lines.size() / 2);
+  EXPECT_LT(worstFixed_m, 0.02);
+  ASSERT_FALSE(weightedSum.empty());
+  for (const auto& [g, sum] : weightedSum) {
+    EXPECT_LT(std::abs(sum), weightedScale[g]) << std::get<0>(g) << " " << std::get<1>(g);
+    ASSERT_EQ(refs[g].size(), 1u);
+    EXPECT_EQ(members[g].count(*refs[g].begin()), 1u);
+  }
+  // gss-window does not write it: a usage error (exit 2), nothing written.
+  const std::string wsat = dir + "/w.sat.csv";
+  const gss::test::CommandResult w =
+      gss::test::runCommand(ds.command("gss-window", dir + "/w.pos") + " --sat-status " + gss::test::shellQuote(wsat));
+  EXPECT_EQ(w.exitCode, 2) << w.output;
+  EXPECT_FALSE(fs::exists(wsat));
 }
 
 TEST(RtkSatStatusCli, FailedRunsLeaveNoStatusFile) {

@@ -366,12 +366,12 @@ TEST(SppCli, UsageErrorsAreExit2) {
   const RunResult otherMode = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode fbkf --window 10", dir);
   EXPECT_EQ(otherMode.exitCode, 2);
   EXPECT_NE(otherMode.stderrText.find("--window is an option of --mode gss-window"), std::string::npos) << otherMode.stderrText;
-  for (const char* graphMode : {"gss", "gss-window"}) {
-    const RunResult rtkSatStatus = run(exe + " solve --rover a.obs --base d.obs --nav b.nav --out c.pos --mode " +
-                                           graphMode + " --sat-status s.csv", dir);
-    EXPECT_EQ(rtkSatStatus.exitCode, 2) << graphMode;
-    EXPECT_NE(rtkSatStatus.stderrText.find(std::string("--sat-status: not written by --mode ") + graphMode + " yet"),
-              std::string::npos) << rtkSatStatus.stderrText;
+  {  // gss writes it (test_rtk_sat_status.cpp); gss-window not yet
+    const RunResult rtkSatStatus =
+        run(exe + " solve --rover a.obs --base d.obs --nav b.nav --out c.pos --mode gss-window --sat-status s.csv", dir);
+    EXPECT_EQ(rtkSatStatus.exitCode, 2);
+    EXPECT_NE(rtkSatStatus.stderrText.find("--sat-status: not written by --mode gss-window yet"), std::string::npos)
+        << rtkSatStatus.stderrText;
     EXPECT_FALSE(fs::exists(dir + "/s.csv"));
   }
   const RunResult noBase = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window --window 10", dir);

@@ -70,6 +70,10 @@ void SegmentedGssmSolver::work() {
     }
     try {
       GssmSolver solver(rtkOptions_, options_, store_);  // its graph is released with it
+      if (statusSink_) {
+        std::vector<GssmEpochStatus>& mine = statusParts_[task.segment];
+        solver.setStatusSink([&mine](const GssmEpochStatus& e) { mine.push_back(e); });
+      }
       parts_[task.segment] = solver.solve(task.slice, arcs_);
       reports_[task.segment] = solver.report();
     } catch (...) {
@@ -82,6 +86,7 @@ std::vector<rtk::CombinedEpoch> SegmentedGssmSolver::finish(const rtk::FilterTra
   report_ = GssmReport{};
   if (plan_.size() < 2) {
     GssmSolver solver(rtkOptions_, options_, store_);
+    solver.setStatusSink(statusSink_);
     std::vector<rtk::CombinedEpoch> out = solver.solve(forward, arcs_);
     report_ = solver.report();
     return out;
@@ -105,9 +110,15 @@ std::vector<rtk::CombinedEpoch> SegmentedGssmSolver::finish(const rtk::FilterTra
     report_.add(reports_[k]);
     const bool last = k + 1 == plan_.size();
     const gnss::GpsTime from = timeOf(plan_[k].outBegin), to = last ? gnss::GpsTime{} : timeOf(plan_[k].outEnd);
+    auto inRange = [&](const rtk::CombinedEpoch& c) { return !(c.time < from) && (last || c.time < to); };
     for (const rtk::CombinedEpoch& c : parts_[k])
-      if (!(c.time < from) && (last || c.time < to)) out.push_back(c);
+      if (inRange(c)) out.push_back(c);
     parts_[k] = {};
+    if (statusSink_) {
+      for (const GssmEpochStatus& e : statusParts_[k])
+        if (inRange(e.epoch)) statusSink_(e);
+      statusParts_[k] = {};
+    }
   }
   return out;
 }

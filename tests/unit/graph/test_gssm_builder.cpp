@@ -731,6 +731,51 @@ TEST(GssmSolver, ALoneQzssSatelliteNarrowsTheFloatSolution) {
   EXPECT_LT(err2[1], 9.0 * sigma2[1]);
 }
 
+TEST(GssmSolver, TheStatusSinkGetsEveryPositionsSdResidualsLessTheCommonMode) {
+  // Noise-free but for 2 cm more phase on G07 L1 at epoch 50: its status residual (measured -
+  // modelled, less the group's weighted mean) is positive, the others of its group share the
+  // opposite, and every group's residuals sum to 0 with weights 1/sigma^2.
+  Prepared p;
+  p.s.build(100, [](int, int) { return true; });
+  for (rtk::SatelliteRecord* s = p.s.store.begin(50); s != p.s.store.end(50); ++s)
+    if (s->sat.prn == 7) s->slot[0].roverPhase_cyc += 0.02 / s->wavelength_m(0);
+  rtk::RtkOptions o = filterOptions();
+  o.phaseGateSigmas = 0;
+  rtk::SlipDetector d(o);
+  p.arcs = d.run(p.s.store);
+  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
+  graph::GssmOptions go;
+  go.ambiguityResolution = false;
+  go.postfitSigmaFactor = 0;  // keep it in its group
+  graph::GssmSolver solver(o, go, p.s.store);
+  std::vector<graph::GssmEpochStatus> seen;
+  solver.setStatusSink([&](const graph::GssmEpochStatus& e) { seen.push_back(e); });
+  const std::vector<rtk::CombinedEpoch> sol = solver.solve(p.forward, p.arcs);
+  ASSERT_EQ(seen.size(), sol.size());
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_EQ(seen[k].storeEpoch, k);
+    EXPECT_EQ(seen[k].epoch.time, sol[k].time);
+    ASSERT_EQ(seen[k].sds.size(), std::size_t(p.s.store.epochs[k].numSats) * 2);
+    double sum[2] = {0, 0};
+    for (const graph::GssmSdStatus& sd : seen[k].sds) {
+      EXPECT_EQ(sd.phaseUsed, 1);
+      EXPECT_EQ(sd.codeUsed, 1);
+      EXPECT_TRUE(sd.hasRef);
+      EXPECT_GT(sd.arc, 0u);
+      sum[sd.slot] += sd.phaseResidual_m / (sd.phaseSigma_m * sd.phaseSigma_m);
+      const bool injected = k == 50 && sd.slot == 0 && p.s.store.sats[sd.storeSat].sat.prn == 7;
+      if (injected) {
+        EXPECT_GT(sd.phaseResidual_m, 0.005);
+      } else if (k == 50 && sd.slot == 0) {
+        EXPECT_LT(sd.phaseResidual_m, 0.0);
+      } else if (k < 45 || k > 55) {
+        EXPECT_LT(std::fabs(sd.phaseResidual_m), 1e-3) << k;
+      }
+    }
+    for (double x : sum) EXPECT_LT(std::fabs(x), 1e-3 / (0.003 * 0.003)) << k;
+  }
+}
+
 TEST(GssmBuilder, RefreshInPlaceEqualsARebuild) {
   // What a reweighting pass changes (variance factors, an excluded SD, moved positions) applied to a
   // built graph in place must give exactly the edges a rebuild of the new state gives.

@@ -156,6 +156,31 @@ TEST(SegmentedGssmSolver, TheOutputIsTheSameForAnyNumberOfWorkers) {
   }
 }
 
+TEST(SegmentedGssmSolver, TheStatusOfEveryEpochComesOnceInTimeOrderFromItsOwnSegment) {
+  // --sat-status with segments: each segment's statuses are held until finish(), then those of its
+  // output range are passed on, so every epoch's comes once, in order, with the epoch written.
+  Session ss(400);
+  graph::GssmOptions go = whiteNoiseOptions();
+  go.segmentEpochs = 130;
+  go.segmentOverlapEpochs = 40;
+  go.segmentThreads = 2;
+  graph::SegmentedGssmSolver solver(filterOptions(), go, ss.s.store, ss.arcs);
+  std::vector<graph::GssmEpochStatus> seen;
+  solver.setStatusSink([&](const graph::GssmEpochStatus& e) { seen.push_back(e); });
+  const rtk::FilterTrajectory t =
+      rtk::runPass(filterOptions(), ss.s.store, ss.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph,
+                   [&solver](const rtk::FilterTrajectory& soFar, const rtk::TrajectoryEpoch&) { solver.epochDone(soFar); });
+  const std::vector<rtk::CombinedEpoch> out = solver.finish(t);
+  EXPECT_EQ(solver.numSegments(), 4u);
+  ASSERT_EQ(seen.size(), out.size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    EXPECT_EQ(seen[k].storeEpoch, k);
+    EXPECT_EQ(seen[k].epoch.time, out[k].time) << k;
+    EXPECT_EQ(seen[k].epoch.position_m, out[k].position_m) << k;
+    EXPECT_EQ(seen[k].sds.size(), std::size_t(ss.s.store.epochs[k].numSats) * 2) << k;
+  }
+}
+
 TEST(SegmentedGssmSolver, DroppedBeforeFinishEndsItsWorkers) {
   Session ss(300);
   graph::GssmOptions go = whiteNoiseOptions();

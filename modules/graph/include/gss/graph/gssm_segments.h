@@ -57,6 +57,12 @@ class SegmentedGssmSolver {
   std::vector<rtk::CombinedEpoch> finish(const rtk::FilterTrajectory& forward);
 
   std::size_t numSegments() const { return plan_.size(); }
+  /** Every position's status in time order, from finish() (GssmSolver::setStatusSink; segments:
+   *  each one's held until finish, then its output range's). Set it before the first epochDone. */
+  void setStatusSink(GssmStatusSink sink) {
+    statusSink_ = std::move(sink);
+    statusParts_.assign(plan_.size(), {});
+  }
   /** The segments' reports added up (GssmReport::add); valid after finish(). */
   const GssmReport& report() const { return report_; }
 
@@ -76,6 +82,8 @@ class SegmentedGssmSolver {
   std::vector<GssmSegment> plan_;
   std::size_t nextHandOver_ = 0;  ///< the next segment the pass hands over
   std::vector<std::vector<rtk::CombinedEpoch>> parts_;
+  GssmStatusSink statusSink_;
+  std::vector<std::vector<GssmEpochStatus>> statusParts_;  ///< per segment (each worker its own)
   std::vector<GssmReport> reports_;
   std::vector<std::exception_ptr> errors_;
   std::mutex mutex_;

@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 #include "gss/graph/gssm_builder.h"
@@ -136,9 +137,36 @@ std::vector<CorrelationSums> correlationSums(const WhitenedSeries& series, const
 std::vector<double> correlatedVarianceFactors(const WhitenedSeries& series, const std::vector<double>& time_s,
                                               double correlationTime_s, double halfWindow_s);
 
+/** One satellite and frequency slot of a solved position, as `--sat-status` reports it. Residuals:
+ *  the SD at the solution, measured - modelled, less its group's weighted common mode (the receiver
+ *  clock and the reference's error) [m]; `used` 1 a member of the position's DD group, -1 excluded
+ *  (the graph's post-fit test, the filter's gate, an arc split off), 0 no DD (a lone satellite, or
+ *  no phase / code); residual and sigma 0 unless used. */
+struct GssmSdStatus {
+  uint32_t storeSat = 0;
+  uint8_t slot = 0;
+  bool hasRef = false;
+  uint32_t refStoreSat = 0;  ///< the group's reference (its phase group's, else its code group's)
+  float phaseResidual_m = 0, phaseSigma_m = 0, codeResidual_m = 0, codeSigma_m = 0;
+  int8_t phaseUsed = 0, codeUsed = 0;
+  uint32_t arc = 0;  ///< the graph's arc of the phase (after splits: the store's arc id)
+};
+
+/** A solved position with its SDs (GssmSolver::setStatusSink). */
+struct GssmEpochStatus {
+  rtk::CombinedEpoch epoch;
+  std::size_t storeEpoch = 0;
+  std::vector<GssmSdStatus> sds;  ///< the store epoch's satellites in store order, slot by slot
+};
+using GssmStatusSink = std::function<void(const GssmEpochStatus&)>;
+
 class GssmSolver {
  public:
   GssmSolver(const rtk::RtkOptions& rtkOptions, const GssmOptions& options, const rtk::MeasurementStore& store);
+
+  /** Called by solve() once per position in time order with its solution and SDs (`--sat-status`);
+   *  none by default (nothing is computed for it then). */
+  void setStatusSink(GssmStatusSink sink) { statusSink_ = std::move(sink); }
 
   /** `forward`: the forward filter pass run with details (bias records). One epoch per position. */
   std::vector<rtk::CombinedEpoch> solve(const rtk::FilterTrajectory& forward, const std::vector<rtk::ArcInfo>& arcs);
@@ -207,6 +235,8 @@ class GssmSolver {
   /** Free arcs whose cluster reached their anchor's become Fixed at anchor + their offset. */
   std::size_t holdAnchoredClusters();
   std::vector<rtk::CombinedEpoch> output(Solution& s);
+  /** The status of every position for statusSink_ (output()'s last step). */
+  void reportStatus(const GssmGraph& g, const std::vector<rtk::CombinedEpoch>& out) const;
   /** Per unknown of a solved graph: its position component or arc, as a key that survives rebuilds. */
   std::vector<uint32_t> unknownKeys(const GssmGraph& g) const;
   /** Keeps the elimination order of a solved graph by key, and maps it to a new graph's unknowns. */
@@ -219,6 +249,7 @@ class GssmSolver {
   GssmBuilder builder_;
   GssmState state_;
   GssmReport report_;
+  GssmStatusSink statusSink_;
   rtk::LambdaSolver lambda_;
   PartialAmbiguityResolver partialResolver_;
   std::vector<int> previousRank_;  ///< by unknown key: position in the last solve's elimination order (-1: none)
