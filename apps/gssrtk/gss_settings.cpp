@@ -49,6 +49,9 @@ const Table::Table& setters() {
       {"inter_system_code", [](Opt& o, const std::string& v, std::string& problem) {
          if (!parseInterSystemPairs(v, o.interSystemCode)) problem = "expected off, gps-qzss or all";
        }},
+      {"inter_system_without_dds", [](Opt& o, const std::string& v, std::string& problem) {
+         if (!parseInterSystemPairs(v, o.interSystemWithoutDds)) problem = "expected off, gps-qzss or all";
+       }},
       {"doppler_huber_k", number(0, 1e3, [](Opt& o, double d) { o.dopplerHuberK = d; })},
       {"max_motion_gap", number(0, 1e6, [](Opt& o, double d) { o.maxMotionGap_s = d; })},
       {"prior_sigma", number(0, 1e7, [](Opt& o, double d) { o.positionPriorSigma_m = d; })},
@@ -152,7 +155,7 @@ graph::GssmOptions gssOptionsFromConfig(IniConfig& cfg) {
 
 const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
-         "    cn0_deficit_weight code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections filter_innovation_test filter_rejection_max_fraction readmit_sigma jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k inter_system_phase inter_system_code max_motion_gap prior_sigma moving_gap_min stationary_speed moving_gap_prior_sigma no_reverse_sigma no_reverse_reach no_reverse_min_code_dds max_iterations ordering\n"
+         "    cn0_deficit_weight code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections filter_innovation_test filter_rejection_max_fraction readmit_sigma jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k inter_system_phase inter_system_code inter_system_without_dds max_motion_gap prior_sigma moving_gap_min stationary_speed moving_gap_prior_sigma no_reverse_sigma no_reverse_reach no_reverse_min_code_dds max_iterations ordering\n"
          "    reweight_passes reweight_tolerance reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
          "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
          "    correlation_time correlation_window segment_epochs segment_overlap segment_threads\n"

@@ -285,7 +285,7 @@ std::size_t GssmBuilder::updateGauge(GssmState& st) const {
     }
   // Inter-system edges: a system's lone satellite measures there (its arc its own component
   // unless a group joins it elsewhere; the edge's bias absorbs the gauge).
-  if (options_.interSystemPhase != InterSystemPairs::Off) {
+  if (options_.interSystemPhase != InterSystemPairs::Off || options_.interSystemWithoutDds != InterSystemPairs::Off) {
     EdgeScratch scratch;
     for (std::size_t p = 0; p < st.storeEpochs.size(); ++p)
       for (int f = 0; f < store_.numFrequencies; ++f) {
@@ -407,7 +407,8 @@ void GssmBuilder::build(const GssmState& st, GssmGraph& g) const {
         }
     }
 
-  if (options_.interSystemPhase != InterSystemPairs::Off || options_.interSystemCode != InterSystemPairs::Off) {
+  if (options_.interSystemPhase != InterSystemPairs::Off || options_.interSystemCode != InterSystemPairs::Off ||
+      options_.interSystemWithoutDds != InterSystemPairs::Off) {
     std::vector<GssmMember> members;
     for (std::size_t p = 0; p < n; ++p)
       for (int f = 0; f < store_.numFrequencies; ++f)
@@ -530,18 +531,40 @@ bool GssmBuilder::refresh(const GssmState& st, GssmGraph& g, const EdgeReplacer&
 void GssmBuilder::crossSystemMembers(const GssmState& st, std::size_t p, int f, bool phase, EdgeScratch& scratch,
                                      std::vector<GssmMember>& out) const {
   out.clear();
-  const InterSystemPairs pairs = phase ? options_.interSystemPhase : options_.interSystemCode;
-  if (pairs == InterSystemPairs::Off) return;
-  int systems = 0;
+  const InterSystemPairs always = phase ? options_.interSystemPhase : options_.interSystemCode;
+  const InterSystemPairs withoutDds = options_.interSystemWithoutDds;
+  if (always == InterSystemPairs::Off && withoutDds == InterSystemPairs::Off) return;
+  auto joins = [](InterSystemPairs pairs, gnss::GnssSystem system) {
+    return pairs == InterSystemPairs::All ||
+           (pairs == InterSystemPairs::GpsQzss && (system == gnss::GnssSystem::GPS || system == gnss::GnssSystem::QZSS));
+  };
+  // Members of every system either rule may join, and whether the epoch's groups have any DD.
+  int dds = 0;
+  uint8_t systemOf[gnss::kNumSystems + 1] = {};
+  std::size_t start[gnss::kNumSystems + 1] = {};
+  int found = 0;
   for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
     const auto system = gnss::GnssSystem(sys);
     if (!graphUsesSystem(rtkOptions_, system)) continue;
-    if (pairs == InterSystemPairs::GpsQzss && system != gnss::GnssSystem::GPS && system != gnss::GnssSystem::QZSS) continue;
     groupMembers(st, p, system, f, phase, scratch.systemMembers);
     if (scratch.systemMembers.empty()) continue;
-    ++systems;
+    dds += int(scratch.systemMembers.size()) - 1;
+    if (!joins(always, system) && !joins(withoutDds, system)) continue;
+    systemOf[found] = uint8_t(sys);
+    start[found++] = out.size();
     out.insert(out.end(), scratch.systemMembers.begin(), scratch.systemMembers.end());
   }
+  start[found] = out.size();
+  // Keep the systems this epoch's rule joins: without a DD both rules' (the sets nest: the wider).
+  const InterSystemPairs rule = dds == 0 ? std::max(always, withoutDds) : always;
+  std::size_t kept = 0;
+  int systems = 0;
+  for (int k = 0; k < found; ++k) {
+    if (!joins(rule, gnss::GnssSystem(systemOf[k]))) continue;
+    ++systems;
+    for (std::size_t i = start[k]; i < start[k + 1]; ++i) out[kept++] = out[i];
+  }
+  out.resize(kept);
   if (systems < 2) out.clear();
 }
 

@@ -52,7 +52,7 @@ GssmOptions windowModel(GssmOptions o) {
   o.jerkSqrtPsdV = o.windowJerkSqrtPsdV;
   o.reweightMotion = false;
   // Its bias vertices are not in the window's marginalisation.
-  o.interSystemPhase = o.interSystemCode = InterSystemPairs::Off;
+  o.interSystemPhase = o.interSystemCode = o.interSystemWithoutDds = InterSystemPairs::Off;
   return o;
 }
 }  // namespace

@@ -693,6 +693,40 @@ TEST(GssmBuilder, ALoneQzssSatelliteJoinsTheGraphThroughInterSystemDifferences) 
   }
 }
 
+TEST(GssmBuilder, WithoutAnyDdTheInterSystemRuleForSuchEpochsJoinsTheSystems) {
+  // [30, 70): G11 and G14 excluded (as the post-fit test might), G07 and the QZSS satellite left,
+  // one per system: no DD at all. With the every-epoch rule off, GssmOptions::interSystemWithoutDds
+  // still joins them there, and only there.
+  Prepared p;
+  const rtk::RtkOptions o = loneQzssSession(p, 0.0, 0.0);
+  for (const graph::InterSystemPairs withoutDds : {graph::InterSystemPairs::Off, graph::InterSystemPairs::GpsQzss}) {
+    graph::GssmOptions go;
+    go.interSystemPhase = go.interSystemCode = graph::InterSystemPairs::Off;
+    go.interSystemWithoutDds = withoutDds;
+    graph::GssmBuilder b(o, go, p.s.store);
+    graph::GssmState st = b.initialState(p.forward, p.arcs);
+    ASSERT_EQ(st.storeEpochs.size(), 100u);
+    for (std::size_t k = 30; k < 70; ++k)
+      for (const rtk::SatelliteRecord* r = p.s.store.begin(k); r != p.s.store.end(k); ++r)
+        if (r->sat.prn == 11 || r->sat.prn == 14)
+          for (int f = 0; f < 2; ++f)
+            st.excluded[st.excludedIndex(std::size_t(r - p.s.store.sats.data()), f)] |= graph::kExcludedPhase | graph::kExcludedCode;
+    b.updateGauge(st);
+    graph::GssmGraph g;
+    b.build(st, g);
+    if (withoutDds == graph::InterSystemPairs::Off) {
+      EXPECT_TRUE(g.crossEdges.empty());
+      continue;
+    }
+    EXPECT_EQ(g.crossEdges.size(), 40u * 2 * 2);
+    for (const graph::GssmCrossEdge& ce : g.crossEdges) {
+      EXPECT_GE(ce.position, 30u);
+      EXPECT_LT(ce.position, 70u);
+      EXPECT_EQ(ce.numMembers, 2);
+    }
+  }
+}
+
 TEST(GssmSolver, ALoneQzssSatelliteNarrowsTheFloatSolution) {
   // Noise-free, the float solution with inter-system edges recovers the truth (model and bias
   // start consistent); with noise, the lone satellite adds a direction where GPS has two DDs.

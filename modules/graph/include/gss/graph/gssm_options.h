@@ -12,7 +12,7 @@
 namespace gss::graph {
 
 /** Systems that inter-system difference edges join: none, GPS with QZSS (one signal design,
- *  one time scale), or every system the graph uses. */
+ *  one time scale), or every system the graph uses (ordered: each set holds the one before). */
 enum class InterSystemPairs : uint8_t { Off, GpsQzss, All };
 
 struct GssmOptions {
@@ -81,6 +81,9 @@ struct GssmOptions {
    *  phase and for code (config/default.ini has the measurements). gss only (gss-window: off). */
   InterSystemPairs interSystemPhase = InterSystemPairs::GpsQzss;
   InterSystemPairs interSystemCode = InterSystemPairs::GpsQzss;
+  /** ... and at an epoch and slot whose DD groups (of that type) have no DD at all, these systems
+   *  (phase and code): there the inter-system difference is all the epoch measures. */
+  InterSystemPairs interSystemWithoutDds = InterSystemPairs::All;
   /** A gap longer than this between consecutive solutions breaks the motion chain [s]. The
    *  white-jerk covariance grows with the gap (WhiteJerkEdge), so bridging an outage only adds
    *  what the motion model knows: a cut chain leaves the positions after the outage tied to
