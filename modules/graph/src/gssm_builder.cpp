@@ -510,6 +510,8 @@ bool GssmBuilder::refresh(const GssmState& st, GssmGraph& g, const EdgeReplacer&
     grp.edge = edge.get();
     if (!replace(grp.edgeIndex, std::move(edge))) return false;
   }
+  // An epoch that exclusions leave without a DD (where interSystemWithoutDds would add an edge)
+  // has lost a group above, which already sent it to a rebuild.
   std::vector<GssmMember> members;
   for (GssmCrossEdge& ce : g.crossEdges) {
     crossSystemMembers(st, ce.position, ce.slot, ce.phase, scratch, members);
