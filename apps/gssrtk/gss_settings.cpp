@@ -18,12 +18,14 @@ constexpr auto number = Table::number;
 constexpr auto wholeNumber = Table::wholeNumber;
 constexpr auto flag = Table::flag;
 
-bool parseInterSystemPairs(const std::string& v, graph::InterSystemPairs& out) {
-  if (v == "off") out = graph::InterSystemPairs::Off;
-  else if (v == "gps-qzss") out = graph::InterSystemPairs::GpsQzss;
-  else if (v == "all") out = graph::InterSystemPairs::All;
-  else return false;
-  return true;
+/** The setter of an off / gps-qzss / all key into `field`. */
+auto interSystemPairs(graph::InterSystemPairs Opt::*field) {
+  return [field](Opt& o, const std::string& v, std::string& problem) {
+    if (v == "off") o.*field = graph::InterSystemPairs::Off;
+    else if (v == "gps-qzss") o.*field = graph::InterSystemPairs::GpsQzss;
+    else if (v == "all") o.*field = graph::InterSystemPairs::All;
+    else problem = "expected off, gps-qzss or all";
+  };
 }
 
 const Table::Table& setters() {
@@ -43,15 +45,9 @@ const Table::Table& setters() {
       {"max_doppler_interval", number(0, 1e6, [](Opt& o, double d) { o.maxDopplerInterval_s = d; })},
       {"doppler_sigma", number(0, 100, [](Opt& o, double d) { o.dopplerSigma_mps = d; })},
       {"doppler_curvature", flag([](Opt& o, bool b) { o.dopplerCurvature = b; })},
-      {"inter_system_phase", [](Opt& o, const std::string& v, std::string& problem) {
-         if (!parseInterSystemPairs(v, o.interSystemPhase)) problem = "expected off, gps-qzss or all";
-       }},
-      {"inter_system_code", [](Opt& o, const std::string& v, std::string& problem) {
-         if (!parseInterSystemPairs(v, o.interSystemCode)) problem = "expected off, gps-qzss or all";
-       }},
-      {"inter_system_without_dds", [](Opt& o, const std::string& v, std::string& problem) {
-         if (!parseInterSystemPairs(v, o.interSystemWithoutDds)) problem = "expected off, gps-qzss or all";
-       }},
+      {"inter_system_phase", interSystemPairs(&Opt::interSystemPhase)},
+      {"inter_system_code", interSystemPairs(&Opt::interSystemCode)},
+      {"inter_system_without_dds", interSystemPairs(&Opt::interSystemWithoutDds)},
       {"doppler_huber_k", number(0, 1e3, [](Opt& o, double d) { o.dopplerHuberK = d; })},
       {"max_motion_gap", number(0, 1e6, [](Opt& o, double d) { o.maxMotionGap_s = d; })},
       {"prior_sigma", number(0, 1e7, [](Opt& o, double d) { o.positionPriorSigma_m = d; })},

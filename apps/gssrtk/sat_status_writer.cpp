@@ -60,6 +60,19 @@ uint32_t lockCount(const rtk::FilterTrajectory& t, uint32_t arcId, uint32_t epoc
   return t.backward ? a.lastEpoch - std::min(epoch, a.lastEpoch) : epoch - std::min(epoch, a.firstEpoch);
 }
 
+/** The columns of satellite record s, slot f that every RTK pass fills the same way. */
+void setSatSlot(RtkSatLine& l, const rtk::SatelliteRecord& s, int f) {
+  const rtk::SlotObservation& o = s.slot[f];
+  l.sat = s.sat;
+  l.az_deg = float(s.az_rad * gnss::kRadToDeg);
+  l.el_deg = float(s.el_rad * gnss::kRadToDeg);
+  l.frq = uint8_t(f + 1);
+  l.band = rtk::bandOfSlot(s.sat.sys, f);
+  if (l.band == 0) l.band = '0';
+  l.slip = uint8_t(o.arcStartCause);
+  l.lli = uint8_t(o.lli);
+}
+
 }  // namespace
 
 namespace {
@@ -174,25 +187,18 @@ void SatStatusWriter::write(const rtk::MeasurementStore& store, const rtk::Filte
   l.q = uint8_t(te.status);
   char line[kRtkSatLineMax];
   for (const rtk::SatelliteRecord* s = store.begin(te.storeEpoch); s != store.end(te.storeEpoch); ++s) {
-    l.sat = s->sat;
-    l.az_deg = float(s->az_rad * gnss::kRadToDeg);
-    l.el_deg = float(s->el_rad * gnss::kRadToDeg);
     for (int f = 0; f < store.numFrequencies && f < rtk::kMaxFreqSlots; ++f) {
       const rtk::SlotObservation& o = s->slot[f];
       if (!o.hasPhase() && !o.hasCode()) continue;
+      setSatSlot(l, *s, f);
       const SlotDds dd = findSlotDds(t, te, s->sat, f);
       l.phase = dd.phase;
       l.code = dd.code;
       l.ref = dd.ref;
       l.hasRef = dd.hasRef;
       l.used = dd.phase.used == 1 || dd.code.used == 1 ? 1 : dd.phase.used == -1 || dd.code.used == -1 ? -1 : 0;
-      l.frq = uint8_t(f + 1);
-      l.band = rtk::bandOfSlot(s->sat.sys, f);
-      if (l.band == 0) l.band = '0';
       l.arc = o.arcId;
       l.lock = lockCount(t, o.arcId, te.storeEpoch);
-      l.slip = uint8_t(o.arcStartCause);
-      l.lli = uint8_t(o.lli);
       file_.write(line, formatRtkSatLine(l, line, sizeof line));
     }
   }
@@ -209,22 +215,15 @@ void SatStatusWriter::write(const rtk::MeasurementStore& store, const std::vecto
     const rtk::SatelliteRecord& s = store.sats[sd.storeSat];
     const rtk::SlotObservation& o = s.slot[sd.slot];
     if (!o.hasPhase() && !o.hasCode()) continue;
-    l.sat = s.sat;
-    l.az_deg = float(s.az_rad * gnss::kRadToDeg);
-    l.el_deg = float(s.el_rad * gnss::kRadToDeg);
+    setSatSlot(l, s, sd.slot);
     l.hasRef = sd.hasRef;
     l.ref = sd.hasRef ? store.sats[sd.refStoreSat].sat : gnss::SatId{};
     l.phase = DdStatus{sd.phaseResidual_m, sd.phaseSigma_m, sd.phaseUsed};
     l.code = DdStatus{sd.codeResidual_m, sd.codeSigma_m, sd.codeUsed};
     l.used = sd.phaseUsed == 1 || sd.codeUsed == 1 ? 1 : sd.phaseUsed == -1 || sd.codeUsed == -1 ? -1 : 0;
-    l.frq = uint8_t(sd.slot + 1);
-    l.band = rtk::bandOfSlot(s.sat.sys, sd.slot);
-    if (l.band == 0) l.band = '0';
     l.arc = sd.arc;
     const bool haveArc = o.arcId > 0 && o.arcId <= arcs.size();
     l.lock = haveArc ? uint32_t(e.storeEpoch - std::min<std::size_t>(e.storeEpoch, arcs[o.arcId - 1].firstEpoch)) : 0;
-    l.slip = uint8_t(o.arcStartCause);
-    l.lli = uint8_t(o.lli);
     file_.write(line, formatRtkSatLine(l, line, sizeof line));
   }
 }

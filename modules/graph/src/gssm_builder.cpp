@@ -54,6 +54,12 @@ std::vector<std::pair<std::size_t, std::size_t>> unmeasuredRuns(const GssmGraph&
   return runs;
 }
 
+/** The filter's SD residual of satellite record s, slot f, evaluated at the base (the DD groups'
+ *  and the inter-system edges' measurement): lambda Phi_r - (rho(s, b) - c dts + T) + ... */
+rtk::SdResidual sdAtBase(const rtk::SatelliteRecord& s, int f, const Eigen::Vector3d& base) {
+  return rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
+}
+
 /** The members an edge was built from are those of now (same SDs, arcs and sigmas): it stays. */
 bool sameMembers(const std::vector<GssmMember>& now, const GssmMember* old, std::size_t numOld) {
   if (now.size() != numOld) return false;
@@ -604,7 +610,7 @@ std::unique_ptr<Edge> GssmBuilder::makeCrossEdge(const GssmState& st, GssmGraph&
         scratch.biases.push_back(it->second);
       }
     }
-    const rtk::SdResidual y = rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
+    const rtk::SdResidual y = sdAtBase(s, f, base);
     scratch.crossMembers.push_back({&s.satPos_m, (s.satPos_m - base).norm(), phase ? y.phase_m : y.code_m, m.sigma_m,
                                     s.wavelength_m(f), system});
     if (phase) scratch.others.push_back(g.ambiguities[m.arcId]);
@@ -640,8 +646,7 @@ std::unique_ptr<Edge> GssmBuilder::makeGroupEdge(const GssmGraph& g, std::size_t
   Eigen::VectorXd sigmas(m + 1);
   for (int i = 0; i <= m; ++i) {
     const rtk::SatelliteRecord& s = store_.sats[members[std::size_t(i)].storeSat];
-    // The filter's SD residual evaluated at the base: lambda Phi_r - (rho(s,b) - c dts + T) + ...
-    const rtk::SdResidual y = rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
+    const rtk::SdResidual y = sdAtBase(s, f, base);
     scratch.sd_m.push_back(phase ? y.phase_m : y.code_m);
     sigmas(i) = members[std::size_t(i)].sigma_m;
   }

@@ -240,33 +240,39 @@ bool GssmSolver::reweight(const Solution& s) {
   }
   Eigen::VectorXd r;
   std::vector<double> v;
+  // Post-fit test on SD residuals with the common mode (receiver-clock-like, reference) removed
+  // (groupPostfitResiduals of r_k = e_k - e_ref): the worst member beyond postfitSigmaFactor sigmas
+  // is excluded; one a group's test took already in this pass is not counted twice.
+  const auto excludeWorst = [&](const GssmMember* members, int t) {
+    int worst = -1;
+    double worstU = options_.postfitSigmaFactor;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (v[i] > worstU) {
+        worstU = v[i];
+        worst = int(i);
+      }
+    }
+    if (worst < 0) return;
+    uint8_t& bits = state_.excluded[state_.excludedIndex(members[worst].storeSat, members[worst].slot)];
+    if (bits & kExcludedBit[t]) return;
+    bits |= kExcludedBit[t];
+    changed = true;
+    ++(t == 0 ? report_.excludedPhase : t == 1 ? report_.excludedCode : report_.excludedDoppler);
+  };
   for (const GssmGroup& grp : g.groups) {
     const int t = int(grp.type);
     const int m = grp.numMembers - 1;
     sumS[t][grp.position + 1] += grp.edge->squaredWhitenedNorm();
     sumM[t][grp.position + 1] += m;
     if (options_.postfitSigmaFactor <= 0 || grp.numMembers < 3 || (t == 2 && !options_.postfitDoppler)) continue;
-    // Post-fit test on SD residuals with the common mode (receiver-clock-like, reference) removed:
-    // v_ref = 0, v_k = -r_k, c = sum v_i / s_i^2 / sum 1 / s_i^2, u_i = |v_i - c| / s_i.
     r.resize(m);
     grp.edge->evaluateError(r, nullptr);  // r_k = e_k - e_ref (phase, code) or model - measured (Doppler)
     groupPostfitResiduals(r, g.members.data() + grp.firstMember, v);
-    int worst = -1;
-    double worstU = options_.postfitSigmaFactor;
-    for (int i = 0; i <= m; ++i) {
-      if (v[std::size_t(i)] > worstU) {
-        worstU = v[std::size_t(i)];
-        worst = i;
-      }
-    }
-    if (worst < 0) continue;
-    const GssmMember& bad = g.members[grp.firstMember + std::size_t(worst)];
-    state_.excluded[state_.excludedIndex(bad.storeSat, bad.slot)] |= kExcludedBit[t];
-    changed = true;
-    ++(t == 0 ? report_.excludedPhase : t == 1 ? report_.excludedCode : report_.excludedDoppler);
+    excludeWorst(g.members.data() + grp.firstMember, t);
   }
-  // Inter-system edges: into the pooled statistics, and their members tested together (the
-  // systems' biases removed), so a system's lone satellite, which no group tests, is tested too.
+  // Inter-system edges: into the pooled statistics, and their members tested together, each SD
+  // less its system's bias (memberResiduals), so a system's lone satellite, which no group tests,
+  // is tested too.
   std::vector<double> sd;
   for (const GssmCrossEdge& ce : g.crossEdges) {
     const auto& edge = static_cast<const InterSystemDifferenceEdge&>(*g.graph.edges()[ce.edgeIndex]);
@@ -275,30 +281,10 @@ bool GssmSolver::reweight(const Solution& s) {
     sumM[t][ce.position + 1] += edge.residualDimension();
     if (options_.postfitSigmaFactor <= 0 || ce.numMembers < 3) continue;
     edge.memberResiduals(sd);
-    const GssmMember* members = g.crossMembers.data() + ce.firstMember;
-    double sw = 0, swe = 0;
-    for (std::size_t i = 0; i < sd.size(); ++i) {
-      const double w = 1.0 / (members[i].sigma_m * members[i].sigma_m);
-      sw += w;
-      swe += w * sd[i];
-    }
-    const double c = swe / sw;  // the common (clock-like) mode
-    int worst = -1;
-    double worstU = options_.postfitSigmaFactor;
-    for (std::size_t i = 0; i < sd.size(); ++i) {
-      const double u = std::fabs(sd[i] - c) / members[i].sigma_m;
-      if (u > worstU) {
-        worstU = u;
-        worst = int(i);
-      }
-    }
-    if (worst < 0) continue;
-    const GssmMember& bad = members[worst];
-    uint8_t& bits = state_.excluded[state_.excludedIndex(bad.storeSat, bad.slot)];
-    if (bits & kExcludedBit[t]) continue;  // its group's test took it already
-    bits |= kExcludedBit[t];
-    changed = true;
-    ++(t == 0 ? report_.excludedPhase : report_.excludedCode);
+    r.resize(Eigen::Index(sd.size()) - 1);
+    for (std::size_t k = 1; k < sd.size(); ++k) r(Eigen::Index(k) - 1) = sd[0] - sd[k];  // as a group's, member 0 its reference
+    groupPostfitResiduals(r, g.crossMembers.data() + ce.firstMember, v);
+    excludeWorst(g.crossMembers.data() + ce.firstMember, t);
   }
   Eigen::VectorXd jerk(3);
   for (const GssmMotionEdge& me : g.motion) {
