@@ -60,6 +60,13 @@ rtk::SdResidual sdAtBase(const rtk::SatelliteRecord& s, int f, const Eigen::Vect
   return rtk::sdResidual(s, f, rtk::roverModel_m(s, gnss::geometricRangeSagnac_m(s.satPos_m, base)));
 }
 
+/** The exclusion bits that keep an SD out of a group of that type (withFilterRejections: the
+ *  filter's gate rejections alone do not). */
+uint8_t memberExclusionBits(bool phase, bool withFilterRejections) {
+  return phase ? (withFilterRejections ? kExcludedPhase : kExcludedPhase | kPhaseRejectedByFilter)
+               : (withFilterRejections ? kExcludedCode : kExcludedCode | kCodeRejectedByFilter);
+}
+
 /** The members an edge was built from are those of now (same SDs, arcs and sigmas): it stays. */
 bool sameMembers(const std::vector<GssmMember>& now, const GssmMember* old, std::size_t numOld) {
   if (now.size() != numOld) return false;
@@ -239,26 +246,29 @@ double GssmBuilder::codePhaseRatioAt(const GssmState& state, std::size_t positio
   return epochHasRoverDoppler(store_, e) ? options_.codePhaseRatio : options_.codePhaseRatioWithoutDoppler;
 }
 
+bool GssmBuilder::isGroupMember(const GssmState& state, std::size_t record, int slot, uint8_t excludedBits) const {
+  const rtk::SlotObservation& o = store_.sats[record].slot[slot];
+  const uint32_t arc = state.arcOf[state.excludedIndex(record, slot)];
+  if (!o.hasPhase() || !o.hasCode() || arc == 0 || arc >= state.numArcs()) return false;
+  return (state.excluded[state.excludedIndex(record, slot)] & excludedBits) == 0;
+}
+
 void GssmBuilder::groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot,
                                bool phase, std::vector<GssmMember>& out, bool withFilterRejections) const {
   out.clear();
-  const uint8_t excludedBits = phase ? (withFilterRejections ? kExcludedPhase : kExcludedPhase | kPhaseRejectedByFilter)
-                                     : (withFilterRejections ? kExcludedCode : kExcludedCode | kCodeRejectedByFilter);
+  const uint8_t excludedBits = memberExclusionBits(phase, withFilterRejections);
   const std::size_t e = state.storeEpochs[position];
   const rtk::SatelliteRecord* first = store_.begin(e);
   float bestEl = -10.0f;
   const double codeRatio = phase ? 1.0 : codePhaseRatioAt(state, position);
   for (const rtk::SatelliteRecord* s = first; s != store_.end(e); ++s) {
     if (s->sat.sys != sys) continue;
-    const rtk::SlotObservation& o = s->slot[slot];
     const std::size_t k = std::size_t(s - store_.sats.data());
-    const uint32_t arc = state.arcOf[state.excludedIndex(k, slot)];
-    if (!o.hasPhase() || !o.hasCode() || arc == 0 || arc >= state.numArcs()) continue;
-    if (state.excluded[state.excludedIndex(k, slot)] & excludedBits) continue;
+    if (!isGroupMember(state, k, slot, excludedBits)) continue;
     GssmMember m;
     m.storeSat = uint32_t(k);
     m.slot = uint8_t(slot);
-    m.arcId = arc;
+    m.arcId = state.arcOf[state.excludedIndex(k, slot)];
     const double factor = phase ? state.phaseFactor[position] : state.codeFactor[position];
     const double ratio = phase ? 1.0 : codeRatio;
     m.sigma_m = ratio * std::sqrt(rtk::sdPhaseVariance_m2(rtkOptions_, *s) * factor);
@@ -546,34 +556,26 @@ void GssmBuilder::crossSystemMembers(const GssmState& st, std::size_t p, int f, 
     return pairs == InterSystemPairs::All ||
            (pairs == InterSystemPairs::GpsQzss && (system == gnss::GnssSystem::GPS || system == gnss::GnssSystem::QZSS));
   };
-  // Members of every system either rule may join, and whether the epoch's groups have any DD.
+  // Members per system first (groupMembers' test, without its sigmas: most epochs join nothing),
+  // and whether the epoch's groups have any DD.
+  int count[gnss::kNumSystems] = {};
+  const uint8_t bits = memberExclusionBits(phase, false);
+  const std::size_t e = st.storeEpochs[p];
+  for (const rtk::SatelliteRecord* s = store_.begin(e); s != store_.end(e); ++s)
+    if (graphUsesSystem(rtkOptions_, s->sat.sys) && isGroupMember(st, std::size_t(s - store_.sats.data()), f, bits))
+      ++count[int(s->sat.sys)];
   int dds = 0;
-  uint8_t systemOf[gnss::kNumSystems + 1] = {};
-  std::size_t start[gnss::kNumSystems + 1] = {};
-  int found = 0;
+  for (int n : count) dds += std::max(n - 1, 0);
+  // This epoch's rule: without a DD both rules' systems (the sets nest: the wider).
+  const InterSystemPairs rule = dds == 0 ? std::max(always, withoutDds) : always;
+  int systems = 0;
+  for (int sys = 0; sys < gnss::kNumSystems; ++sys) systems += count[sys] > 0 && joins(rule, gnss::GnssSystem(sys));
+  if (systems < 2) return;
   for (int sys = 0; sys < gnss::kNumSystems; ++sys) {
-    const auto system = gnss::GnssSystem(sys);
-    if (!graphUsesSystem(rtkOptions_, system)) continue;
-    groupMembers(st, p, system, f, phase, scratch.systemMembers);
-    if (scratch.systemMembers.empty()) continue;
-    dds += int(scratch.systemMembers.size()) - 1;
-    if (!joins(always, system) && !joins(withoutDds, system)) continue;
-    systemOf[found] = uint8_t(sys);
-    start[found++] = out.size();
+    if (count[sys] == 0 || !joins(rule, gnss::GnssSystem(sys))) continue;
+    groupMembers(st, p, gnss::GnssSystem(sys), f, phase, scratch.systemMembers);
     out.insert(out.end(), scratch.systemMembers.begin(), scratch.systemMembers.end());
   }
-  start[found] = out.size();
-  // Keep the systems this epoch's rule joins: without a DD both rules' (the sets nest: the wider).
-  const InterSystemPairs rule = dds == 0 ? std::max(always, withoutDds) : always;
-  std::size_t kept = 0;
-  int systems = 0;
-  for (int k = 0; k < found; ++k) {
-    if (!joins(rule, gnss::GnssSystem(systemOf[k]))) continue;
-    ++systems;
-    for (std::size_t i = start[k]; i < start[k + 1]; ++i) out[kept++] = out[i];
-  }
-  out.resize(kept);
-  if (systems < 2) out.clear();
 }
 
 std::unique_ptr<Edge> GssmBuilder::makeCrossEdge(const GssmState& st, GssmGraph& g, std::size_t p, int f, bool phase,

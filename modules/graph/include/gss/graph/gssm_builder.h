@@ -270,6 +270,9 @@ class GssmBuilder {
    *  members too); the highest elevation first (the reference). */
   void groupMembers(const GssmState& state, std::size_t position, gnss::GnssSystem sys, int slot, bool phase,
                     std::vector<GssmMember>& out, bool withFilterRejections = false) const;
+  /** Whether store record `record`, slot `slot` is a group member: phase and code, an arc, none of
+   *  `excludedBits` set (groupMembers' test, without the sigma). */
+  bool isGroupMember(const GssmState& state, std::size_t record, int slot, uint8_t excludedBits) const;
 
   /** The forward filter's gate rejections are tested against the graph's solution `g` (its vertex
    *  values): each group is made again with the rejected SDs of its position, and a rejected SD
