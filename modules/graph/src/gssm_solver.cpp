@@ -48,6 +48,11 @@ void GssmReport::add(const GssmReport& o) {
                       {&residualTestFloats, o.residualTestFloats}, {&segments, o.segments}})
     *a += b;
   largestUnknowns = std::max(largestUnknowns, o.largestUnknowns);
+  if (o.factorNonZeros > factorNonZeros) {
+    factorNonZeros = o.factorNonZeros;
+    factorFlops = o.factorFlops;
+    factorOrdering = o.factorOrdering;
+  }
 }
 
 /** A built graph and the optimiser on it (the optimiser refers to the graph: destroy it first). */
@@ -177,7 +182,14 @@ void GssmSolver::optimizeSolution(Solution& s) {
   report_.linearSolve_s += r.solve_s;
   report_.assemblies += r.assemblies;
   report_.factorizations += r.factorizations;
-  rememberOrdering(*s.graph, s.optimizer->solver().permutation());
+  const SparseCholesky& cholesky = s.optimizer->solver();
+  rememberOrdering(*s.graph, cholesky.permutation());
+  // The first analysis of a session computes the ordering; re-solves reuse it (mappedOrdering).
+  if (cholesky.computedOrdering() >= 0) report_.factorOrdering = cholesky.computedOrdering();
+  if (cholesky.factorNonZeros() > report_.factorNonZeros) {
+    report_.factorNonZeros = cholesky.factorNonZeros();
+    report_.factorFlops = cholesky.factorFlops();
+  }
   ++report_.solves;
   report_.iterations += int(r.iterations.size());
   report_.unknowns = std::size_t(r.unknowns);

@@ -24,6 +24,19 @@ const char* orderingName(Ordering o) {
   return "?";
 }
 
+const char* cholmodOrderingName(int cholmodOrdering) {
+  switch (cholmodOrdering) {
+    case CHOLMOD_NATURAL: return "natural";
+    case CHOLMOD_GIVEN: return "given";
+    case CHOLMOD_AMD: return "AMD";
+    case CHOLMOD_METIS: return "METIS";
+    case CHOLMOD_NESDIS: return "NESDIS";
+    case CHOLMOD_COLAMD: return "COLAMD";
+    case CHOLMOD_POSTORDERED: return "postordered";
+  }
+  return "none";
+}
+
 /** Eigen's CHOLMOD LL^T (simplicial or supernodal), with its factor exposed for Marginals and an
  *  analysis with a given permutation. */
 class SparseCholesky::Impl : public Eigen::CholmodDecomposition<SparseCholesky::SparseMatrix, Eigen::Upper> {
@@ -162,6 +175,7 @@ void SparseCholesky::analyze(const SparsePattern& upper) {
   guessBySize(upper);
   impl_->analyzeUpper(upper, nullptr);
   if (impl_->factor() == nullptr) throw std::runtime_error("SparseCholesky: CHOLMOD analysis failed");
+  computedOrdering_ = impl_->factor()->ordering;
   chooseBySize(upper);
   analyzed_ = true;
   ++analyzeCount_;

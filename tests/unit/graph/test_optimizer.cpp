@@ -637,3 +637,21 @@ TEST(GraphOptimizer, ReleasedFactorRefactorisesToTheSameBits) {
   const auto mb = ob.marginals().blockDiagonal({firstFree(b->graph)});  // factorised again
   EXPECT_TRUE(ma.front() == mb.front());
 }
+
+TEST(GraphOptimizer, TheComputedOrderingIsKeptThroughAGivenPermutation) {
+  // What the stage line reports: a graph's re-solves analyse with the first solve's permutation.
+  auto p = makeSmallProblem();
+  NormalEquations ne(p->graph);
+  ne.assemble();
+  SparseCholesky amd(Ordering::Amd), nesdis(Ordering::Nesdis);
+  EXPECT_EQ(amd.computedOrdering(), -1);
+  EXPECT_STREQ(cholmodOrderingName(amd.computedOrdering()), "none");
+  amd.analyze(ne.hessian());
+  nesdis.analyze(ne.hessian());
+  EXPECT_STREQ(cholmodOrderingName(amd.computedOrdering()), "AMD");
+  EXPECT_STREQ(cholmodOrderingName(nesdis.computedOrdering()), "NESDIS");
+  nesdis.analyze(ne.hessian(), amd.permutation());
+  EXPECT_STREQ(cholmodOrderingName(nesdis.selectedOrdering()), "given");
+  EXPECT_STREQ(cholmodOrderingName(nesdis.computedOrdering()), "NESDIS");
+  EXPECT_EQ(nesdis.permutation(), amd.permutation());
+}

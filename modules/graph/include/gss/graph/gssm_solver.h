@@ -41,6 +41,10 @@ struct GssmReport {
   double finalCost = 0;
   std::size_t segments = 1;  ///< graphs solved (SegmentedGssmSolver); counts and times are their sums
   std::size_t largestUnknowns = 0;  ///< of the largest graph (= unknowns for one graph)
+  /** nnz(L) and flops of the largest factor analysed, and the fill-reducing ordering computed for
+   *  the graph (CHOLMOD_AMD, ...; -1: none; segments: that of the largest factor). */
+  double factorNonZeros = 0, factorFlops = 0;
+  int factorOrdering = -1;
 
   /** Adds another graph's report (a segment of the same session). */
   void add(const GssmReport& o);

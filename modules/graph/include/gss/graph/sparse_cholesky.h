@@ -26,6 +26,8 @@ enum class Ordering {
   Natural,
 };
 const char* orderingName(Ordering o);
+/** Name of a CHOLMOD ordering code (SparseCholesky::selectedOrdering(): "AMD", "NESDIS", ...). */
+const char* cholmodOrderingName(int cholmodOrdering);
 
 /** Numeric factorisation. Measured on RTK-shaped H (NESDIS, 2 shared cores, Debian's reference
  *  BLAS): bench_graph (60k unknowns, nnz(L) 2.5M, 107 Mflop) 0.107 s simplicial vs 0.149 s
@@ -105,8 +107,12 @@ class SparseCholesky {
   double factorNonZeros() const;
   double factorFlops() const;
   Ordering ordering() const { return ordering_; }
-  /** The CHOLMOD ordering actually selected by the analysis (CHOLMOD_AMD, ...). */
+  /** The CHOLMOD ordering actually selected by the analysis (CHOLMOD_AMD, ...; CHOLMOD_GIVEN after
+   *  an analysis with a given permutation). */
   int selectedOrdering() const;
+  /** The ordering the last analysis that computed one selected (a given permutation keeps it:
+   *  the re-solves of a graph reuse their first ordering); -1 before any. */
+  int computedOrdering() const { return computedOrdering_; }
 
   /** Raw CHOLMOD access for Marginals (the factor of the last factorisation). */
   cholmod_factor_struct* cholmodFactor() const;
@@ -127,6 +133,7 @@ class SparseCholesky {
   bool analyzed_ = false;
   int analyzeCount_ = 0;
   int factorizeCount_ = 0;
+  int computedOrdering_ = -1;
 };
 
 }  // namespace gss::graph
