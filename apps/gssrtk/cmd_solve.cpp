@@ -188,8 +188,9 @@ void printSolveHelp() {
       "                   satellite, frequency and filter pass with the DD reference, phase and code\n"
       "                   DD residuals and sigmas, used/rejected flags, arc id and lock count (fbkf:\n"
       "                   the forward pass's lines, then the backward pass's, pass column F/B);\n"
-      "                   gss: the graph's post-fit SD residuals less their group's common mode per\n"
-      "                   solved position (pass G); not written by gss-window yet\n"
+      "                   gss, gss-window: the graph's post-fit SD residuals less their group's\n"
+      "                   common mode per solved position (pass G; gss-window: in the window that\n"
+      "                   outputs the position)\n"
       "  --config F.ini   settings in [section] key = value form; --set overrides them, and the\n"
       "                   dedicated flags (--elmask, --systems) override both\n"
       "  --config F.conf  an RTKLIB options file (rnx2rtkp -k, rtkpost): pos1-posmode, -soltype (mode),\n"
@@ -250,10 +251,6 @@ int runSolve(const std::vector<std::string>& args) {
     if (isRtklibConfName(a.config)) applyRtklibConf(a, cfg);
     else if (!a.config.empty()) cfg.loadFile(a.config);
     for (const std::string& s : a.sets) cfg.set(s);
-    // Checked after the config: an RTKLIB .conf may set the mode. The graph modes have no
-    // per-satellite writer yet; silently producing no file would look like a result.
-    if (!a.satStatus.empty() && a.mode == "gss-window")
-      throw UsageError("--sat-status: not written by --mode gss-window yet (spp, forward, backward, fbkf, gss write it)");
     if (a.mode != "spp") return runRtk(a, cfg);
     return runSpp(a, resolveSppOptions(a, cfg));
   } catch (const UsageError& e) {

@@ -235,6 +235,10 @@ int runGssWindowStream(const SolveArgs& a, const rtk::RtkOptions& opt, const gra
   using Clock = std::chrono::steady_clock;
   gnss::EpochSource &rover = *in.rover, &base = *in.base;
   io::SolutionOutputSet out = openSolutionOutputs(a, makeHeader(a, in, opt, basePos), basePos);
+  // --sat-status: opened before the reading (a bad path fails at once), one position's lines as it
+  // leaves the window, published only together with the outputs.
+  std::optional<SatStatusWriter> satStatus;
+  if (!a.satStatus.empty()) satStatus.emplace(a.satStatus, SatStatusLayout::Rtk);
   SolutionCounts n;
   rtk::MeasurementStore store;
   builder.start(store);
@@ -243,6 +247,7 @@ int runGssWindowStream(const SolveArgs& a, const rtk::RtkOptions& opt, const gra
     n.add(c);
     writeSolution(out, c);
   });
+  if (satStatus) stream.setStatusSink([&](const graph::GssmEpochStatus& e) { satStatus->write(stream.arcs(), e); });
   {
     ProgressMeter meter("gssrtk solve: gss-window", 0, "epochs", a.quiet);
     constexpr std::size_t kBlock = 64;  // epochs per stage pass: each stage's working set stays in cache
@@ -262,7 +267,9 @@ int runGssWindowStream(const SolveArgs& a, const rtk::RtkOptions& opt, const gra
   // The window's time: the sum of its stage timers (reading, slips and filter interleave with it).
   const graph::WindowReport& r = stream.report();
   printWindowSummary(a, window, stream.filterSeconds(), r.build_s + r.solve_s + r.ar_s + r.output_s + r.marginalise_s, r);
+  if (satStatus) satStatus->finish();  // a write error fails the run before the outputs are committed
   n.written = commitOutputs(out);
+  if (satStatus && n.written > 0) satStatus->publish();
   return finishRun(a, store.size(), n, std::chrono::duration<double>(Clock::now() - t0).count(), rover, base);
 }
 
@@ -287,7 +294,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   rtk::MeasurementBuilder builder(opt, eph, basePos);
   if (gssWindow) return runGssWindowStream(a, opt, gopt, in, builder, basePos, t0);
   rtk::MeasurementStore store;
-  // --sat-status (not gss-window, see runSolve): opened before the reading so that a bad path fails
+  // --sat-status (gss-window: runGssWindowStream): opened before the reading so that a bad path fails
   // at once; the passes stream their lines into it (gss: the graph's, at its end); published only
   // together with the .pos.
   std::optional<SatStatusWriter> satStatus;
@@ -324,7 +331,7 @@ int runRtk(const SolveArgs& a, IniConfig& cfg) {
   }
   const rtk::FbkfRules rules{opt.fbkfFixFloatChi2, opt.fbkfFloatFloatChi2, opt.fbkfCombineVelocity};
   graph::GssmStatusSink gssStatus;  // gss: the graph's lines, after its solve (the forward pass writes none)
-  if (gss && satStatus) gssStatus = [&](const graph::GssmEpochStatus& e) { satStatus->write(store, arcs, e); };
+  if (gss && satStatus) gssStatus = [&](const graph::GssmEpochStatus& e) { satStatus->write(arcs, e); };
   const std::vector<rtk::CombinedEpoch> sol = gss               ? runGssm(a, opt, gopt, store, arcs, gssStatus)
                                               : fwd && bwd      ? rtk::combineTrajectories(tf, tb, rules)
                                                                 : rtk::singlePass(fwd ? tf : tb);

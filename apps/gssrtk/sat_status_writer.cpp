@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 
 #include "gss/gnss/constants.h"
 
@@ -204,8 +205,9 @@ void SatStatusWriter::write(const rtk::MeasurementStore& store, const rtk::Filte
   }
 }
 
-void SatStatusWriter::write(const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs,
-                            const graph::GssmEpochStatus& e) {
+void SatStatusWriter::write(const std::vector<rtk::ArcInfo>& arcs, const graph::GssmEpochStatus& e) {
+  if (e.store == nullptr) throw std::logic_error("SatStatusWriter: a graph status without its store");
+  const rtk::MeasurementStore& store = *e.store;
   RtkSatLine l;
   l.time = e.epoch.time;
   l.pass = 'G';

@@ -74,9 +74,10 @@ class SatStatusWriter {
   /** The RTK lines of filter epoch `te` (just appended to `t`, its DDs present): every satellite
    *  and slot of its store epoch with phase or code. */
   void write(const rtk::MeasurementStore& store, const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch& te);
-  /** The RTK lines of a position the graph solved (`--mode gss`, pass 'G'): every satellite and slot
-   *  with phase or code; DD columns from its groups (graph::GssmSdStatus). */
-  void write(const rtk::MeasurementStore& store, const std::vector<rtk::ArcInfo>& arcs, const graph::GssmEpochStatus& e);
+  /** The RTK lines of a position the graph solved (`--mode gss` / `gss-window`, pass 'G'): every
+   *  satellite and slot with phase or code of e.store's records; DD columns from its groups
+   *  (graph::GssmSdStatus); lock from the session's `arcs`. */
+  void write(const std::vector<rtk::ArcInfo>& arcs, const graph::GssmEpochStatus& e);
   /** Flushes and closes the temporary file (throws gnss::InputError on a write error). */
   void finish() { file_.finish(); }
   /** Renames it to the final name. */

@@ -232,12 +232,46 @@ TEST(RtkSatStatusCli, GssWritesTheGraphsResidualsPerPosition) {
     ASSERT_EQ(refs[g].size(), 1u);
     EXPECT_EQ(members[g].count(*refs[g].begin()), 1u);
   }
-  // gss-window does not write it: a usage error (exit 2), nothing written.
-  const std::string wsat = dir + "/w.sat.csv";
-  const gss::test::CommandResult w =
-      gss::test::runCommand(ds.command("gss-window", dir + "/w.pos") + " --sat-status " + gss::test::shellQuote(wsat));
-  EXPECT_EQ(w.exitCode, 2) << w.output;
-  EXPECT_FALSE(fs::exists(wsat));
+}
+
+TEST(RtkSatStatusCli, GssWindowWritesEachPositionFromTheWindowThatOutputsIt) {
+  // --mode gss-window: the same columns, pass G, one line per satellite and slot of every output
+  // position in time order (written as it leaves the window); the .pos unchanged by it. Nagoya is
+  // fixed throughout: the same lines (epoch, satellite, slot, reference, use) as the global graph's,
+  // and per group the residuals less the common mode sum to 0 with weights 1 / sigma^2.
+  GSS_NAGOYA(ds);
+  const std::string dir = workDir("gss-window"), pos = dir + "/w.pos", plain = dir + "/plain.pos", sat = dir + "/w.sat.csv",
+                    gsat = dir + "/g.sat.csv";
+  const gss::test::CommandResult r =
+      gss::test::runCommand(ds.command("gss-window", pos) + " --sat-status " + gss::test::shellQuote(sat));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  ASSERT_EQ(gss::test::runCommand(ds.command("gss-window", plain)).exitCode, 0);
+  EXPECT_EQ(gss::test::readFile(pos), gss::test::readFile(plain));
+  ASSERT_EQ(gss::test::runCommand(ds.command("gss", dir + "/g.pos") + " --sat-status " + gss::test::shellQuote(gsat)).exitCode, 0);
+  std::string header, gheader;
+  const std::vector<Line> lines = readStatus(sat, header), global = readStatus(gsat, gheader);
+  EXPECT_EQ(header, kHeader);
+  ASSERT_GT(lines.size(), 1000u);
+  ASSERT_EQ(lines.size(), global.size());
+  using Group = std::tuple<double, char, int>;  // tow, system, frq
+  std::map<Group, double> weightedSum, weightedScale;
+  double lastTow = -1;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const Line &l = lines[k], &g = global[k];
+    EXPECT_EQ(l.pass, "G");
+    EXPECT_GE(l.tow, lastTow);
+    lastTow = l.tow;
+    EXPECT_EQ(std::tie(l.tow, l.sat, l.frq, l.ref, l.phaseUsed, l.codeUsed, l.arc, l.lock),
+              std::tie(g.tow, g.sat, g.frq, g.ref, g.phaseUsed, g.codeUsed, g.arc, g.lock))
+        << l.tow << " " << l.sat;
+    if (l.phaseUsed != 1) continue;
+    const Group grp{l.tow, l.sat[0], l.frq};
+    weightedSum[grp] += l.phaseRes / (l.phaseSigma * l.phaseSigma);
+    weightedScale[grp] += (0.6e-4 + 0.02 * std::abs(l.phaseRes)) / (l.phaseSigma * l.phaseSigma);
+    if (l.q == 1) EXPECT_LT(std::abs(l.phaseRes), 0.02);
+  }
+  ASSERT_FALSE(weightedSum.empty());
+  for (const auto& [g, sum] : weightedSum) EXPECT_LT(std::abs(sum), weightedScale[g]) << std::get<0>(g) << " " << std::get<1>(g);
 }
 
 TEST(RtkSatStatusCli, FailedRunsLeaveNoStatusFile) {
@@ -265,4 +299,15 @@ TEST(RtkSatStatusCli, FailedRunsLeaveNoStatusFile) {
   EXPECT_EQ(badPath.exitCode, 3) << badPath.output;
   EXPECT_NE(badPath.output.find(badSat), std::string::npos) << badPath.output;
   EXPECT_FALSE(fs::exists(dir + "/z.pos"));
+  // gss-window streams its lines as positions leave the window: still nothing without a solution,
+  // nor when the status path is bad (and then no .pos either).
+  const gss::test::CommandResult windowNone =
+      gss::test::runCommand(noEph.command("gss-window", dir + "/w.pos") + " --sat-status " + gss::test::shellQuote(sat));
+  EXPECT_EQ(windowNone.exitCode, 4) << windowNone.output;
+  EXPECT_FALSE(fs::exists(sat));
+  EXPECT_FALSE(fs::exists(sat + ".tmp~"));
+  const gss::test::CommandResult windowBadPath =
+      gss::test::runCommand(ds.command("gss-window", dir + "/w.pos") + " --sat-status " + gss::test::shellQuote(badSat));
+  EXPECT_EQ(windowBadPath.exitCode, 3) << windowBadPath.output;
+  EXPECT_FALSE(fs::exists(dir + "/w.pos"));
 }

@@ -366,13 +366,12 @@ TEST(SppCli, UsageErrorsAreExit2) {
   const RunResult otherMode = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode fbkf --window 10", dir);
   EXPECT_EQ(otherMode.exitCode, 2);
   EXPECT_NE(otherMode.stderrText.find("--window is an option of --mode gss-window"), std::string::npos) << otherMode.stderrText;
-  {  // gss writes it (test_rtk_sat_status.cpp); gss-window not yet
+  {  // gss-window writes it too (test_rtk_sat_status.cpp): here the inputs are missing, so no file
     const RunResult rtkSatStatus =
         run(exe + " solve --rover a.obs --base d.obs --nav b.nav --out c.pos --mode gss-window --sat-status s.csv", dir);
-    EXPECT_EQ(rtkSatStatus.exitCode, 2);
-    EXPECT_NE(rtkSatStatus.stderrText.find("--sat-status: not written by --mode gss-window yet"), std::string::npos)
-        << rtkSatStatus.stderrText;
+    EXPECT_EQ(rtkSatStatus.exitCode, 3) << rtkSatStatus.stderrText;
     EXPECT_FALSE(fs::exists(dir + "/s.csv"));
+    EXPECT_FALSE(fs::exists(dir + "/s.csv.tmp~"));
   }
   const RunResult noBase = run(exe + " solve --rover a.obs --nav b.nav --out c.pos --mode gss-window --window 10", dir);
   EXPECT_EQ(noBase.exitCode, 2);

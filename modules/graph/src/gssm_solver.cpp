@@ -971,49 +971,54 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
 }
 
 void GssmSolver::reportStatus(const GssmGraph& g, const std::vector<rtk::CombinedEpoch>& out) const {
-  // The groups are in position order (the builder adds a position's together); per position one
-  // status per store satellite and slot, filled from its phase and code groups.
+  GssmStatusFiller filler;
   GssmEpochStatus es;
-  Eigen::VectorXd r;
-  std::vector<double> v;
-  std::size_t next = 0;  // the first group of the position
+  std::size_t group = 0;
   for (std::size_t p = 0; p < out.size(); ++p) {
     es.epoch = out[p];
     es.storeEpoch = state_.storeEpochs[p];
-    es.sds.clear();
-    const rtk::SatelliteRecord* first = store_.begin(es.storeEpoch);
-    const std::size_t firstRecord = std::size_t(first - store_.sats.data());
-    const int slots = std::max(store_.numFrequencies, 1);
-    for (const rtk::SatelliteRecord* sr = first; sr != store_.end(es.storeEpoch); ++sr)
-      for (int f = 0; f < slots; ++f) {
-        GssmSdStatus sd;
-        sd.storeSat = uint32_t(sr - store_.sats.data());
-        sd.slot = uint8_t(f);
-        const uint8_t bits = state_.excluded[state_.excludedIndex(sd.storeSat, f)];
-        if (sr->slot[f].hasPhase() && (bits & (kExcludedPhase | kPhaseRejectedByFilter))) sd.phaseUsed = -1;
-        if (sr->slot[f].hasCode() && (bits & (kExcludedCode | kCodeRejectedByFilter))) sd.codeUsed = -1;
-        sd.arc = state_.arcOf[state_.excludedIndex(sd.storeSat, f)];
-        es.sds.push_back(sd);
-      }
-    for (; next < g.groups.size() && g.groups[next].position == p; ++next) {
-      const GssmGroup& grp = g.groups[next];
-      if (grp.type == GssmGroup::Doppler) continue;
-      const int m = grp.numMembers - 1;
-      r.resize(m);
-      grp.edge->evaluateError(r, nullptr);
-      const GssmMember* members = g.members.data() + grp.firstMember;
-      groupResidualsWithoutCommonMode(r, members, v);
-      for (int i = 0; i <= m; ++i) {
-        GssmSdStatus& sd = es.sds[(members[i].storeSat - firstRecord) * std::size_t(slots) + grp.slot];
-        // v_i - c of the edge's residuals (modelled - measured): the measured - modelled is its negative.
-        (grp.phase ? sd.phaseResidual_m : sd.codeResidual_m) = float(-v[std::size_t(i)]);
-        (grp.phase ? sd.phaseSigma_m : sd.codeSigma_m) = float(members[i].sigma_m);
-        (grp.phase ? sd.phaseUsed : sd.codeUsed) = 1;
-        if (!sd.hasRef || grp.phase) sd.refStoreSat = members[0].storeSat;
-        sd.hasRef = true;
-      }
-    }
+    filler.fill(g, state_, store_, p, group, es);
     statusSink_(es);
+  }
+}
+
+void GssmStatusFiller::fill(const GssmGraph& g, const GssmState& st, const rtk::MeasurementStore& store, std::size_t p,
+                            std::size_t& group, GssmEpochStatus& es) {
+  // Per position one status per store satellite and slot, filled from its phase and code groups.
+  es.store = &store;
+  es.sds.clear();
+  const std::size_t e = st.storeEpochs[p];
+  const rtk::SatelliteRecord* first = store.begin(e);
+  const std::size_t firstRecord = std::size_t(first - store.sats.data());
+  const int slots = std::max(store.numFrequencies, 1);
+  for (const rtk::SatelliteRecord* sr = first; sr != store.end(e); ++sr)
+    for (int f = 0; f < slots; ++f) {
+      GssmSdStatus sd;
+      sd.storeSat = uint32_t(sr - store.sats.data());
+      sd.slot = uint8_t(f);
+      const uint8_t bits = st.excluded[st.excludedIndex(sd.storeSat, f)];
+      if (sr->slot[f].hasPhase() && (bits & (kExcludedPhase | kPhaseRejectedByFilter))) sd.phaseUsed = -1;
+      if (sr->slot[f].hasCode() && (bits & (kExcludedCode | kCodeRejectedByFilter))) sd.codeUsed = -1;
+      sd.arc = st.arcOf[st.excludedIndex(sd.storeSat, f)];
+      es.sds.push_back(sd);
+    }
+  for (; group < g.groups.size() && g.groups[group].position == p; ++group) {
+    const GssmGroup& grp = g.groups[group];
+    if (grp.type == GssmGroup::Doppler) continue;
+    const int m = grp.numMembers - 1;
+    r_.resize(m);
+    grp.edge->evaluateError(r_, nullptr);
+    const GssmMember* members = g.members.data() + grp.firstMember;
+    groupResidualsWithoutCommonMode(r_, members, v_);
+    for (int i = 0; i <= m; ++i) {
+      GssmSdStatus& sd = es.sds[(members[i].storeSat - firstRecord) * std::size_t(slots) + grp.slot];
+      // v_i - c of the edge's residuals (modelled - measured): the measured - modelled is its negative.
+      (grp.phase ? sd.phaseResidual_m : sd.codeResidual_m) = float(-v_[std::size_t(i)]);
+      (grp.phase ? sd.phaseSigma_m : sd.codeSigma_m) = float(members[i].sigma_m);
+      (grp.phase ? sd.phaseUsed : sd.codeUsed) = 1;
+      if (!sd.hasRef || grp.phase) sd.refStoreSat = members[0].storeSat;
+      sd.hasRef = true;
+    }
   }
 }
 

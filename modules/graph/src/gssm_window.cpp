@@ -678,6 +678,21 @@ void SlidingWindowSolver::emitOldest(Window& w) {
   ++report_.epochsOut;
   report_.output_s += secondsSince(t0);
   if (sink_) sink_(c);
+  if (statusSink_) emitOldestStatus(g, c);
+}
+
+void SlidingWindowSolver::emitOldestStatus(const GssmGraph& g, const rtk::CombinedEpoch& c) {
+  status_.epoch = c;
+  status_.storeEpoch = at(0).storeEpoch;
+  std::size_t group = 0;  // position 0's groups come first
+  statusFiller_.fill(g, state_, local_, 0, group, status_);
+  for (GssmSdStatus& sd : status_.sds) {
+    // The window's arc index -> the session's arc (a split segment: the record's own arc).
+    if (sd.arc == 0 || sd.arc > active_.size()) continue;
+    const uint32_t id = active_[sd.arc - 1].id;
+    sd.arc = (id & kSplitArcBit) ? local_.sats[sd.storeSat].slot[sd.slot].arcId : id;
+  }
+  statusSink_(status_);
 }
 
 void SlidingWindowSolver::marginaliseOldest(Window& w) {

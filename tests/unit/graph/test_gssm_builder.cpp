@@ -771,13 +771,7 @@ TEST(GssmSolver, TheStatusSinkGetsEveryPositionsSdResidualsLessTheCommonMode) {
   // opposite, and every group's residuals sum to 0 with weights 1/sigma^2.
   Prepared p;
   p.s.build(100, [](int, int) { return true; });
-  for (rtk::SatelliteRecord* s = p.s.store.begin(50); s != p.s.store.end(50); ++s)
-    if (s->sat.prn == 7) s->slot[0].roverPhase_cyc += 0.02 / s->wavelength_m(0);
-  rtk::RtkOptions o = filterOptions();
-  o.phaseGateSigmas = 0;
-  rtk::SlipDetector d(o);
-  p.arcs = d.run(p.s.store);
-  p.forward = rtk::runPass(o, p.s.store, p.arcs, rtk::PassDirection::Forward, nullptr, rtk::TrajectoryDetail::Graph);
+  const rtk::RtkOptions o = graph::test_support::addPhaseErrorAndRunForward(p, 50);
   graph::GssmOptions go;
   go.ambiguityResolution = false;
   go.postfitSigmaFactor = 0;  // keep it in its group

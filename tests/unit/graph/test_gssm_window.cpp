@@ -355,6 +355,69 @@ TEST(SlidingWindowSolver, FixedLagOutputEqualsTheBatchUpToTheLagAcrossGaugeHandO
   EXPECT_LT(worst, 3e-4);
 }
 
+TEST(SlidingWindowSolver, TheStatusSinkGetsEveryOutputEpochOnceWithItsGroupsResiduals) {
+  // Noise-free but for 2 cm more phase on G07 L1 at epoch 30: in the window that outputs epoch 30
+  // its status residual (measured - modelled, less the group's weighted mean) stands out; every
+  // output epoch comes once, in time order, right after its solution, with the session's epoch and
+  // arcs, and every group's residuals sum to 0 with weights 1 / sigma^2.
+  // G24 lost for [40, 50) and every satellite for [70, 80): arcs end and new ones start, so the
+  // window's arc indices are not the session's.
+  Prepared p;
+  p.s.build(100, [](int e, int i) { return !(i == 5 && e >= 40 && e < 50) && !(e >= 70 && e < 80); });
+  const rtk::RtkOptions o = test_support::addPhaseErrorAndRunForward(p, 30);
+  GssmOptions go = floatOptions();
+  rtk::ArcStartValues init;
+  for (const rtk::BiasRecord& b : p.forward.biases) init.offer(b);
+  std::vector<rtk::CombinedEpoch> out;
+  std::vector<GssmEpochStatus> seen;
+  SlidingWindowSolver w(o, go, p.s.store, p.arcs, 10, std::move(init), [&](const rtk::CombinedEpoch& c) { out.push_back(c); });
+  w.setStatusSink([&](const GssmEpochStatus& e) {
+    ASSERT_NE(e.store, nullptr);
+    EXPECT_EQ(out.size(), seen.size() + 1);  // right after its solution
+    seen.push_back(e);
+    // The records it indexes are the window's copies (valid during the call only): checked here.
+    for (std::size_t j = 0; j < e.sds.size(); ++j) {
+      ASSERT_LT(e.sds[j].storeSat, e.store->sats.size());
+      const rtk::SatelliteRecord& local = e.store->sats[e.sds[j].storeSat];
+      const rtk::SatelliteRecord& session = p.s.store.begin(e.storeEpoch)[j / 2];
+      EXPECT_EQ(local.sat, session.sat);
+      EXPECT_EQ(e.sds[j].arc, session.slot[e.sds[j].slot].arcId);  // the session's arc, not the window's index
+    }
+  });
+  for (std::size_t i = 0; i < p.forward.epochs.size(); ++i) w.addEpoch(p.forward, i);
+  w.finish();
+  ASSERT_EQ(seen.size(), out.size());
+  ASSERT_EQ(seen.size(), 90u);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    const std::size_t k = seen[i].storeEpoch;
+    EXPECT_EQ(k, i < 70 ? i : i + 10);
+    EXPECT_EQ(seen[i].epoch.time, out[i].time);
+    ASSERT_EQ(seen[i].sds.size(), std::size_t(p.s.store.epochs[k].numSats) * 2);
+    double sum[2] = {0, 0}, injectedResidual = 0, largestOther = 0;
+    for (std::size_t j = 0; j < seen[i].sds.size(); ++j) {
+      const GssmSdStatus& sd = seen[i].sds[j];
+      const rtk::SatelliteRecord& session = p.s.store.begin(k)[j / 2];
+      EXPECT_EQ(sd.phaseUsed, 1);
+      EXPECT_EQ(sd.codeUsed, 1);
+      EXPECT_TRUE(sd.hasRef);
+      sum[sd.slot] += sd.phaseResidual_m / (sd.phaseSigma_m * sd.phaseSigma_m);
+      const bool injected = k == 30 && sd.slot == 0 && session.sat.prn == 7;
+      if (injected) {
+        injectedResidual = sd.phaseResidual_m;
+      } else if (k == 30 && sd.slot == 0) {
+        largestOther = std::max(largestOther, double(std::fabs(sd.phaseResidual_m)));
+      } else if (k < 20 || k > 40) {
+        EXPECT_LT(std::fabs(sd.phaseResidual_m), 1e-3) << k;
+      }
+    }
+    if (k == 30) {
+      EXPECT_GT(injectedResidual, 0.005);
+      EXPECT_GT(injectedResidual, 1.5 * largestOther);
+    }
+    for (double x : sum) EXPECT_LT(std::fabs(x), 1e-3 / (0.003 * 0.003)) << k;
+  }
+}
+
 TEST(SlidingWindowSolver, ShortWindowFixesTheTrueIntegersWithBoundedState) {
   // 10 epochs, white noise as modelled (no covariance inflation, as the global solver's AR test).
   GssmOptions go;

@@ -156,13 +156,32 @@ struct GssmSdStatus {
   uint32_t arc = 0;  ///< the graph's arc of the phase (after splits: the store's arc id)
 };
 
-/** A solved position with its SDs (GssmSolver::setStatusSink). */
+/** A solved position with its SDs (GssmSolver::setStatusSink, SlidingWindowSolver::setStatusSink). */
 struct GssmEpochStatus {
   rtk::CombinedEpoch epoch;
-  std::size_t storeEpoch = 0;
+  std::size_t storeEpoch = 0;     ///< the session store's epoch
+  /** The store the sds' storeSat / refStoreSat index: the session's (gss), or a window's local copy
+   *  of its epochs' records (gss-window; valid during the sink's call only). */
+  const rtk::MeasurementStore* store = nullptr;
   std::vector<GssmSdStatus> sds;  ///< the store epoch's satellites in store order, slot by slot
 };
 using GssmStatusSink = std::function<void(const GssmEpochStatus&)>;
+
+/** The status of the solved positions of a graph, one position at a time (the global and the
+ *  sliding-window solvers share it); keeps its scratch between calls. */
+class GssmStatusFiller {
+ public:
+  /** es.sds and es.store for position p of graph g built over st from store: an entry per satellite
+   *  record and slot of p's epoch (the exclusion bits of st, its arc), the members of p's phase and
+   *  code groups with their residuals less the group's weighted common mode. `group`: on entry the
+   *  index in g.groups of p's first group (groups are in position order), on return past its last. */
+  void fill(const GssmGraph& g, const GssmState& st, const rtk::MeasurementStore& store, std::size_t p,
+            std::size_t& group, GssmEpochStatus& es);
+
+ private:
+  Eigen::VectorXd r_;
+  std::vector<double> v_;
+};
 
 class GssmSolver {
  public:

@@ -120,6 +120,11 @@ class SlidingWindowSolver {
                                                const std::vector<rtk::ArcInfo>& arcs, int windowEpochs,
                                                WindowReport* report = nullptr);
 
+  /** Called once per output epoch, right after the solution sink, with the window graph's status
+   *  of that position (`--sat-status`; GssmStatusFiller): storeSat indices into the window's local
+   *  copy of its records (GssmEpochStatus::store, valid during the call), arc = the session arc
+   *  (the slip detector's, also where the window split it). None by default. */
+  void setStatusSink(GssmStatusSink sink) { statusSink_ = std::move(sink); }
   const WindowReport& report() const { return report_; }
   std::size_t windowSize() const { return count_; }
   /** The oldest store epoch the window still reads (SIZE_MAX when empty). */
@@ -198,6 +203,8 @@ class SlidingWindowSolver {
   /** The window position of an epoch's first reweighting pass, max(2, N / 4). */
   std::size_t earlyReweightPosition() const { return std::max<std::size_t>(2, ring_.size() / 4); }
   void emitOldest(Window& w);
+  /** statusSink_'s call for the epoch emitOldest() output. */
+  void emitOldestStatus(const GssmGraph& g, const rtk::CombinedEpoch& c);
   /** The oldest epoch's long-run variance factor from the solved window (OutputCorrelation). */
   double oldestCorrelationFactor(const GssmGraph& g);
   void marginaliseOldest(Window& w);
@@ -212,6 +219,9 @@ class SlidingWindowSolver {
   const std::vector<rtk::ArcInfo>& arcs_;
   rtk::ArcStartValues startValues_;
   Sink sink_;
+  GssmStatusSink statusSink_;
+  GssmStatusFiller statusFiller_;
+  GssmEpochStatus status_;  ///< capacity reused
   // window
   std::vector<WindowEpoch> ring_;
   std::size_t head_ = 0, count_ = 0;

@@ -43,6 +43,10 @@ class WindowStream {
   /** The session has ended: closes the open arcs and flushes the window. */
   void finish();
 
+  /** SlidingWindowSolver::setStatusSink of the stream's window. */
+  void setStatusSink(GssmStatusSink sink) { window_.setStatusSink(std::move(sink)); }
+  /** The session's arcs so far (ids of the status lines' records). */
+  const std::vector<rtk::ArcInfo>& arcs() const { return arcs_; }
   const rtk::FilterStats& filterStats() const { return filter_.stats(); }
   const rtk::SlipCounts& slipCounts() const { return slips_.counts(); }
   std::size_t numArcs() const { return arcs_.size(); }
