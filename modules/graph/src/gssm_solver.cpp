@@ -96,9 +96,12 @@ void GssmSolver::solveState(Solution& s) {
   // (seeds 1, 2) 10-20 % fewer iterations, positions within 0.45 mm, same fix status and
   // statistics; 24 h unchanged (its iterations are paced by the robust kernels: chord steps).
   oo.initialLambdaFactor = 1e-12;
-  // Chord steps (OptimizerOptions::chordStepMax) below 1 mm / 1e-3 cycles: 24 h open sky 14
-  // instead of 21 factorisations over its 4 solves, .pos identical.
-  oo.chordStepMax = 1e-3;
+  // Chord steps (OptimizerOptions::chordStepMax) below 1 cm / 1e-2 cycles (was 1 mm: 24 h open sky
+  // 21 -> 14 factorisations over its 4 solves then). 1 cm against 1 mm (2026-12-25, .pos of 1 h
+  // and 24 h open sky identical, 46 float-heavy runs the same metrics, Q everywhere the same,
+  // positions within 4 cm on float epochs): factorisations 1 h 5 -> 3, 24 h 65 -> 43 (1.64 -> 1.22
+  // s), kinematic-10hz-1h 159 -> 134, the 30 simulated runs 2319 -> 1719 for 4 % more assemblies.
+  oo.chordStepMax = 1e-2;
   // Newton near the minimum: the Huber edges' exact curvature once steps are below 0.1 m (from the
   // filter's start they are metres, and the exact model overshoots). 24 h open sky: 23 -> 20 LM
   // iterations (its first solve 9 -> 7); the 9 float-heavy runs (with convergedStepMax in both)
