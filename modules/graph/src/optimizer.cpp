@@ -115,6 +115,13 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
   equations_.getState(x_);
   if (!dx_.allFinite()) return stop(report, false, "non-finite step");
   if (stepConverged(dx_, x_)) {
+    // Below the resolution asked for (convergedStepMax) as well: x is the solution to it and H is
+    // assembled there, so the step is not taken (taking it costs an assembly to confirm a change of
+    // ~1e-9 m: 1 h open sky, both solves).
+    if (st.lm && ir.stepMax <= options_.convergedStepMax) {
+      st.polished = true;
+      return stop(report, true, "step below tolerance");
+    }
     // This step is the polishing's first one but for the damping (negligible once no step was
     // rejected: lambda_0 is a tiny fraction of diag(H)), and below tolerance, so the polishing
     // would stop after it: take it as the polishing step, sparing an undamped factorisation.

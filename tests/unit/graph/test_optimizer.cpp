@@ -237,6 +237,31 @@ TEST(GraphOptimizer, AnAcceptedStepBelowTheConvergedStepEndsTheSolve) {
   EXPECT_LT((stateOf(earlyOpt.normalEquations()) - stateOf(fullOpt.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-3);
 }
 
+TEST(GraphOptimizer, AConvergedStepBelowTheConvergedStepIsNotTaken) {
+  // A step below the step tolerance that is also below convergedStepMax ends the solve where H is
+  // assembled, without taking it as a polishing step (whose assembly would only confirm it).
+  // Steps here: 9.2, 3.8e-2, 7.6e-4, 5.6e-6, then 1.4e-8 m (below both limits of 1e-6 m).
+  OptimizerOptions polish, skip;
+  polish.relativeCostTolerance = skip.relativeCostTolerance = 0.0;  // ends on the step only
+  polish.absoluteStepTolerance = skip.absoluteStepTolerance = 1e-6;
+  skip.convergedStepMax = 1e-6;  // the accepted steps are above it, the converged one below
+  polish.convergedStepMax = 0.0;
+  auto a = makeSmallProblem(), b = makeSmallProblem();
+  Optimizer pa(a->graph, polish), pb(b->graph, skip);
+  const OptimizationReport ra = pa.optimize(), rb = pb.optimize();
+  ASSERT_TRUE(ra.converged);
+  ASSERT_TRUE(rb.converged);
+  EXPECT_EQ(ra.termination, "step below tolerance");
+  EXPECT_EQ(rb.termination, "step below tolerance");
+  EXPECT_EQ(rb.assemblies + 1, ra.assemblies);
+  EXPECT_EQ(rb.factorizations, ra.factorizations);
+  EXPECT_LT((stateOf(pa.normalEquations()) - stateOf(pb.normalEquations())).lpNorm<Eigen::Infinity>(), 1e-6);
+  // The marginals at the solution (H assembled there) equal the polished solve's.
+  const Marginals ma = pa.marginals(), mb = pb.marginals();
+  const Eigen::MatrixXd ca = ma.covariance(*a->positions[1]), cb = mb.covariance(*b->positions[1]);
+  EXPECT_LT((ca - cb).norm(), 1e-9 * ca.norm());
+}
+
 TEST(GraphOptimizer, GivenOrderingAndBothFactorisationsGiveTheSameSolution) {
   // The reference: NESDIS ordering computed, simplicial factor (the default).
   auto ref = makeSmallProblem();
