@@ -118,7 +118,7 @@ Optimizer::StepOutcome Optimizer::solveDampedSystem(LmState& st, IterationReport
     // Below the resolution asked for (convergedStepMax) as well: x is the solution to it and H is
     // assembled there, so the step is not taken (taking it costs an assembly to confirm a change of
     // ~1e-9 m: 1 h open sky, both solves).
-    if (st.lm && ir.stepMax <= options_.convergedStepMax) {
+    if (st.lm && options_.convergedStepMax > 0.0 && ir.stepMax <= options_.convergedStepMax) {
       st.polished = true;
       return stop(report, true, "step below tolerance");
     }
