@@ -54,11 +54,12 @@ SlotDds findSlotDds(const rtk::FilterTrajectory& t, const rtk::TrajectoryEpoch& 
   return s;
 }
 
-/** Epochs since arc `arcId` started in the pass's direction (0 without an arc). */
-uint32_t lockCount(const rtk::FilterTrajectory& t, uint32_t arcId, uint32_t epoch) {
-  if (arcId == 0 || arcId > t.arcs.size()) return 0;
-  const rtk::ArcInfo& a = t.arcs[arcId - 1];
-  return t.backward ? a.lastEpoch - std::min(epoch, a.lastEpoch) : epoch - std::min(epoch, a.firstEpoch);
+/** Epochs since arc `arcId` of `arcs` started at store epoch `epoch`, counted in the pass's
+ *  direction (backward: from its last epoch; 0 without an arc). */
+uint32_t lockCount(const std::vector<rtk::ArcInfo>& arcs, uint32_t arcId, std::size_t epoch, bool backward) {
+  if (arcId == 0 || arcId > arcs.size()) return 0;
+  const rtk::ArcInfo& a = arcs[arcId - 1];
+  return uint32_t(backward ? a.lastEpoch - std::min<std::size_t>(epoch, a.lastEpoch) : epoch - std::min<std::size_t>(epoch, a.firstEpoch));
 }
 
 /** The columns of satellite record s, slot f that every RTK pass fills the same way. */
@@ -199,7 +200,7 @@ void SatStatusWriter::write(const rtk::MeasurementStore& store, const rtk::Filte
       l.hasRef = dd.hasRef;
       l.used = dd.phase.used == 1 || dd.code.used == 1 ? 1 : dd.phase.used == -1 || dd.code.used == -1 ? -1 : 0;
       l.arc = o.arcId;
-      l.lock = lockCount(t, o.arcId, te.storeEpoch);
+      l.lock = lockCount(t.arcs, o.arcId, te.storeEpoch, t.backward);
       file_.write(line, formatRtkSatLine(l, line, sizeof line));
     }
   }
@@ -224,8 +225,7 @@ void SatStatusWriter::write(const std::vector<rtk::ArcInfo>& arcs, const graph::
     l.code = DdStatus{sd.codeResidual_m, sd.codeSigma_m, sd.codeUsed};
     l.used = sd.phaseUsed == 1 || sd.codeUsed == 1 ? 1 : sd.phaseUsed == -1 || sd.codeUsed == -1 ? -1 : 0;
     l.arc = sd.arc;
-    const bool haveArc = o.arcId > 0 && o.arcId <= arcs.size();
-    l.lock = haveArc ? uint32_t(e.storeEpoch - std::min<std::size_t>(e.storeEpoch, arcs[o.arcId - 1].firstEpoch)) : 0;
+    l.lock = lockCount(arcs, o.arcId, e.storeEpoch, false);
     file_.write(line, formatRtkSatLine(l, line, sizeof line));
   }
 }
