@@ -97,22 +97,46 @@ void expectLockGrowsAlongEachArc(const std::vector<Line>& lines) {
   GSS_REQUIRE_DATASET(var##Xyz, "static-1m-nagoya-2024/base.xyz");           \
   const Nagoya var{var##Rover, var##Base, var##Nav, gss::test::basePosArg(var##Xyz)}
 
+/** `mode` on Nagoya with --sat-status into `dir`/s.sat.csv and once without it: both exit 0, the
+ *  status file is published (no temporary left) and a side output (the same .pos); `lines` the
+ *  status lines, their header checked. */
+void statusRun(const Nagoya& ds, const std::string& mode, const std::string& dir, std::vector<Line>& lines) {
+  const std::string pos = dir + "/s.pos", plain = dir + "/plain.pos", sat = dir + "/s.sat.csv";
+  const gss::test::CommandResult r = gss::test::runCommand(ds.command(mode, pos) + " --sat-status " + gss::test::shellQuote(sat));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  ASSERT_TRUE(fs::exists(sat));
+  EXPECT_FALSE(fs::exists(sat + ".tmp~"));
+  ASSERT_EQ(gss::test::runCommand(ds.command(mode, plain)).exitCode, 0);
+  EXPECT_EQ(gss::test::readFile(pos), gss::test::readFile(plain));
+  std::string header;
+  lines = readStatus(sat, header);
+  EXPECT_EQ(header, kHeader);
+}
+
+using GraphGroup = std::tuple<double, char, int>;  // tow, system, frq: a graph's DD group
+
+/** The graph's lines: per group the phase residuals (each SD less the group's weighted common mode)
+ *  sum to 0 with weights 1 / sigma^2, to the file's 4 decimals (each residual within 0.05 mm, each
+ *  weight within ~2 %: sigma +- 0.05 mm). */
+void expectGroupResidualsSumToZero(const std::vector<Line>& lines) {
+  std::map<GraphGroup, double> weightedSum, weightedScale;
+  for (const Line& l : lines) {
+    if (l.phaseUsed != 1) continue;
+    const GraphGroup g{l.tow, l.sat[0], l.frq};
+    weightedSum[g] += l.phaseRes / (l.phaseSigma * l.phaseSigma);
+    weightedScale[g] += (0.6e-4 + 0.02 * std::abs(l.phaseRes)) / (l.phaseSigma * l.phaseSigma);
+  }
+  ASSERT_FALSE(weightedSum.empty());
+  for (const auto& [g, sum] : weightedSum) EXPECT_LT(std::abs(sum), weightedScale[g]) << std::get<0>(g) << " " << std::get<1>(g);
+}
+
 }  // namespace
 
 TEST(RtkSatStatusCli, FbkfWritesBothPassesWithPlausibleValues) {
   GSS_NAGOYA(ds);
-  const std::string dir = workDir("fbkf"), pos = dir + "/n.pos", plain = dir + "/plain.pos", sat = dir + "/n.sat.csv";
-  const gss::test::CommandResult r = gss::test::runCommand(ds.command("fbkf", pos) + " --sat-status " + gss::test::shellQuote(sat));
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  ASSERT_TRUE(fs::exists(sat));
-  EXPECT_FALSE(fs::exists(sat + ".tmp~"));
-  // The status file is a side output: the solutions are those of a run without it.
-  ASSERT_EQ(gss::test::runCommand(ds.command("fbkf", plain)).exitCode, 0);
-  EXPECT_EQ(gss::test::readFile(pos), gss::test::readFile(plain));
-
-  std::string header;
-  const std::vector<Line> lines = readStatus(sat, header);
-  EXPECT_EQ(header, kHeader);
+  // The status file is a side output: the solutions are those of a run without it (statusRun).
+  std::vector<Line> lines;
+  statusRun(ds, "fbkf", workDir("fbkf"), lines);
   ASSERT_GT(lines.size(), 1000u);
   std::map<std::string, std::size_t> perPass;
   std::size_t fixedPhase = 0, refLines = 0;
@@ -192,18 +216,11 @@ TEST(RtkSatStatusCli, GssWritesTheGraphsResidualsPerPosition) {
   // the residuals are each group's SDs less their weighted common mode, so per group
   // sum res / sigma^2 = 0, and every member names the group's reference, itself a member.
   GSS_NAGOYA(ds);
-  const std::string dir = workDir("gss"), pos = dir + "/g.pos", plain = dir + "/plain.pos", sat = dir + "/g.sat.csv";
-  const gss::test::CommandResult r = gss::test::runCommand(ds.command("gss", pos) + " --sat-status " + gss::test::shellQuote(sat));
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  ASSERT_EQ(gss::test::runCommand(ds.command("gss", plain)).exitCode, 0);
-  EXPECT_EQ(gss::test::readFile(pos), gss::test::readFile(plain));
-  std::string header;
-  const std::vector<Line> lines = readStatus(sat, header);
-  EXPECT_EQ(header, kHeader);
+  std::vector<Line> lines;
+  statusRun(ds, "gss", workDir("gss"), lines);
   ASSERT_GT(lines.size(), 1000u);
-  using Group = std::tuple<double, char, int>;  // tow, system, frq
-  std::map<Group, double> weightedSum, weightedScale;
-  std::map<Group, std::set<std::string>> refs, members;
+  expectGroupResidualsSumToZero(lines);
+  std::map<GraphGroup, std::set<std::string>> refs, members;
   double lastTow = -1, worstFixed_m = 0;
   std::size_t fixedPhase = 0;
   for (const Line& l : lines) {
@@ -213,10 +230,7 @@ TEST(RtkSatStatusCli, GssWritesTheGraphsResidualsPerPosition) {
     if (l.phaseUsed != 1) continue;
     EXPECT_GT(l.phaseSigma, 0.001);
     EXPECT_GT(l.arc, 0);
-    const Group g{l.tow, l.sat[0], l.frq};
-    weightedSum[g] += l.phaseRes / (l.phaseSigma * l.phaseSigma);
-    // The file's 4 decimals: each residual within 0.05 mm, each weight within ~2 % (sigma +- 0.05 mm).
-    weightedScale[g] += (0.6e-4 + 0.02 * std::abs(l.phaseRes)) / (l.phaseSigma * l.phaseSigma);
+    const GraphGroup g{l.tow, l.sat[0], l.frq};
     refs[g].insert(l.ref);
     members[g].insert(l.sat);
     if (l.q == 1) {
@@ -226,11 +240,10 @@ TEST(RtkSatStatusCli, GssWritesTheGraphsResidualsPerPosition) {
   }
   EXPECT_GT(fixedPhase, lines.size() / 2);
   EXPECT_LT(worstFixed_m, 0.02);
-  ASSERT_FALSE(weightedSum.empty());
-  for (const auto& [g, sum] : weightedSum) {
-    EXPECT_LT(std::abs(sum), weightedScale[g]) << std::get<0>(g) << " " << std::get<1>(g);
-    ASSERT_EQ(refs[g].size(), 1u);
-    EXPECT_EQ(members[g].count(*refs[g].begin()), 1u);
+  ASSERT_FALSE(refs.empty());
+  for (const auto& [g, names] : refs) {
+    ASSERT_EQ(names.size(), 1u);
+    EXPECT_EQ(members[g].count(*names.begin()), 1u);
   }
 }
 
@@ -240,21 +253,12 @@ TEST(RtkSatStatusCli, GssWindowWritesEachPositionFromTheWindowThatOutputsIt) {
   // fixed throughout: the same lines (epoch, satellite, slot, reference, use) as the global graph's,
   // and per group the residuals less the common mode sum to 0 with weights 1 / sigma^2.
   GSS_NAGOYA(ds);
-  const std::string dir = workDir("gss-window"), pos = dir + "/w.pos", plain = dir + "/plain.pos", sat = dir + "/w.sat.csv",
-                    gsat = dir + "/g.sat.csv";
-  const gss::test::CommandResult r =
-      gss::test::runCommand(ds.command("gss-window", pos) + " --sat-status " + gss::test::shellQuote(sat));
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  ASSERT_EQ(gss::test::runCommand(ds.command("gss-window", plain)).exitCode, 0);
-  EXPECT_EQ(gss::test::readFile(pos), gss::test::readFile(plain));
-  ASSERT_EQ(gss::test::runCommand(ds.command("gss", dir + "/g.pos") + " --sat-status " + gss::test::shellQuote(gsat)).exitCode, 0);
-  std::string header, gheader;
-  const std::vector<Line> lines = readStatus(sat, header), global = readStatus(gsat, gheader);
-  EXPECT_EQ(header, kHeader);
+  std::vector<Line> lines, global;
+  statusRun(ds, "gss-window", workDir("gss-window"), lines);
+  statusRun(ds, "gss", workDir("gss-window-global"), global);
   ASSERT_GT(lines.size(), 1000u);
   ASSERT_EQ(lines.size(), global.size());
-  using Group = std::tuple<double, char, int>;  // tow, system, frq
-  std::map<Group, double> weightedSum, weightedScale;
+  expectGroupResidualsSumToZero(lines);
   double lastTow = -1;
   for (std::size_t k = 0; k < lines.size(); ++k) {
     const Line &l = lines[k], &g = global[k];
@@ -264,14 +268,10 @@ TEST(RtkSatStatusCli, GssWindowWritesEachPositionFromTheWindowThatOutputsIt) {
     EXPECT_EQ(std::tie(l.tow, l.sat, l.frq, l.ref, l.phaseUsed, l.codeUsed, l.arc, l.lock),
               std::tie(g.tow, g.sat, g.frq, g.ref, g.phaseUsed, g.codeUsed, g.arc, g.lock))
         << l.tow << " " << l.sat;
-    if (l.phaseUsed != 1) continue;
-    const Group grp{l.tow, l.sat[0], l.frq};
-    weightedSum[grp] += l.phaseRes / (l.phaseSigma * l.phaseSigma);
-    weightedScale[grp] += (0.6e-4 + 0.02 * std::abs(l.phaseRes)) / (l.phaseSigma * l.phaseSigma);
-    if (l.q == 1) EXPECT_LT(std::abs(l.phaseRes), 0.02);
+    if (l.phaseUsed == 1 && l.q == 1) {
+      EXPECT_LT(std::abs(l.phaseRes), 0.02);
+    }
   }
-  ASSERT_FALSE(weightedSum.empty());
-  for (const auto& [g, sum] : weightedSum) EXPECT_LT(std::abs(sum), weightedScale[g]) << std::get<0>(g) << " " << std::get<1>(g);
 }
 
 TEST(RtkSatStatusCli, FailedRunsLeaveNoStatusFile) {
