@@ -122,6 +122,7 @@ const Table::Table& setters() {
       {"min_fixed_fraction", number(0, 1, [](Opt& o, double d) { o.minFixedDdFraction = d; })},
       {"max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.maxFixedPositionSigma_m = d; })},
       {"window_max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.windowMaxFixedPositionSigma_m = d; })},
+      {"fixed_min_run", number(1, 1000, [](Opt& o, double d) { o.fixedMinRun = int(d); })},
       {"fixed_residual_p", number(0, 0.999999, [](Opt& o, double d) { o.fixedResidualTestP = d; })},
       {"correlation_time", number(0, 3600, [](Opt& o, double d) { o.correlationTime_s = d; })},
       {"correlation_window", number(0, 86400, [](Opt& o, double d) { o.correlationHalfWindow_s = d; })},
@@ -153,7 +154,7 @@ const char* gssSettingsHelp() {
   return "  [gss] keys (--mode gss and gss-window; INI file or --set gss.KEY=VALUE; documented in config/default.ini):\n"
          "    cn0_deficit_weight code_ratio code_ratio_without_doppler code_ratio_redundant code_redundant_min_sats code_huber_k phase_huber_k filter_rejections filter_innovation_test filter_rejection_max_fraction readmit_sigma jerk_h jerk_v max_doppler_interval doppler_sigma doppler_curvature doppler_huber_k inter_system_phase inter_system_code inter_system_without_dds max_motion_gap prior_sigma moving_gap_min stationary_speed moving_gap_prior_sigma no_reverse_sigma no_reverse_reach no_reverse_min_code_dds max_iterations ordering\n"
          "    reweight_passes reweight_tolerance reweight_window max_variance_factor min_code_variance_factor postfit_sigma reweight_doppler postfit_doppler reweight_motion max_motion_variance_factor\n    max_split_passes split_min_step split_sigma ar ratio min_success_rate\n"
-         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p\n"
+         "    max_candidate_sigma max_ambiguity_set ar_sets ar_window ar_small_window ar_partial max_conditional_sigma ar_covariance_scale ar_drop min_ambiguities max_ar_rounds min_fixed_dds min_fixed_fraction max_fixed_sigma fixed_residual_p fixed_min_run\n"
          "    correlation_time correlation_window segment_epochs segment_overlap segment_threads\n"
          "    ar_pair_constraints ar_combination_constraints integer_constraint_sigma filter_fix_hypotheses filter_fix_max_offset filter_fix_max_sigma filter_fix_set_min_sats filter_fix_set_p\n"
          "    window_epochs window_jerk_h window_jerk_v window_fixed_split_min_step window_split_min_epochs_after window_max_fixed_sigma (--mode gss-window)\n";

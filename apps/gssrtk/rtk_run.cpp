@@ -216,12 +216,12 @@ std::vector<rtk::CombinedEpoch> runGssm(const SolveArgs& a, const rtk::RtkOption
                "= analyse %.3f + assemble %.3f + factorize %.3f + solves %.3f + rest, AR %.3f, marginals %.3f); "
                "%zu unknowns%s (nnz(L) %.2fM / %.0f Mflop, %s), %zu positions, %zu arcs in %zu components, %zu arcs fixed in %d AR rounds "
                "(%d LAMBDA calls), %d solves (%d in place) / %d LM iterations (%d assemblies, %d factorisations); %zu arc splits; post-fit test removed %zu phase / %zu code SDs; "
-               "%zu SDs of the filter's gate rejections readmitted; %zu epochs fixed (%zu more left float by the fixed-DD residual test)\n",
+               "%zu SDs of the filter's gate rejections readmitted; %zu epochs fixed (%zu more left float by the fixed-DD residual test, %zu as runs shorter than %d)\n",
                filter_s, graph_s, r.build_s, r.gauge_s, r.graph_s, r.pattern_s, r.solve_s, r.analyze_s, r.assemble_s,
                r.factorize_s, r.linearSolve_s, r.ar_s, r.marginals_s, r.unknowns, segments.c_str(),
                r.factorNonZeros * 1e-6, r.factorFlops * 1e-6, graph::cholmodOrderingName(r.factorOrdering), r.positions, r.arcs,
                r.components, r.arcsFixed, r.arRounds, r.lambdaCalls, r.solves, r.refreshes, r.iterations, r.assemblies, r.factorizations, r.arcSplits, r.excludedPhase,
-               r.excludedCode, r.readmitted, r.fixedEpochs, r.residualTestFloats);
+               r.excludedCode, r.readmitted, r.fixedEpochs, r.residualTestFloats, r.shortRunFloats, gopt.fixedMinRun);
   return sol;
 }
 

@@ -2,7 +2,7 @@
 //  - a clean shared dataset (Nagoya 1 m static): every epoch fixed as fbkf, and the fixed epochs
 //    within 2 mm (3-D) of fbkf's fixed epochs, no wrong fix against the surveyed truth;
 //  - the simulated urban-canyon preset (seed 1) against its truth: 3-D RMS below 0.65x fbkf's, no
-//    wrong fix (> 10 cm), fix rate at least fbkf's;
+//    wrong fix (> 10 cm), fix rate at least fbkf's; seed 19: its lone fixed epochs left float;
 //  - the degraded Spirent drive (seed 1, shared data): 3-D RMS below 0.4x fbkf's, fewer wrong fixes,
 //    fix rate at least fbkf's;
 //  - the canyon in 3 segments (gss.segment_epochs) as accurate as one graph, the same file for 1 and
@@ -44,12 +44,12 @@ std::string workDir(const std::string& name) {
   return d.string();
 }
 
-/** Simulates the urban-canyon preset (seed 1) into `dir`; returns `gssrtk solve` on its files with
- *  the harness's settings (no --mode, no --out). */
-std::string simulatedCanyonSolve(const std::string& dir) {
+/** Simulates the urban-canyon preset (seed 1 unless given) into `dir`; returns `gssrtk solve` on its
+ *  files with the harness's settings (no --mode, no --out). */
+std::string simulatedCanyonSolve(const std::string& dir, int seed = 1) {
   const std::string exe = shellQuote(gss::test::gssrtkExe());
   EXPECT_EQ(run(exe + " simulate --scenario " + shellQuote(gss::test::sourceDir() + "/config/scenarios/urban-canyon.ini") +
-                " --seed 1 --quiet --out-dir " + shellQuote(dir)),
+                " --seed " + std::to_string(seed) + " --quiet --out-dir " + shellQuote(dir)),
             0);
   return exe + " solve --rover " + shellQuote(dir + "/rover.obs") + " --base " + shellQuote(dir + "/base.obs") + " --nav " +
          shellQuote(dir + "/nav.rnx") + " --base-pos " + gss::test::basePosArg(dir + "/base.xyz") +
@@ -129,6 +129,25 @@ TEST(GssMode, SimulatedUrbanCanyonBeatsFbkf) {
   EXPECT_LT(g.rms3d_m, 0.65 * f.rms3d_m);
   EXPECT_EQ(g.wrong, 0.0) << "a fixed epoch more than 10 cm off";
   EXPECT_GE(g.fixPct, f.fixPct) << "the graph fixes at least what the filter fixes";
+}
+
+TEST(GssMode, LoneFixedEpochsBetweenFloatOnesAreNotLabelledFixed) {
+  // Canyon seed 19 (outside the seeds 1-10 the defaults were tuned on): an NLOS onset on five
+  // satellites without LLI bends 36320-36326 s by up to 19 cm; two lone epochs in it (36321, 36323)
+  // pass every other label rule. gss.fixed_min_run 2 leaves them float. Measured: 51.6 % / 2 wrong
+  // with 1, 50.3 % / 0 with 2 (12 lone epochs).
+  const std::string dir = workDir("canyon19");
+  const std::string common = simulatedCanyonSolve(dir, 19);
+  ASSERT_EQ(run(common + " --mode gss --out " + shellQuote(dir + "/gss.pos")), 0);
+  ASSERT_EQ(run(common + " --mode gss --set gss.fixed_min_run=1 --out " + shellQuote(dir + "/lone.pos")), 0);
+  const Eval g = evaluateSolution(dir + "/gss.pos", dir + "/truth.csv");
+  const Eval lone = evaluateSolution(dir + "/lone.pos", dir + "/truth.csv");
+  std::printf("urban canyon seed 19: fixed_min_run 2 fix %.1f %% wrong %.0f; 1 fix %.1f %% wrong %.0f\n", g.fixPct, g.wrong,
+              lone.fixPct, lone.wrong);
+  EXPECT_EQ(g.wrong, 0.0) << "a fixed epoch more than 10 cm off";
+  EXPECT_GT(lone.wrong, 0.0) << "the case no longer has lone wrong fixes: it does not test the rule any more";
+  EXPECT_LT(g.fixPct, lone.fixPct);
+  EXPECT_GT(g.fixPct, lone.fixPct - 3.0) << "the rule removes lone epochs, not fixed stretches";
 }
 
 TEST(GssMode, SegmentedCanyonAgreesWithOneGraph) {

@@ -5,6 +5,21 @@
 
 namespace gss::graph {
 
+std::vector<char> runsOfAtLeast(const std::vector<char>& passes, std::size_t minRun) {
+  std::vector<char> out(passes.size(), 0);
+  for (std::size_t a = 0; a < passes.size();) {
+    if (!passes[a]) {
+      ++a;
+      continue;
+    }
+    std::size_t b = a;
+    while (b < passes.size() && passes[b]) ++b;
+    if (b - a >= minRun) std::fill(out.begin() + std::ptrdiff_t(a), out.begin() + std::ptrdiff_t(b), char(1));
+    a = b;
+  }
+  return out;
+}
+
 void FixedDdTest::observe(const FixedDdResiduals& r) {
   if (!enabled() || r.count <= 0) return;
   const double u = r.chiSquare / medians_.at(r.count);

@@ -45,7 +45,7 @@ void GssmReport::add(const GssmReport& o) {
                       {&arcsFixed, o.arcsFixed}, {&edges, o.edges}, {&excludedPhase, o.excludedPhase},
                       {&excludedCode, o.excludedCode}, {&excludedDoppler, o.excludedDoppler}, {&arcSplits, o.arcSplits},
                       {&arcPairs, o.arcPairs}, {&readmitted, o.readmitted}, {&fixedEpochs, o.fixedEpochs},
-                      {&residualTestFloats, o.residualTestFloats}, {&segments, o.segments}})
+                      {&residualTestFloats, o.residualTestFloats}, {&shortRunFloats, o.shortRunFloats}, {&segments, o.segments}})
     *a += b;
   largestUnknowns = std::max(largestUnknowns, o.largestUnknowns);
   if (o.factorNonZeros > factorNonZeros) {
@@ -957,14 +957,21 @@ std::vector<rtk::CombinedEpoch> GssmSolver::output(Solution& s) {
   std::vector<rtk::CombinedEpoch> out(n);
   report_.fixedEpochs = 0;
   report_.residualTestFloats = 0;
+  report_.shortRunFloats = 0;
+  std::vector<char> passes(n, 0);
+  for (std::size_t p = 0; p < n; ++p) {
+    passes[p] = fixedBeforeResidualTest(p) && residualTest.passes(fixedResiduals[p]);
+    report_.residualTestFloats += fixedBeforeResidualTest(p) && !passes[p];
+  }
+  const std::vector<char> inRun = runsOfAtLeast(passes, std::size_t(std::max(1, options_.fixedMinRun)));
   for (std::size_t p = 0; p < n; ++p) {
     rtk::CombinedEpoch& c = out[p];
     c.time = state_.times[p];
     c.position_m = state_.positions_m[p];
     c.covariance_m2 = cov[p];
     c.numSats = int(numSats[p]);
-    const bool fixed = fixedBeforeResidualTest(p) && residualTest.passes(fixedResiduals[p]);
-    report_.residualTestFloats += fixedBeforeResidualTest(p) && !fixed;
+    const bool fixed = passes[p] && inRun[p];
+    report_.shortRunFloats += passes[p] && !fixed;
     c.status = fixed ? rtk::EpochStatus::Fixed : rtk::EpochStatus::Float;
     c.ratio = fixed ? ratio[p] : 0.0f;
     report_.fixedEpochs += fixed;

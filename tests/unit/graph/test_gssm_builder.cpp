@@ -1068,6 +1068,17 @@ TEST(FixedLabelRules, TheCallerSetsThePositionSigmaLimit) {
   EXPECT_FALSE(graph::meetsFixedLabelRules(o, o.maxFixedPositionSigma_m, 6, 3, 5, 4.0f, cov));  // 3 of 5 DDs < 0.7
 }
 
+TEST(FixedLabelRules, OnlyRunsOfTheMinimumLengthKeepTheirLabel) {
+  using V = std::vector<char>;
+  const V passes = {1, 0, 1, 1, 0, 0, 1, 1, 1, 0, 1};
+  EXPECT_EQ(graph::runsOfAtLeast(passes, 1), passes);
+  EXPECT_EQ(graph::runsOfAtLeast(passes, 2), (V{0, 0, 1, 1, 0, 0, 1, 1, 1, 0, 0}));  // both ends' lone epochs too
+  EXPECT_EQ(graph::runsOfAtLeast(passes, 3), (V{0, 0, 0, 0, 0, 0, 1, 1, 1, 0, 0}));
+  EXPECT_EQ(graph::runsOfAtLeast(passes, 4), V(passes.size(), 0));
+  EXPECT_EQ(graph::runsOfAtLeast(V{1, 1}, 2), (V{1, 1}));
+  EXPECT_TRUE(graph::runsOfAtLeast(V{}, 2).empty());
+}
+
 TEST(FixedDdTest, TheSessionLevelScalesTheLimitAndAnIsolatedEpochFails) {
   const int dof = 10;
   const double median10 = gnss::chiSquareQuantile(0.5, dof), limit10 = gnss::chiSquareQuantile(0.999, dof);

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -34,6 +35,12 @@ inline bool meetsFixedLabelRules(const GssmOptions& o, double maxPositionSigma_m
   return int(fixedSatellites) >= o.minFixedDds && ratio < 1e9f && fixedDds >= o.minFixedDdFraction * phaseDds &&
          std::sqrt(std::max(0.0, covariance_m2.trace())) < maxPositionSigma_m;
 }
+
+/** gss's last label rule (GssmOptions::fixedMinRun): of the consecutive positions that pass every
+ *  other rule (`passes`), only the runs at least minRun long keep Q=1. A lone passing epoch between
+ *  float ones shares their bent trajectory: over 76 float-heavy runs (2026-12-25) 42 % of the lone
+ *  ones were more than 3 cm off, against 2.3 % in runs of 6 or more. */
+std::vector<char> runsOfAtLeast(const std::vector<char>& passes, std::size_t minRun);
 
 /** chi2 and dof of one epoch's fixed DDs (see the file comment). */
 struct FixedDdResiduals {

@@ -235,6 +235,10 @@ struct GssmOptions {
   /** ... and its fixed phase DDs' post-fit residuals pass a chi-square test at this probability,
    *  scaled by the session's level (FixedDdTest, gssm_fixed_test.h); 0 = no test. */
   double fixedResidualTestP = 0.999;
+  /** ... and it is one of at least this many consecutive positions that pass every rule above
+   *  (--mode gss; 1 = no such rule): a lone fixed epoch between float ones sits on the trajectory its
+   *  failing neighbours bend (config/default.ini). */
+  int fixedMinRun = 2;
   /** Output covariances (and so the Q=1 sigma test above) are scaled per position by the long-run
    *  variance factor of the post-fit phase residuals, F = (sum w_i^2 + 2 sum w_i w_j) / n over the
    *  residual pairs of one arc less than correlationTime_s apart (w = SD residual / its sigma, common

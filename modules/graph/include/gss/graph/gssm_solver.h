@@ -38,6 +38,7 @@ struct GssmReport {
   std::size_t readmitted = 0;  ///< SDs of the filter's gate rejections the graph took back (readmitSigmaFactor)
   std::size_t fixedEpochs = 0;
   std::size_t residualTestFloats = 0;  ///< epochs the fixed-DD residual test (FixedDdTest) left float
+  std::size_t shortRunFloats = 0;  ///< epochs passing every rule left float as a run shorter than fixedMinRun
   double finalCost = 0;
   std::size_t segments = 1;  ///< graphs solved (SegmentedGssmSolver); counts and times are their sums
   std::size_t largestUnknowns = 0;  ///< of the largest graph (= unknowns for one graph)
