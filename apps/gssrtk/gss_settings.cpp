@@ -122,7 +122,7 @@ const Table::Table& setters() {
       {"min_fixed_fraction", number(0, 1, [](Opt& o, double d) { o.minFixedDdFraction = d; })},
       {"max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.maxFixedPositionSigma_m = d; })},
       {"window_max_fixed_sigma", number(0, 100, [](Opt& o, double d) { o.windowMaxFixedPositionSigma_m = d; })},
-      {"fixed_min_run", number(1, 1000, [](Opt& o, double d) { o.fixedMinRun = int(d); })},
+      {"fixed_min_run", wholeNumber(1, 1000, [](Opt& o, double d) { o.fixedMinRun = int(d); })},
       {"fixed_residual_p", number(0, 0.999999, [](Opt& o, double d) { o.fixedResidualTestP = d; })},
       {"correlation_time", number(0, 3600, [](Opt& o, double d) { o.correlationTime_s = d; })},
       {"correlation_window", number(0, 86400, [](Opt& o, double d) { o.correlationHalfWindow_s = d; })},

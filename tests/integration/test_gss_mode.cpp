@@ -112,6 +112,9 @@ TEST(GssMode, CleanStaticDatasetMatchesFbkfFixes) {
   EXPECT_EQ(run(common + " --mode gss --set gss.segment_epochs=7200.5 --out " + shellQuote(dir + "/x.pos")), 2);
   EXPECT_EQ(run(common + " --mode gss --set gss.segment_overlap=-1 --out " + shellQuote(dir + "/x.pos")), 2);
   EXPECT_EQ(run(common + " --mode gss --set gss.segment_threads=0 --out " + shellQuote(dir + "/x.pos")), 2);
+  // Label runs: whole numbers from 1.
+  EXPECT_EQ(run(common + " --mode gss --set gss.fixed_min_run=0 --out " + shellQuote(dir + "/x.pos")), 2);
+  EXPECT_EQ(run(common + " --mode gss --set gss.fixed_min_run=2.5 --out " + shellQuote(dir + "/x.pos")), 2);
   EXPECT_FALSE(fs::exists(dir + "/x.pos"));
 }
 

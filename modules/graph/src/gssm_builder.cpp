@@ -1,6 +1,7 @@
 #include "gss/graph/gssm_builder.h"
 
 #include "arc_union.h"
+#include "flag_runs.h"
 
 #include <algorithm>
 #include <cmath>
@@ -43,15 +44,7 @@ std::vector<std::pair<std::size_t, std::size_t>> unmeasuredRuns(const GssmGraph&
     for (int sys = 0; sys < gnss::kNumSystems; ++sys) dds += codeDds[p * gnss::kNumSystems + std::size_t(sys)];
     if (dds > 0 && dds >= minCodeDds) measured[p] = 1;
   }
-  std::vector<std::pair<std::size_t, std::size_t>> runs;
-  for (std::size_t a = 0; a < n; ++a) {
-    if (measured[a]) continue;
-    std::size_t b = a;
-    while (b + 1 < n && !measured[b + 1]) ++b;
-    runs.emplace_back(a, b);
-    a = b;
-  }
-  return runs;
+  return flagRuns(measured, false);
 }
 
 /** The filter's SD residual of satellite record s, slot f, evaluated at the base (the DD groups'

@@ -1,5 +1,7 @@
 #include "gss/graph/gssm_fixed_test.h"
 
+#include "flag_runs.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -7,16 +9,8 @@ namespace gss::graph {
 
 std::vector<char> runsOfAtLeast(const std::vector<char>& passes, std::size_t minRun) {
   std::vector<char> out(passes.size(), 0);
-  for (std::size_t a = 0; a < passes.size();) {
-    if (!passes[a]) {
-      ++a;
-      continue;
-    }
-    std::size_t b = a;
-    while (b < passes.size() && passes[b]) ++b;
-    if (b - a >= minRun) std::fill(out.begin() + std::ptrdiff_t(a), out.begin() + std::ptrdiff_t(b), char(1));
-    a = b;
-  }
+  for (const auto& [a, b] : flagRuns(passes, true))
+    if (b - a + 1 >= minRun) std::fill(out.begin() + std::ptrdiff_t(a), out.begin() + std::ptrdiff_t(b) + 1, char(1));
   return out;
 }
 
